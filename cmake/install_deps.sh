@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package dtvr needs to build, test and benchmark.
+# Used by the README's two commands and by .ci/run, so all three agree.
+set -euo pipefail
+PKGS=(
+  build-essential cmake pkg-config
+  ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
+  libopenmpi-dev openmpi-bin
+  libglm-dev libopenexr-dev catch2 nlohmann-json3-dev zlib1g-dev libpng-dev
+  libbenchmark-dev python3 python3-matplotlib python3-numpy
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,81 @@
+// The scene of SPEC §4: what to render and how well. parse_scene() validates every key
+// and reports errors with the key's path; default_scene() is the embedded default.
+#pragma once
+#include <optional>
+#include <string>
+
+#include <glm/glm.hpp>
+#include <nlohmann/json.hpp>
+
+#include "transfer_function.h"
+#include "volume.h"
+
+namespace dtvr {
+
+struct VolumeDesc {
+  std::string file;        // resolved path (relative paths are taken from the scene's folder)
+  std::string procedural;  // or the name of a built-in generated volume (procedural.h)
+  std::optional<glm::ivec3> dims;
+  std::optional<VoxelType> type;
+  bool big_endian = false;
+  std::optional<glm::dvec3> spacing;
+  std::optional<glm::dvec2> range;
+};
+
+enum class Projection { Perspective, Orthographic };
+
+struct Camera {
+  Projection projection = Projection::Perspective;
+  glm::dvec3 eye{0, -600, 0};
+  glm::dvec3 target{0, 0, 0};
+  glm::dvec3 up{0, 0, 1};
+  double fov_y_deg = 30.0;  // perspective
+  double height = 1.0;      // orthographic: world-space height of the view
+};
+
+struct Light {
+  glm::dvec3 direction{0, 0, 1};  // unit, from the scene towards the light
+  glm::dvec3 color{1, 1, 1};
+  double ambient = 0.0;
+};
+
+struct ImageDesc {
+  int width = 512;
+  int height = 512;
+  glm::dvec4 background{0, 0, 0, 1};
+};
+
+struct Quality {
+  double slice_spacing = 0.0;  // world units; <= 0 means "auto" (resolved by resolve_scene)
+  int light_resolution = 512;
+  bool early_termination = true;
+  int tf_table_size = 4096;  // entries of the device's transfer-function table
+};
+
+struct Distribution {
+  glm::ivec3 bricks{1, 1, 1};
+};
+
+struct Scene {
+  VolumeDesc volume;
+  TransferFunction transfer_function;
+  bool reference_distance_given = false;  // else: min of the spacing in force
+  Camera camera;
+  Light light;
+  ImageDesc image;
+  Quality quality;
+  Distribution distribution;
+};
+
+// Parses and validates a scene (SPEC §4). base_dir resolves relative volume paths.
+// Throws dtvr::Error("key.path: what is wrong").
+Scene parse_scene(const nlohmann::json& j, const std::string& base_dir);
+Scene load_scene_file(const std::string& path);
+// The embedded default scene: a procedural head phantom with visible volumetric shadows.
+Scene default_scene();
+
+// Fills what depends on the loaded volume: reference_distance default and "auto"
+// slice spacing (half the smallest voxel spacing).
+void resolve_scene(Scene& scene, const Volume& volume);
+
+}  // namespace dtvr

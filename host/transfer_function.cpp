@@ -1,0 +1,51 @@
+#include "transfer_function.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dtvr {
+
+glm::dvec4 TransferFunction::evaluate(double x) const {
+  if (points.empty()) return glm::dvec4(0.0);
+  auto rgba = [](const std::array<double, 5>& p) { return glm::dvec4(p[1], p[2], p[3], p[4]); };
+  if (x < points.front()[0]) return rgba(points.front());
+  // The last point with p.x <= x holds at a step ("the later one holds").
+  size_t i = 0;
+  while (i + 1 < points.size() && points[i + 1][0] <= x) ++i;
+  if (i + 1 == points.size()) return rgba(points.back());
+  const auto& a = points[i];
+  const auto& b = points[i + 1];
+  const double w = (x - a[0]) / (b[0] - a[0]);  // b.x > x >= a.x, so b.x > a.x
+  return glm::mix(rgba(a), rgba(b), w);
+}
+
+double TransferFunction::sigma_from_opacity(double a, double reference_distance) {
+  return -std::log(1.0 - std::min(a, 1.0 - 1e-6)) / reference_distance;
+}
+
+double TransferFunction::sigma(double x) const {
+  return sigma_from_opacity(evaluate(x).a, reference_distance);
+}
+
+double corrected_opacity(double a, double distance, double reference_distance) {
+  return 1.0 - std::pow(1.0 - std::min(a, 1.0 - 1e-6), distance / reference_distance);
+}
+
+TransferTable make_transfer_table(const TransferFunction& tf, int n) {
+  TransferTable t;
+  t.sigma.resize(n);
+  t.r.resize(n);
+  t.g.resize(n);
+  t.b.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const double x = n > 1 ? double(i) / (n - 1) : 0.0;
+    const glm::dvec4 c = tf.evaluate(x);
+    t.sigma[i] = float(TransferFunction::sigma_from_opacity(c.a, tf.reference_distance));
+    t.r[i] = float(c.r);
+    t.g[i] = float(c.g);
+    t.b[i] = float(c.b);
+  }
+  return t;
+}
+
+}  // namespace dtvr

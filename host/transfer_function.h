@@ -1,0 +1,33 @@
+// The transfer function of SPEC §2: piecewise-linear RGBA over the TF coordinate x in
+// [0, 1], opacity `a` defined for a slab of thickness `reference_distance`.
+#pragma once
+#include <array>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace dtvr {
+
+struct TransferFunction {
+  std::vector<std::array<double, 5>> points;  // [x, r, g, b, a], x non-decreasing
+  double reference_distance = 1.0;
+
+  // Colour and opacity at x (post-classification, linear between points; at a step the
+  // later point holds; outside the points the end points hold).
+  glm::dvec4 evaluate(double x) const;
+  // Extinction sigma(x) = -ln(1 - min(a, 1 - 1e-6)) / reference_distance.
+  double sigma(double x) const;
+  static double sigma_from_opacity(double a, double reference_distance);
+};
+
+// Opacity correction of SPEC §2: alpha = 1 - (1 - a)^(distance / reference_distance).
+double corrected_opacity(double a, double distance, double reference_distance);
+
+// Tables sampled at n evenly spaced x = i / (n - 1), as the kernels read them
+// (structure of arrays: PoCL vectorizes SoA loads, not interleaved RGBA).
+struct TransferTable {
+  std::vector<float> sigma, r, g, b;
+};
+TransferTable make_transfer_table(const TransferFunction& tf, int n);
+
+}  // namespace dtvr

@@ -1,0 +1,42 @@
+// A scalar volume in host memory, with the sampling conventions of SPEC §1.
+// Voxels are stored x fastest, then y, then z, in the file's type (converted to host
+// endianness on load). int16 is kept as int16 here; the device path converts as needed.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace dtvr {
+
+enum class VoxelType { UInt8, Int16, UInt16, Float32 };
+
+const char* voxel_type_name(VoxelType type);
+size_t voxel_type_size(VoxelType type);
+
+struct Volume {
+  glm::ivec3 dims{0};
+  glm::dvec3 spacing{1.0};
+  VoxelType type = VoxelType::UInt8;
+  std::vector<uint8_t> bytes;  // dims.x*dims.y*dims.z voxels of `type`, host endianness
+  double range_lo = 0.0;       // SPEC §1: value -> TF coordinate mapping
+  double range_hi = 255.0;
+
+  size_t voxel_count() const { return size_t(dims.x) * dims.y * dims.z; }
+  // Raw value of voxel (i, j, k); indices must be inside dims.
+  double value(int i, int j, int k) const;
+  // Finite min and max of the stored values.
+  void min_max(double& lo, double& hi) const;
+  // World-space box [-extent/2, +extent/2] (SPEC §1).
+  glm::dvec3 extent() const { return glm::dvec3(dims) * spacing; }
+
+  // --- SPEC §1 sampling, double precision (used by the reference integrator) ---
+  bool inside(const glm::dvec3& p) const;  // faces count as inside
+  // Trilinear sample of the raw value at world point p (clamp to edge); p must be inside.
+  double sample(const glm::dvec3& p) const;
+  // TF coordinate x = clamp((v - lo) / (hi - lo), 0, 1), with the hi == lo rule.
+  double to_tf_coordinate(double value) const;
+};
+
+}  // namespace dtvr
