@@ -64,7 +64,7 @@ double Volume::sample(const glm::dvec3& p) const {
   // Continuous voxel coordinate u = p / s + n / 2 - 0.5; voxel centres are integers.
   const glm::dvec3 u = p / spacing + glm::dvec3(dims) * 0.5 - 0.5;
   int i0[3], i1[3];
-  double f[3];
+  double f[3] = {};
   for (int a = 0; a < 3; ++a) {
     const double fl = std::floor(u[a]);
     f[a] = u[a] - fl;

@@ -1,0 +1,18 @@
+// Atomic file output: the content goes to a temporary file beside the target, which is
+// renamed onto the target only once complete, so a failed or interrupted write never
+// leaves a partial file under the target's name (SPEC §5).
+#pragma once
+#include <functional>
+#include <string>
+
+namespace dtvr {
+
+// Calls write_to(temporary_path), then renames it onto `path` (atomic within one file
+// system). On any failure the temporary is removed and dtvr::Error("<path>: cannot
+// write <what>: <reason>") is thrown.
+void write_atomically(const std::string& path, const char* what,
+                      const std::function<void(const std::string&)>& write_to);
+// Writes `text` to `path` atomically.
+void write_text_atomically(const std::string& path, const std::string& text);
+
+}  // namespace dtvr

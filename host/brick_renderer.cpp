@@ -1,0 +1,258 @@
+#include "brick_renderer.h"
+
+#include <algorithm>
+
+#include "error.h"
+
+namespace dtvr {
+
+void PassStats::add(const PassStats& o) {
+  eye_ms += o.eye_ms;
+  light_ms += o.light_ms;
+  other_ms += o.other_ms;
+  slices += o.slices;
+  eye_samples += o.eye_samples;
+  light_samples += o.light_samples;
+  eye_work_items += o.eye_work_items;
+  light_work_items += o.light_work_items;
+}
+
+static double events_ms(const std::vector<cl::Event>& events) {
+  double ms = 0;
+  for (const cl::Event& e : events) ms += event_span_ms(e, e);
+  return ms;
+}
+
+cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n) {
+  if (n > capacity || capacity == 0) {
+    capacity = std::max<size_t>(n, 1);
+    buffer = cl::Buffer(ctx, CL_MEM_READ_WRITE, capacity * 4);
+  }
+  return buffer;
+}
+
+BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
+                             const BrickRendererOptions& options)
+    : device_(device), brick_(brick), options_(options) {
+  const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
+                              " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
+  eye_kernel_ = device_.kernel("slice.cl", defines, "eye_slice");
+  light_kernel_ = device_.kernel("slice.cl", defines, "light_slice");
+  multiply_kernel_ = device_.kernel("shadow.cl", "", "multiply_rect");
+  std::vector<uint8_t> voxels = brick_voxels(volume, brick);
+  try {
+    voxels_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, voxels.size(),
+                         voxels.data());
+  } catch (const cl::Error& e) {
+    throw Error("cannot upload brick " + std::to_string(brick.id) + " (" +
+                std::to_string(voxels.size()) + " bytes) to " + device_.info().name + ": " +
+                cl_error_text(e));
+  }
+}
+
+void BrickRenderer::set_transfer_table(const TransferTable& t) {
+  auto upload = [&](const std::vector<float>& v) {
+    return cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
+                      const_cast<float*>(v.data()));
+  };
+  tf_sigma_ = upload(t.sigma);
+  tf_r_ = upload(t.r);
+  tf_g_ = upload(t.g);
+  tf_b_ = upload(t.b);
+  tf_size_ = int(t.sigma.size());
+}
+
+Rect BrickRenderer::framelet_rect(const FrameSetup& f) const {
+  return screen_rect(f.scene->camera, f.camera, f.scene->image.width, f.scene->image.height,
+                     box_corners(brick_.box));
+}
+
+Rect BrickRenderer::light_buffer_rect(const FrameSetup& f) const {
+  return light_rect(f.light, box_corners(brick_.box));
+}
+
+FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
+  FrameParams P = f.params;
+  P.frame_x0 = fr.x0;
+  P.frame_y0 = fr.y0;
+  P.frame_w = fr.w;
+  P.frame_h = fr.h;
+  P.lrect_x0 = lr.x0;
+  P.lrect_y0 = lr.y0;
+  P.lrect_w = lr.w;
+  P.lrect_h = lr.h;
+  for (int a = 0; a < 3; ++a) {
+    P.brick_lo[a] = float(brick_.box.lo[a]);
+    P.brick_hi[a] = float(brick_.box.hi[a]);
+    P.hi_inclusive[a] = brick_.hi_inclusive[a];
+    P.buf_origin[a] = brick_.buf_origin[a];
+    P.buf_dims[a] = brick_.buf_dims[a];
+  }
+  if (tf_size_ < 2) throw Error("internal: transfer table not set");
+  P.tf_size = tf_size_;
+  return P;
+}
+
+// Launch range for `r` inside a buffer whose origin is (ox, oy), rounded up to the
+// work-group size (extra work-items outside their rectangle compute correct results or
+// return at the bounds check).
+static void launch(cl::CommandQueue& q, cl::Kernel& k, const Rect& r, int ox, int oy, int lx,
+                   int ly, std::vector<cl::Event>& events) {
+  const size_t gw = (size_t(r.w) + lx - 1) / lx * lx, gh = (size_t(r.h) + ly - 1) / ly * ly;
+  events.emplace_back();
+  q.enqueueNDRangeKernel(k, cl::NDRange(r.x0 - ox, r.y0 - oy), cl::NDRange(gw, gh),
+                         cl::NDRange(lx, ly), nullptr, &events.back());
+}
+
+void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass, PassStats& stats) {
+  cl::CommandQueue& q = device_.queue();
+  const Rect frame{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
+  const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
+  eye_kernel_.setArg(0, sizeof(FrameParams), &P);
+  light_kernel_.setArg(0, sizeof(FrameParams), &P);
+  int k0, k1;
+  slice_range(f.slices, brick_.box, k0, k1);
+  std::vector<cl::Event> eye_events, light_events;
+  for (int k = k0; k <= k1; ++k) {
+    const float position = float(f.slices.position(k));
+    const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), brick_.box);
+    if (polygon.empty()) continue;
+    ++stats.slices;
+    if (eye_pass) {
+      const Rect r = intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
+                                           f.scene->image.height, polygon), frame);
+      if (!r.empty()) {
+        eye_kernel_.setArg(1, position);
+        launch(q, eye_kernel_, r, frame.x0, frame.y0, options_.local_x, options_.local_y, eye_events);
+        stats.eye_work_items += uint64_t(r.w) * r.h;
+      }
+    }
+    // The light buffer after the last slice is never read in pass 2.
+    if (eye_pass && k == k1) break;
+    const Rect lr = intersect(light_rect(f.light, polygon), lrect);
+    if (!lr.empty()) {
+      light_kernel_.setArg(1, position);
+      launch(q, light_kernel_, lr, lrect.x0, lrect.y0, options_.local_x, options_.local_y, light_events);
+      stats.light_work_items += uint64_t(lr.w) * lr.h;
+    }
+  }
+  q.finish();
+  stats.eye_ms += events_ms(eye_events);
+  stats.light_ms += events_ms(light_events);
+}
+
+// Sums an int plane on the host (stats only).
+static uint64_t sum_counts(cl::CommandQueue& q, cl::Buffer& b, size_t n) {
+  std::vector<int32_t> c(n);
+  if (n) q.enqueueReadBuffer(b, CL_TRUE, 0, n * 4, c.data());
+  uint64_t s = 0;
+  for (int32_t v : c) s += uint64_t(v);
+  return s;
+}
+
+void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts) {
+  light_kernel_.setArg(2, voxels_);
+  light_kernel_.setArg(3, tf_sigma_);
+  light_kernel_.setArg(4, light);
+  light_kernel_.setArg(5, counts);
+}
+
+Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats) {
+  Plane map;
+  map.rect = light_buffer_rect(f);
+  const size_t n = size_t(map.rect.w) * map.rect.h;
+  map.values.assign(n, 1.0f);
+  if (n == 0) return map;
+  cl::CommandQueue& q = device_.queue();
+  try {
+    cl::Context& ctx = device_.context();
+    cl::Buffer& light = light_.at_least(ctx, n);
+    cl::Buffer& counts = light_counts_.at_least(ctx, n);
+    q.enqueueFillBuffer(light, 1.0f, 0, n * 4);
+    if (options_.count_samples) q.enqueueFillBuffer(counts, cl_int(0), 0, n * 4);
+    const FrameParams P = brick_params(f, Rect{}, map.rect);
+    set_light_args(light, counts);
+    sweep(f, P, false, stats);
+    q.enqueueReadBuffer(light, CL_TRUE, 0, n * 4, map.values.data());
+    if (options_.count_samples) stats.light_samples += sum_counts(q, counts, n);
+  } catch (const cl::Error& e) {
+    throw Error("shadow pass of brick " + std::to_string(brick_.id) + " failed on " +
+                device_.info().name + ": " + cl_error_text(e));
+  }
+  return map;
+}
+
+Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& incoming,
+                               PassStats& stats) {
+  Framelet out;
+  out.rect = framelet_rect(f);
+  const Rect lrect = light_buffer_rect(f);
+  const size_t n = size_t(out.rect.w) * out.rect.h, nl = size_t(lrect.w) * lrect.h;
+  out.r.assign(n, 0.0f);
+  out.g = out.b = out.a = out.r;
+  if (n == 0 || nl == 0) return out;
+  cl::CommandQueue& q = device_.queue();
+  try {
+    cl::Context& ctx = device_.context();
+    cl::Buffer& light = light_.at_least(ctx, nl);
+    cl::Buffer& light_counts = light_counts_.at_least(ctx, nl);
+    cl::Buffer& eye_counts = eye_counts_.at_least(ctx, n);
+    cl::Buffer* eye[4] = {&eye_r_.at_least(ctx, n), &eye_g_.at_least(ctx, n),
+                          &eye_b_.at_least(ctx, n), &eye_a_.at_least(ctx, n)};
+    q.enqueueFillBuffer(light, 1.0f, 0, nl * 4);
+    for (cl::Buffer* b : eye) q.enqueueFillBuffer(*b, 0.0f, 0, n * 4);
+    if (options_.count_samples) {
+      q.enqueueFillBuffer(light_counts, cl_int(0), 0, nl * 4);
+      q.enqueueFillBuffer(eye_counts, cl_int(0), 0, n * 4);
+    }
+
+    // Pass 2's start: the product of the received transparency maps (paper §4).
+    std::vector<cl::Buffer> staging;
+    for (const Plane& m : incoming) {
+      const Rect r = intersect(m.rect, lrect);
+      if (r.empty()) continue;
+      std::vector<float> sub(size_t(r.w) * r.h);
+      for (int j = 0; j < r.h; ++j)
+        std::copy_n(&m.values[size_t(r.y0 - m.rect.y0 + j) * m.rect.w + (r.x0 - m.rect.x0)], r.w,
+                    &sub[size_t(j) * r.w]);
+      staging.emplace_back(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sub.size() * 4, sub.data());
+      multiply_kernel_.setArg(0, light);
+      multiply_kernel_.setArg(1, lrect.w);
+      multiply_kernel_.setArg(2, staging.back());
+      multiply_kernel_.setArg(3, r.x0 - lrect.x0);
+      multiply_kernel_.setArg(4, r.y0 - lrect.y0);
+      multiply_kernel_.setArg(5, r.w);
+      multiply_kernel_.setArg(6, r.h);
+      std::vector<cl::Event> ev;
+      launch(q, multiply_kernel_, Rect{0, 0, r.w, r.h}, 0, 0, options_.local_x, options_.local_y, ev);
+      ev.back().wait();
+      stats.other_ms += events_ms(ev);
+    }
+
+    const FrameParams P = brick_params(f, out.rect, lrect);
+    eye_kernel_.setArg(2, voxels_);
+    eye_kernel_.setArg(3, tf_sigma_);
+    eye_kernel_.setArg(4, tf_r_);
+    eye_kernel_.setArg(5, tf_g_);
+    eye_kernel_.setArg(6, tf_b_);
+    eye_kernel_.setArg(7, light);
+    for (int c = 0; c < 4; ++c) eye_kernel_.setArg(8 + c, *eye[c]);
+    eye_kernel_.setArg(12, eye_counts);
+    set_light_args(light, light_counts);
+    sweep(f, P, true, stats);
+    q.enqueueReadBuffer(*eye[0], CL_FALSE, 0, n * 4, out.r.data());
+    q.enqueueReadBuffer(*eye[1], CL_FALSE, 0, n * 4, out.g.data());
+    q.enqueueReadBuffer(*eye[2], CL_FALSE, 0, n * 4, out.b.data());
+    q.enqueueReadBuffer(*eye[3], CL_TRUE, 0, n * 4, out.a.data());
+    if (options_.count_samples) {
+      stats.eye_samples += sum_counts(q, eye_counts, n);
+      stats.light_samples += sum_counts(q, light_counts, nl);
+    }
+  } catch (const cl::Error& e) {
+    throw Error("render pass of brick " + std::to_string(brick_.id) + " failed on " +
+                device_.info().name + ": " + cl_error_text(e));
+  }
+  return out;
+}
+
+}  // namespace dtvr

@@ -1,0 +1,87 @@
+// One brick on one OpenCL device: its voxels, transfer-function tables, eye buffer
+// (framelet) and light buffer live in device memory, and the per-slice kernels of
+// kernels/slice.cl run there with no host work per sample and no host round trip
+// between slices (all launches queued, one wait per pass).
+//
+// The two passes of the paper's §4 for one brick:
+//   shadow_map(): pass 1, the brick's own transparency map, swept from full transmittance;
+//   render():     pass 2, the framelet, starting from the product of the received maps.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "brick.h"
+#include "cl_runtime.h"
+#include "frame_setup.h"
+#include "transfer_function.h"
+
+namespace dtvr {
+
+// A float plane over a rectangle of the image or of the light grid.
+struct Plane {
+  Rect rect;
+  std::vector<float> values;  // rect.w * rect.h, row-major
+};
+
+// A brick's framelet: premultiplied RGBA planes over `rect` of the image.
+struct Framelet {
+  Rect rect;
+  std::vector<float> r, g, b, a;
+};
+
+struct PassStats {
+  double eye_ms = 0, light_ms = 0, other_ms = 0;  // device time from profiling events
+  int slices = 0;
+  uint64_t eye_samples = 0, light_samples = 0;  // with count_samples only
+  uint64_t eye_work_items = 0, light_work_items = 0;
+  void add(const PassStats& o);
+};
+
+struct BrickRendererOptions {
+  bool count_samples = false;
+  // Work-group size of the slice kernels. Fixed rather than left to the runtime: PoCL
+  // compiles the kernel anew for every local size it picks (60-250 ms each), and
+  // per-slice launches of varying extent would make it pick many.
+  int local_x = 16, local_y = 8;
+};
+
+class BrickRenderer {
+ public:
+  BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
+                const BrickRendererOptions& options);
+  void set_transfer_table(const TransferTable& table);
+
+  const Brick& brick() const { return brick_; }
+  // The rectangles this brick's buffers cover for a frame.
+  Rect framelet_rect(const FrameSetup& frame) const;
+  Rect light_buffer_rect(const FrameSetup& frame) const;
+
+  // Pass 1: the transmittance through this brick alone over its light rectangle.
+  Plane shadow_map(const FrameSetup& frame, PassStats& stats);
+  // Pass 2: multiplies `incoming` maps (each over a sub-rectangle of the light grid) into
+  // a light buffer of ones, then renders the framelet.
+  Framelet render(const FrameSetup& frame, const std::vector<Plane>& incoming, PassStats& stats);
+
+ private:
+  FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
+  void set_light_args(cl::Buffer& light, cl::Buffer& counts);
+  void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, PassStats& stats);
+
+  ClDevice& device_;
+  Brick brick_;
+  BrickRendererOptions options_;
+  cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;
+  cl::Buffer voxels_;
+  cl::Buffer tf_sigma_, tf_r_, tf_g_, tf_b_;
+  int tf_size_ = 0;
+  // A device buffer of 4-byte elements that grows on demand (contents not kept).
+  struct Scratch {
+    cl::Buffer buffer;
+    size_t capacity = 0;
+    cl::Buffer& at_least(cl::Context& ctx, size_t n);
+  };
+  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_;
+};
+
+}  // namespace dtvr

@@ -1,0 +1,69 @@
+#include "frame_setup.h"
+
+#include <limits>
+
+namespace dtvr {
+
+static void put(float* dst, const glm::dvec3& v) {
+  dst[0] = float(v.x);
+  dst[1] = float(v.y);
+  dst[2] = float(v.z);
+}
+
+FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
+  FrameSetup f;
+  f.scene = &scene;
+  const int w = scene.image.width, h = scene.image.height;
+  f.camera = make_camera_basis(scene.camera, w, h);
+  const glm::dvec3 half = volume.extent() * 0.5;
+  f.volume_box = Box{-half, half};
+  f.slices = make_slice_setup(f.camera.forward, scene.light.direction, f.volume_box,
+                              scene.quality.slice_spacing);
+  f.light = make_light_grid(f.slices.light_dir, f.volume_box, scene.quality.light_resolution);
+
+  FrameParams& P = f.params;
+  put(P.eye, scene.camera.eye);
+  put(P.fwd, f.camera.forward);
+  put(P.right, f.camera.right);
+  put(P.up, f.camera.up);
+  P.perspective = f.camera.perspective;
+  if (f.camera.perspective) {
+    P.tan_x = float(f.camera.tan_half_fov * f.camera.aspect);
+    P.tan_y = float(f.camera.tan_half_fov);
+  } else {
+    P.tan_x = float(f.camera.aspect * scene.camera.height / 2);
+    P.tan_y = float(scene.camera.height / 2);
+  }
+  P.image_w = w;
+  P.image_h = h;
+  put(P.slice_normal, f.slices.normal);
+  P.slice_spacing = float(f.slices.spacing);
+  put(P.light_dir, f.slices.light_dir);
+  put(P.light_u, f.light.u);
+  put(P.light_v, f.light.v);
+  P.light_u0 = float(f.light.u0);
+  P.light_v0 = float(f.light.v0);
+  P.light_du = float(f.light.du);
+  P.light_dv = float(f.light.dv);
+  P.light_res_u = f.light.res_u;
+  P.light_res_v = f.light.res_v;
+  put(P.light_color, scene.light.color);
+  P.ambient = float(scene.light.ambient);
+  P.light_step = float(f.slices.light_step());
+  for (int a = 0; a < 3; ++a) {
+    P.to_voxel_scale[a] = float(1.0 / volume.spacing[a]);
+    P.to_voxel_offset[a] = float(volume.dims[a] * 0.5 - 0.5);
+    P.vol_dims[a] = volume.dims[a];
+  }
+  P.value_lo = float(volume.range_lo);
+  // hi == lo: a huge scale sends every value above lo to 1 and lo itself to 0 (SPEC §1).
+  P.value_scale = volume.range_hi > volume.range_lo
+                      ? float(1.0 / (volume.range_hi - volume.range_lo))
+                      : std::numeric_limits<float>::max();
+  P.tf_size = scene.quality.tf_table_size;
+  P.eye_termination = scene.quality.early_termination ? 0.99f : 2.0f;
+  P.light_termination = scene.quality.early_termination ? 0.01f : -1.0f;
+  return f;
+}
+
+}  // namespace dtvr

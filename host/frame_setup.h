@@ -1,0 +1,24 @@
+// What every brick of one frame shares: the camera, the global slice planes, the light
+// grid, and the FrameParams fields that do not depend on the brick (kernels/dtvr_shared.h).
+#pragma once
+#include "camera.h"
+#include "kernels/dtvr_shared.h"
+#include "scene.h"
+#include "slicing.h"
+#include "volume.h"
+
+namespace dtvr {
+
+struct FrameSetup {
+  const Scene* scene = nullptr;
+  CameraBasis camera;
+  Box volume_box;
+  SliceSetup slices;
+  LightGrid light;
+  FrameParams params{};  // brick fields left zero
+};
+
+// The scene must be resolved (resolve_scene) against the volume.
+FrameSetup make_frame_setup(const Scene& scene, const Volume& volume);
+
+}  // namespace dtvr

@@ -1,0 +1,39 @@
+// Rendering a scene: by half-angle slicing on OpenCL devices (the bricks of the scene's
+// distribution, in the paper's three passes) or by the reference integrator on the CPU.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "brick_renderer.h"
+#include "image.h"
+#include "scene.h"
+#include "volume.h"
+
+namespace dtvr {
+
+enum class Method { Slicing, Reference };
+Method parse_method(const std::string& name);  // "slicing" | "reference"
+
+struct RenderOptions {
+  Method method = Method::Slicing;
+  std::string devices;  // --device: index or name substring, comma-separated for several
+  BrickRendererOptions brick;
+  double reference_eye_step = 0, reference_light_step = 0;  // 0: the reference's defaults
+};
+
+struct RenderResult {
+  Image image;
+  nlohmann::json stats;  // what --stats writes
+};
+
+// The scene must be resolved against the volume (resolve_scene). Throws dtvr::Error.
+RenderResult render(const Scene& scene, const Volume& volume, const RenderOptions& options);
+
+// Front-to-back order of the bricks for the eye (pass 3's compositing order).
+std::vector<int> eye_order(const std::vector<Brick>& bricks, const FrameSetup& frame);
+// Composites framelet `f` behind what `image` holds ("under", premultiplied).
+void composite_under(Image& image, const Framelet& f);
+
+}  // namespace dtvr

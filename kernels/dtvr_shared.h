@@ -1,0 +1,80 @@
+/* dtvr_shared.h — plain-old-data structs shared by the host (C++) and the kernels
+ * (OpenCL C 1.2). Only 32-bit int and float members and fixed arrays of them, so the
+ * layout is the same on both sides; host/slice_params_test checks sizes and offsets.
+ *
+ * Coordinates (SPEC §1): world space, volume box centred on the origin. The continuous
+ * voxel coordinate of a world point p is u = p * to_voxel_scale + to_voxel_offset, voxel
+ * centres at integers, indices clamped to [0, vol_dims - 1]. A brick's buffer holds the
+ * voxels [buf_origin, buf_origin + buf_dims) of the whole volume (its own voxels plus the
+ * ghost layer trilinear sampling needs), x fastest.
+ */
+#ifndef DTVR_SHARED_H
+#define DTVR_SHARED_H
+
+#ifndef __OPENCL_VERSION__
+#include <cstdint>
+namespace dtvr {
+typedef int32_t dtvr_int;
+#else
+typedef int dtvr_int;
+#endif
+
+typedef struct {
+  /* Camera (SPEC §3). Perspective: ray origin `eye`, direction normalize(fwd + px*tan_x*right
+   * + py*tan_y*up). Orthographic: origin eye + px*tan_x*right + py*tan_y*up (tan_x, tan_y
+   * are then the half width and half height of the view), direction fwd. */
+  float eye[3];
+  float fwd[3];
+  float right[3];
+  float up[3];
+  float tan_x, tan_y;
+  dtvr_int perspective;
+  dtvr_int image_w, image_h;
+  /* The framelet: the image rectangle this brick's eye buffer holds. */
+  dtvr_int frame_x0, frame_y0, frame_w, frame_h;
+
+  /* Half-angle slicing: planes dot(slice_normal, p) = position, `slice_spacing` apart. */
+  float slice_normal[3];
+  float slice_spacing;
+
+  /* Light buffer: a grid over the light plane spanned by light_u, light_v (both orthogonal
+   * to the propagation direction light_dir = -light.direction). Texel (i, j) of the global
+   * grid is centred at light_u0 + (i + 0.5) * light_du along light_u (likewise v). This
+   * brick's buffer holds the texels [lrect_x0, +lrect_w) x [lrect_y0, +lrect_h). */
+  float light_dir[3];
+  float light_u[3];
+  float light_v[3];
+  float light_u0, light_v0, light_du, light_dv;
+  dtvr_int light_res_u, light_res_v;
+  dtvr_int lrect_x0, lrect_y0, lrect_w, lrect_h;
+  float light_color[3];
+  float ambient;
+  float light_step; /* distance along the light ray one slice stands for */
+
+  /* Brick: the world box whose samples belong to this brick. A face on the volume's max
+   * side is inside (SPEC §1: faces count as inside); a face shared with a neighbour
+   * belongs to the brick on its max side, so every sample has exactly one owner. */
+  float brick_lo[3];
+  float brick_hi[3];
+  dtvr_int hi_inclusive[3];
+  float to_voxel_scale[3];
+  float to_voxel_offset[3];
+  dtvr_int vol_dims[3];
+  dtvr_int buf_origin[3];
+  dtvr_int buf_dims[3];
+
+  /* Classification: x = clamp((value - value_lo) * value_scale, 0, 1) (SPEC §1), then the
+   * TF tables of tf_size entries at x = i / (tf_size - 1), linearly interpolated. */
+  float value_lo, value_scale;
+  dtvr_int tf_size;
+
+  /* Early termination (the paper's thresholds): eye pixels stop above eye_termination
+   * opacity, light texels below light_termination transmittance. Off: 2 and -1. */
+  float eye_termination, light_termination;
+  dtvr_int pad_[2];
+} FrameParams;
+
+#ifndef __OPENCL_VERSION__
+}  // namespace dtvr
+#endif
+#endif

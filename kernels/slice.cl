@@ -1,0 +1,132 @@
+/* slice.cl — the two per-slice kernels of half-angle slicing (Kniss et al. 2002; the
+ * paper's §3 and Listings 2 and 4), run once per slice, in slice order, on one brick:
+ *
+ *   eye_slice:   composites the slice into the eye buffer (the framelet), each sample lit
+ *                by the light buffer's transmittance read bilinearly at its light-space
+ *                position (the buffer holds the attenuation of all earlier slices);
+ *   light_slice: attenuates the light buffer by the slice, in place (each texel reads and
+ *                writes only itself, and runs after eye_slice of the same slice).
+ *
+ * Buffers (structure of arrays, see ../shared/POCL.md): the eye buffer is four float
+ * planes R, G, B, A of frame_w x frame_h (premultiplied); the light buffer is one float
+ * plane of lrect_w x lrect_h transmittance values; the TF is four float tables sigma, r,
+ * g, b. Slices are processed in increasing dot(slice_normal, p): an eye ray whose
+ * direction has a positive component along the normal meets its samples front to back
+ * and composites "under", one with a negative component meets them back to front and
+ * composites "over". Both orders are exact for premultiplied colour, so every ray of a
+ * perspective view is consistent even where rays cross the planes in opposite directions.
+ *
+ * Defines: VOXEL_T (uchar, ushort, float); COUNT_SAMPLES (0/1) adds one to a per-pixel
+ * (per-texel) counter for every sample taken, for --stats.
+ */
+#include "sampling.h"
+
+#ifndef COUNT_SAMPLES
+#define COUNT_SAMPLES 0
+#endif
+
+__kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* vol,
+                        __global const float* tf_sigma, __global const float* tf_r,
+                        __global const float* tf_g, __global const float* tf_b,
+                        __global const float* light, __global float* eye_r,
+                        __global float* eye_g, __global float* eye_b, __global float* eye_a,
+                        __global int* counts) {
+  const int lx = get_global_id(0), ly = get_global_id(1);
+  if (lx >= P.frame_w || ly >= P.frame_h) return;
+  const float px = 2.0f * ((float)(lx + P.frame_x0) + 0.5f) / (float)P.image_w - 1.0f;
+  const float py = 1.0f - 2.0f * ((float)(ly + P.frame_y0) + 0.5f) / (float)P.image_h;
+
+  /* The eye ray of SPEC §3. */
+  float ox = P.eye[0], oy = P.eye[1], oz = P.eye[2];
+  float dx = P.fwd[0], dy = P.fwd[1], dz = P.fwd[2];
+  const float sx = px * P.tan_x, sy = py * P.tan_y;
+  if (P.perspective) {
+    dx += sx * P.right[0] + sy * P.up[0];
+    dy += sx * P.right[1] + sy * P.up[1];
+    dz += sx * P.right[2] + sy * P.up[2];
+    const float inv = rsqrt(dx * dx + dy * dy + dz * dz);
+    dx *= inv;
+    dy *= inv;
+    dz *= inv;
+  } else {
+    ox += sx * P.right[0] + sy * P.up[0];
+    oy += sx * P.right[1] + sy * P.up[1];
+    oz += sx * P.right[2] + sy * P.up[2];
+  }
+
+  /* Where the ray meets this slice's plane. */
+  const float dn = dx * P.slice_normal[0] + dy * P.slice_normal[1] + dz * P.slice_normal[2];
+  const float on = ox * P.slice_normal[0] + oy * P.slice_normal[1] + oz * P.slice_normal[2];
+  if (fabs(dn) < 1e-7f) return;
+  const float t = (position - on) / dn;
+  if (t < 0.0f) return; /* behind the eye (SPEC §3) */
+  const float x = ox + t * dx, y = oy + t * dy, z = oz + t * dz;
+  if (!brick_owns(&P, x, y, z)) return;
+
+  const int idx = ly * P.frame_w + lx;
+  const int front_to_back = dn > 0.0f;
+  const float acc_a = eye_a[idx];
+  if (front_to_back && acc_a > P.eye_termination) return;
+
+  int ti;
+  float tw;
+  tf_position(&P, sample_volume(&P, vol, x, y, z), &ti, &tw);
+  const float sigma = tf_lookup(tf_sigma, ti, tw);
+  /* The sample stands for the ray length between neighbouring planes (SPEC §2's
+   * opacity correction, written with the extinction coefficient). */
+  const float alpha = 1.0f - exp(-sigma * P.slice_spacing / fabs(dn));
+#if COUNT_SAMPLES
+  counts[idx] += 1;
+#endif
+  if (alpha <= 0.0f) return;
+  const float lit = P.ambient + (1.0f - P.ambient) * light_lookup(&P, light, x, y, z);
+  const float cr = alpha * tf_lookup(tf_r, ti, tw) * P.light_color[0] * lit;
+  const float cg = alpha * tf_lookup(tf_g, ti, tw) * P.light_color[1] * lit;
+  const float cb = alpha * tf_lookup(tf_b, ti, tw) * P.light_color[2] * lit;
+  if (front_to_back) {
+    const float rest = 1.0f - acc_a;
+    eye_r[idx] += rest * cr;
+    eye_g[idx] += rest * cg;
+    eye_b[idx] += rest * cb;
+    eye_a[idx] = acc_a + rest * alpha;
+  } else {
+    const float keep = 1.0f - alpha;
+    eye_r[idx] = cr + keep * eye_r[idx];
+    eye_g[idx] = cg + keep * eye_g[idx];
+    eye_b[idx] = cb + keep * eye_b[idx];
+    eye_a[idx] = alpha + keep * acc_a;
+  }
+}
+
+__kernel void light_slice(FrameParams P, float position, __global const VOXEL_T* vol,
+                          __global const float* tf_sigma, __global float* light,
+                          __global int* counts) {
+  const int li = get_global_id(0), lj = get_global_id(1);
+  if (li >= P.lrect_w || lj >= P.lrect_h) return;
+  const int idx = lj * P.lrect_w + li;
+  const float trans = light[idx];
+  if (trans < P.light_termination) return;
+
+  /* The light ray through this texel's centre, and where it meets the slice's plane. */
+  const float a = P.light_u0 + ((float)(li + P.lrect_x0) + 0.5f) * P.light_du;
+  const float b = P.light_v0 + ((float)(lj + P.lrect_y0) + 0.5f) * P.light_dv;
+  const float qx = a * P.light_u[0] + b * P.light_v[0];
+  const float qy = a * P.light_u[1] + b * P.light_v[1];
+  const float qz = a * P.light_u[2] + b * P.light_v[2];
+  const float qn = qx * P.slice_normal[0] + qy * P.slice_normal[1] + qz * P.slice_normal[2];
+  const float ln = P.light_dir[0] * P.slice_normal[0] + P.light_dir[1] * P.slice_normal[1] +
+                   P.light_dir[2] * P.slice_normal[2];
+  const float lambda = (position - qn) / ln;
+  const float x = qx + lambda * P.light_dir[0];
+  const float y = qy + lambda * P.light_dir[1];
+  const float z = qz + lambda * P.light_dir[2];
+  if (!brick_owns(&P, x, y, z)) return;
+
+  int ti;
+  float tw;
+  tf_position(&P, sample_volume(&P, vol, x, y, z), &ti, &tw);
+#if COUNT_SAMPLES
+  counts[idx] += 1;
+#endif
+  light[idx] = trans * exp(-tf_lookup(tf_sigma, ti, tw) * P.light_step);
+}

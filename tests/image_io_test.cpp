@@ -1,0 +1,213 @@
+// Tests of image output (SPEC §5): exact float EXR round trips, PNG compositing over the
+// background with the sRGB curve, and atomic writes that leave no partial or temporary
+// file behind on success or failure.
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <png.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "host/error.h"
+#include "host/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A temporary folder removed at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    static int counter = 0;
+    path = fs::temp_directory_path() /
+           ("dtvr_image_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+  // Names of everything in the folder, to check that no temporary is left.
+  std::set<std::string> listing() const {
+    std::set<std::string> names;
+    for (const auto& entry : fs::recursive_directory_iterator(path))
+      names.insert(fs::relative(entry.path(), path).string());
+    return names;
+  }
+};
+
+struct Png {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgba;
+  const unsigned char* pixel(int x, int y) const { return &rgba[(size_t(y) * width + x) * 4]; }
+};
+
+// Reads a PNG back as 8-bit RGBA with libpng's simplified API (no conversion of values).
+Png read_png(const std::string& path) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()));
+  image.format = PNG_FORMAT_RGBA;
+  Png png;
+  png.width = int(image.width);
+  png.height = int(image.height);
+  png.rgba.resize(PNG_IMAGE_SIZE(image));
+  REQUIRE(png_image_finish_read(&image, nullptr, png.rgba.data(), 0, nullptr));
+  return png;
+}
+
+void set_pixel(dtvr::Image& image, int x, int y, float r, float g, float b, float a) {
+  float* p = image.pixel(x, y);
+  p[0] = r, p[1] = g, p[2] = b, p[3] = a;
+}
+
+}  // namespace
+
+TEST_CASE("EXR round-trips float RGBA exactly", "[image]") {
+  TempDir dir;
+  dtvr::Image image(5, 3);
+  for (size_t i = 0; i < image.rgba.size(); ++i)
+    image.rgba[i] = float(i) * 0.123456789f - 3.5f + (i % 7 == 0 ? 1e-30f : 0.0f);
+  set_pixel(image, 4, 2, 1234.5678f, -0.0f, 1e20f, 0.999999f);
+  const std::string path = dir.file("out.exr");
+  dtvr::write_exr(image, path);
+
+  const dtvr::Image back = dtvr::read_exr(path);
+  REQUIRE(back.width == 5);
+  REQUIRE(back.height == 3);
+  REQUIRE(back.rgba.size() == image.rgba.size());
+  CHECK(std::memcmp(back.rgba.data(), image.rgba.data(), image.rgba.size() * sizeof(float)) == 0);
+  CHECK(dir.listing() == std::set<std::string>{"out.exr"});
+}
+
+TEST_CASE("read_exr rejects missing files and missing channels", "[image]") {
+  TempDir dir;
+  const std::string missing = dir.file("missing.exr");
+  CHECK_THROWS_WITH(dtvr::read_exr(missing), Catch::StartsWith(missing + ": cannot read EXR"));
+
+  // An RGB file without alpha, written directly with OpenEXR.
+  const std::string rgb = dir.file("rgb.exr");
+  std::vector<float> pixels(2 * 2 * 3, 0.5f);
+  Imf::Header header(2, 2);
+  Imf::FrameBuffer frame;
+  const char* names[3] = {"R", "G", "B"};
+  for (int c = 0; c < 3; ++c) {
+    header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+    frame.insert(names[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data() + c),
+                                      3 * sizeof(float), 6 * sizeof(float)));
+  }
+  {
+    Imf::OutputFile out(rgb.c_str(), header);
+    out.setFrameBuffer(frame);
+    out.writePixels(2);
+  }
+  CHECK_THROWS_WITH(dtvr::read_exr(rgb), Catch::StartsWith(rgb + ": cannot read EXR") &&
+                                             Catch::Contains("missing channel A"));
+}
+
+TEST_CASE("PNG composites over the background and encodes sRGB", "[image]") {
+  TempDir dir;
+  dtvr::Image image(3, 2);
+  set_pixel(image, 0, 0, 0.2f, 0.1f, 0.0f, 0.5f);    // premultiplied, half covered
+  set_pixel(image, 1, 0, 0.002f, 0.0f, 1.0f, 1.0f);  // linear segment of the curve
+  set_pixel(image, 0, 1, 2.0f, 2.0f, 2.0f, 1.0f);    // clamped; row 1 is the second row
+  // Pixel (2, 0) stays transparent: the background shows.
+  const glm::dvec4 background(0.4, 0.2, 0.6, 1.0);
+  const std::string path = dir.file("out.png");
+  dtvr::write_png(image, background, path);
+
+  const Png png = read_png(path);
+  REQUIRE(png.width == 3);
+  REQUIRE(png.height == 2);
+  // rgb = C + (1 - A) * bg = (0.4, 0.2, 0.3) -> sRGB 170, 124, 149.
+  const unsigned char* p = png.pixel(0, 0);
+  CHECK(int(p[0]) == 170);
+  CHECK(int(p[1]) == 124);
+  CHECK(int(p[2]) == 149);
+  CHECK(int(p[3]) == 255);
+  p = png.pixel(1, 0);
+  CHECK(int(p[0]) == 7);  // 12.92 * 0.002 * 255 = 6.59
+  CHECK(int(p[1]) == 0);
+  CHECK(int(p[2]) == 255);
+  p = png.pixel(2, 0);
+  CHECK(int(p[0]) == 170);
+  CHECK(int(p[1]) == 124);
+  p = png.pixel(0, 1);
+  CHECK(int(p[0]) == 255);
+  CHECK(int(p[3]) == 255);
+  CHECK(dir.listing() == std::set<std::string>{"out.png"});
+}
+
+TEST_CASE("PNG over a transparent background keeps coverage in alpha", "[image]") {
+  TempDir dir;
+  dtvr::Image image(1, 1);
+  set_pixel(image, 0, 0, 0.3f, 0.0f, 0.0f, 0.6f);  // straight colour 0.5 at 60% coverage
+  const std::string path = dir.file("clear.png");
+  dtvr::write_png(image, glm::dvec4(0.0), path);
+  const Png png = read_png(path);
+  CHECK(int(png.pixel(0, 0)[0]) == 188);  // sRGB(0.5) * 255 = 187.5
+  CHECK(int(png.pixel(0, 0)[3]) == 153);  // 0.6 * 255
+}
+
+TEST_CASE("write_image picks the format by extension", "[image]") {
+  TempDir dir;
+  dtvr::Image image(2, 2);
+  set_pixel(image, 1, 1, 0.25f, 0.5f, 0.75f, 1.0f);
+  dtvr::write_image(image, glm::dvec4(0, 0, 0, 1), dir.file("a.EXR"));
+  CHECK(dtvr::read_exr(dir.file("a.EXR")).pixel(1, 1)[1] == 0.5f);
+  dtvr::write_image(image, glm::dvec4(0, 0, 0, 1), dir.file("b.Png"));
+  CHECK(read_png(dir.file("b.Png")).width == 2);
+
+  const std::string jpg = dir.file("c.jpg");
+  CHECK_THROWS_WITH(dtvr::write_image(image, glm::dvec4(0), jpg),
+                    jpg + ": unsupported image extension (use .exr or .png)");
+  CHECK(dir.listing() == std::set<std::string>{"a.EXR", "b.Png"});
+}
+
+TEST_CASE("failed writes throw and leave no file behind", "[image]") {
+  TempDir dir;
+  dtvr::Image image(2, 2);
+  for (const std::string name : {"out.exr", "out.png"}) {
+    INFO(name);
+    // A folder that does not exist: the temporary cannot even be created.
+    const std::string nowhere = dir.file("no_such_folder/" + name);
+    CHECK_THROWS_WITH(dtvr::write_image(image, glm::dvec4(0), nowhere),
+                      Catch::StartsWith(nowhere + ": cannot write "));
+    CHECK_FALSE(fs::exists(nowhere));
+
+    // A folder in the way of the target: the temporary is written, the rename fails,
+    // and the temporary must be removed.
+    const std::string blocked = dir.file("blocked_" + name);
+    fs::create_directory(blocked);
+    CHECK_THROWS_WITH(dtvr::write_image(image, glm::dvec4(0), blocked),
+                      Catch::StartsWith(blocked + ": cannot write "));
+    CHECK(fs::is_directory(blocked));
+
+    // An empty image is refused before anything is written.
+    const std::string empty = dir.file("empty_" + name);
+    CHECK_THROWS_AS(dtvr::write_image(dtvr::Image(), glm::dvec4(0), empty), dtvr::Error);
+    CHECK_FALSE(fs::exists(empty));
+  }
+  CHECK(dir.listing() == std::set<std::string>{"blocked_out.exr", "blocked_out.png"});
+}
+
+TEST_CASE("a successful write replaces an existing file", "[image]") {
+  TempDir dir;
+  const std::string path = dir.file("again.exr");
+  dtvr::Image first(1, 1), second(1, 1);
+  set_pixel(second, 0, 0, 1, 2, 3, 1);
+  dtvr::write_exr(first, path);
+  dtvr::write_exr(second, path);
+  CHECK(dtvr::read_exr(path).pixel(0, 0)[2] == 3.0f);
+  CHECK(dir.listing() == std::set<std::string>{"again.exr"});
+}
