@@ -50,6 +50,7 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   put(P.light_color, scene.light.color);
   P.ambient = float(scene.light.ambient);
   P.light_step = float(f.slices.light_step());
+  P.light_half_step = scene.quality.light_midpoint ? 0.5f * P.light_step : 0.0f;
   for (int a = 0; a < 3; ++a) {
     P.to_voxel_scale[a] = float(1.0 / volume.spacing[a]);
     P.to_voxel_offset[a] = float(volume.dims[a] * 0.5 - 0.5);

@@ -50,6 +50,9 @@ struct Quality {
   int light_resolution = 512;
   bool early_termination = true;
   int tf_table_size = 4096;  // entries of the device's transfer-function table
+  // Light each sample through half of its own slab (midpoint rule) rather than with the
+  // light of the previous slice: removes the one-slice lag of SPEC §2 at first order.
+  bool light_midpoint = true;
 };
 
 struct Distribution {

@@ -50,6 +50,7 @@ typedef struct {
   float light_color[3];
   float ambient;
   float light_step; /* distance along the light ray one slice stands for */
+  float light_half_step; /* light_step / 2 with the midpoint light correction, else 0 */
 
   /* Brick: the world box whose samples belong to this brick. A face on the volume's max
    * side is inside (SPEC §1: faces count as inside); a face shared with a neighbour
@@ -71,7 +72,7 @@ typedef struct {
   /* Early termination (the paper's thresholds): eye pixels stop above eye_termination
    * opacity, light texels below light_termination transmittance. Off: 2 and -1. */
   float eye_termination, light_termination;
-  dtvr_int pad_[2];
+  dtvr_int pad_[1];
 } FrameParams;
 
 #ifndef __OPENCL_VERSION__

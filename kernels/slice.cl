@@ -79,7 +79,11 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
   counts[idx] += 1;
 #endif
   if (alpha <= 0.0f) return;
-  const float lit = P.ambient + (1.0f - P.ambient) * light_lookup(&P, light, x, y, z);
+  /* The light buffer holds the transmittance up to the near face of this slice's slab;
+   * the sample sits at the slab's middle, so the light also crosses half of the slab's
+   * own medium (the midpoint rule; without it the light lags half a slice). */
+  const float through = light_lookup(&P, light, x, y, z) * exp(-sigma * P.light_half_step);
+  const float lit = P.ambient + (1.0f - P.ambient) * through;
   const float cr = alpha * tf_lookup(tf_r, ti, tw) * P.light_color[0] * lit;
   const float cg = alpha * tf_lookup(tf_g, ti, tw) * P.light_color[1] * lit;
   const float cb = alpha * tf_lookup(tf_b, ti, tw) * P.light_color[2] * lit;

@@ -1,0 +1,117 @@
+// Device tests of the half-angle slicer against closed forms and against the reference
+// integrator (SPEC §2): convergence as slices get finer and the light buffer sharper.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "test_scenes.h"
+
+using namespace dtvr;
+using namespace dtvr::testing;
+
+namespace {
+
+Volume constant_volume(int n, float value) {
+  Volume v;
+  v.dims = {n, n, n};
+  v.type = VoxelType::Float32;
+  v.bytes.resize(v.voxel_count() * 4);
+  for (size_t i = 0; i < v.voxel_count(); ++i) std::memcpy(&v.bytes[i * 4], &value, 4);
+  v.range_lo = 0;
+  v.range_hi = 1;
+  return v;
+}
+
+Volume blob_volume(int n) {
+  Volume v = make_procedural("blobs", {n, n, n});
+  v.min_max(v.range_lo, v.range_hi);
+  return v;
+}
+
+// The homogeneous box, orthographic view along +y, light from +z (SPEC §2 in closed form).
+struct BoxCase {
+  Volume volume = constant_volume(16, 1.0f);
+  Scene scene;
+  double sigma = 0;
+  glm::dvec3 rgb{1.0, 0.5, 0.25};
+  BoxCase(double ambient, double a) {
+    scene = make_scene(volume, {0, 1, 0}, {0, 0, 1}, 32, 32);
+    scene.camera.up = {0, 0, 1};
+    scene.camera.eye = {0, -50, 0};
+    scene.camera.height = 24;
+    scene.transfer_function.points = {{0, rgb.r, rgb.g, rgb.b, a}, {1, rgb.r, rgb.g, rgb.b, a}};
+    scene.transfer_function.reference_distance = 1;
+    scene.light.ambient = ambient;
+    sigma = -std::log(1 - a);
+  }
+  // Pixel (x, y) of the analytic image, or 0 outside the box.
+  glm::dvec4 analytic(int x, int y) const {
+    const double wx = ((x + 0.5) / 32 * 2 - 1) * 12, wz = (1 - (y + 0.5) / 32 * 2) * 12;
+    if (std::abs(wx) > 8 || std::abs(wz) > 8) return glm::dvec4(0);
+    const double a = 1 - std::exp(-sigma * 16);
+    const double t = std::exp(-sigma * (8 - wz));
+    const double e = scene.light.ambient + (1 - scene.light.ambient) * t;
+    return glm::dvec4(rgb * e * a, a);
+  }
+};
+
+double max_error_vs_analytic(const BoxCase& c, const Image& img) {
+  double worst = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const glm::dvec4 want = c.analytic(x, y);
+      for (int ch = 0; ch < 4; ++ch) worst = std::max(worst, std::abs(img.pixel(x, y)[ch] - want[ch]));
+    }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("slicer: homogeneous box matches the closed form and converges", "[device][closed-form]") {
+  BoxCase c(0.0, 0.1);
+  const double coarse = max_error_vs_analytic(c, render_slicing(c.scene, c.volume, 0.5, 64));
+  const double fine = max_error_vs_analytic(c, render_slicing(c.scene, c.volume, 0.125, 256));
+  WARN("homogeneous box max error: spacing 0.5 / light 64: " << coarse << ", 0.125 / 256: " << fine);
+  CHECK(fine < 0.01);
+  CHECK(fine < 0.5 * coarse);
+}
+
+TEST_CASE("slicer: ambient 1 gives no shadow", "[device][closed-form]") {
+  BoxCase c(1.0, 0.1);
+  const Image img = render_slicing(c.scene, c.volume, 0.25, 64);
+  const double err = max_error_vs_analytic(c, img);
+  WARN("ambient 1 max error " << err);
+  CHECK(err < 0.01);
+  // Near the box's bottom face the ambient-0 image is deep in shadow; ambient 1 is not.
+  BoxCase dark(0.0, 0.1);
+  const Image shadowed = render_slicing(dark.scene, dark.volume, 0.25, 64);
+  CHECK(img.pixel(16, 25)[0] > 10 * shadowed.pixel(16, 25)[0]);
+}
+
+TEST_CASE("slicer: a zero-opacity transfer function gives an empty image", "[device][closed-form]") {
+  BoxCase c(0.0, 0.0);
+  const Image img = render_slicing(c.scene, c.volume, 0.5, 64);
+  for (float v : img.rgba) REQUIRE(v == 0.0f);
+}
+
+TEST_CASE("slicer: converges to the reference integral in every view/light configuration",
+          "[device][convergence]") {
+  const Volume volume = blob_volume(20);
+  ReferenceOptions ro;
+  ro.eye_step = 0.1;
+  ro.light_step = 0.1;
+  for (const ViewLight& vl : view_light_cases()) {
+    SECTION(vl.name) {
+      const Scene scene = make_case_scene(volume, vl, 40, 40);
+      const Image ref = render_reference(scene, volume, ro);
+      const double e1 = image_difference(render_slicing(scene, volume, 1.0, 32), ref).rms;
+      const double e2 = image_difference(render_slicing(scene, volume, 0.5, 64), ref).rms;
+      const double e3 = image_difference(render_slicing(scene, volume, 0.25, 128), ref).rms;
+      WARN(vl.name << ": RMS error at spacing 1/0.5/0.25, light 32/64/128: " << e1 << " " << e2 << " " << e3);
+      // Measured: ratios 0.35-0.5, e3 1.3e-4 to 2.8e-4 (reference error ~1e-5).
+      CHECK(e2 < 0.7 * e1);
+      CHECK(e3 < 0.7 * e2);
+      CHECK(e3 < 6e-4);
+    }
+  }
+}
