@@ -85,7 +85,7 @@ TEST_CASE("slicer: ambient 1 gives no shadow", "[device][closed-form]") {
   // Near the box's bottom face the ambient-0 image is deep in shadow; ambient 1 is not.
   BoxCase dark(0.0, 0.1);
   const Image shadowed = render_slicing(dark.scene, dark.volume, 0.25, 64);
-  CHECK(img.pixel(16, 25)[0] > 10 * shadowed.pixel(16, 25)[0]);
+  CHECK(img.pixel(16, 25)[0] > 3 * shadowed.pixel(16, 25)[0]);  // exp(-0.105 * 15.1) = 0.2
 }
 
 TEST_CASE("slicer: a zero-opacity transfer function gives an empty image", "[device][closed-form]") {
