@@ -330,18 +330,20 @@ TEST_CASE("default_scene is the perspective head phantom at 512x512", "[scene]")
   REQUIRE(s.volume.dims);
   CHECK(*s.volume.dims == glm::ivec3(128));
   CHECK(s.camera.projection == dtvr::Projection::Perspective);
-  CHECK(s.camera.fov_y_deg == 30);
+  CHECK(s.camera.fov_y_deg == 22);
   CHECK(s.image.width == 512);
   CHECK(s.image.height == 512);
   CHECK(glm::length(s.light.direction) == Approx(1.0));
-  CHECK(s.light.ambient == 0.15);
+  CHECK(s.light.ambient == 0.08);
   CHECK(s.quality.slice_spacing <= 0.0);
-  // Air is transparent, bone more opaque than soft tissue.
+  // Air is transparent, brain (x 0.31) translucent, the inner features (x 0.41-0.47)
+  // more opaque so they cast shadows into it, the skull (x 0.98) a faint shell.
   const auto& tf = s.transfer_function;
   CHECK(tf.evaluate(0.05).a == 0.0);
-  CHECK(tf.evaluate(0.35).a > 0.0);
-  CHECK(tf.evaluate(0.35).a < 0.1);
-  CHECK(tf.evaluate(0.95).a > 0.2);
+  CHECK(tf.evaluate(0.32).a > 0.0);
+  CHECK(tf.evaluate(0.32).a < 0.02);
+  CHECK(tf.evaluate(0.44).a > 3 * tf.evaluate(0.32).a);
+  CHECK(tf.evaluate(0.98).a > 0.0);
 }
 
 TEST_CASE("resolve_scene fills volume-dependent defaults", "[scene]") {
