@@ -1,0 +1,182 @@
+// Pure-math tests of the half-angle slicing geometry (host/slicing.h) and the brick
+// partition and ordering arithmetic (host/brick.h): no OpenCL device, no MPI.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "brick.h"
+#include "error.h"
+#include "kernels/dtvr_shared.h"
+#include "slicing.h"
+
+using namespace dtvr;
+
+namespace {
+const Box kBox{{-10, -6, -4}, {10, 6, 4}};
+
+std::vector<glm::dvec3> octant_directions() {
+  std::vector<glm::dvec3> out;
+  for (int i = 0; i < 8; ++i)
+    out.push_back(glm::normalize(glm::dvec3(i & 1 ? 1 : -1, i & 2 ? 0.7 : -0.7, i & 4 ? 0.4 : -0.4)));
+  for (int a = 0; a < 3; ++a)
+    for (int s : {-1, 1}) {
+      glm::dvec3 d(0);
+      d[a] = s;
+      out.push_back(d);
+    }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("half vector and slice order for every view/light octant", "[math][slicing]") {
+  for (const glm::dvec3& view : octant_directions())
+    for (const glm::dvec3& light : octant_directions()) {
+      const SliceSetup s = make_slice_setup(view, light, kBox, 0.5);
+      const glm::dvec3 p = -light;  // light travels away from the light
+      INFO("view " << view.x << "," << view.y << "," << view.z << " light " << light.x << ","
+                   << light.y << "," << light.z);
+      REQUIRE(glm::length(s.normal) == Approx(1.0));
+      CHECK(s.front_to_back == (glm::dot(view, p) >= 0));
+      // The normal bisects the light's travel direction and the eye direction (front to
+      // back) or its reverse (back to front).
+      const glm::dvec3 e = s.front_to_back ? view : -view;
+      CHECK(glm::dot(s.normal, e) == Approx(glm::dot(s.normal, p)).margin(1e-12));
+      // Slices follow the light, and the eye front to back or back to front as chosen;
+      // neither step is ever longer than spacing * sqrt(2).
+      CHECK(glm::dot(s.normal, p) >= std::sqrt(0.5) - 1e-12);
+      CHECK(glm::dot(s.normal, e) >= std::sqrt(0.5) - 1e-12);
+      CHECK(s.light_step() <= 0.5 * std::sqrt(2.0) + 1e-12);
+      // The planes cover the box at the exact spacing.
+      double lo = 1e300, hi = -1e300;
+      for (const glm::dvec3& c : box_corners(kBox)) {
+        lo = std::min(lo, glm::dot(s.normal, c));
+        hi = std::max(hi, glm::dot(s.normal, c));
+      }
+      CHECK(s.position(0) - lo <= 0.5 + 1e-9);
+      CHECK(hi - s.position(s.count - 1) <= 0.5 + 1e-9);
+      CHECK(s.position(0) >= lo - 1e-9);
+      CHECK(s.position(s.count - 1) <= hi + 1e-9);
+    }
+}
+
+TEST_CASE("light at 89 and 91 degrees to the view switch the compositing order", "[math][slicing]") {
+  const glm::dvec3 view(0, 1, 0);
+  auto light_at = [](double deg) {
+    const double t = deg * M_PI / 180;
+    return glm::dvec3(0, std::cos(t), std::sin(t));  // angle to the view direction
+  };
+  // Light direction points to the light: at 89 deg it is slightly in front (behind the
+  // volume as seen by the eye), so light travels towards the eye: back to front.
+  CHECK_FALSE(make_slice_setup(view, light_at(89), kBox, 1).front_to_back);
+  CHECK(make_slice_setup(view, light_at(91), kBox, 1).front_to_back);
+}
+
+TEST_CASE("slice polygons lie on their plane inside the box; ranges of sub-boxes", "[math][slicing]") {
+  const SliceSetup s = make_slice_setup({0.3, 1, -0.2}, {0.5, -0.2, 0.8}, kBox, 0.7);
+  int k0, k1;
+  slice_range(s, kBox, k0, k1);
+  CHECK(k0 == 0);
+  CHECK(k1 == s.count - 1);
+  for (int k = 0; k < s.count; ++k) {
+    const auto poly = slice_polygon(s.normal, s.position(k), kBox);
+    CHECK(poly.size() >= 3);
+    CHECK(poly.size() <= 12);
+    for (const glm::dvec3& q : poly) {
+      CHECK(glm::dot(q, s.normal) == Approx(s.position(k)).margin(1e-9));
+      for (int a = 0; a < 3; ++a) CHECK((q[a] >= kBox.lo[a] - 1e-9 && q[a] <= kBox.hi[a] + 1e-9));
+    }
+  }
+  const Box sub{{0, -6, -4}, {10, 0, 4}};
+  slice_range(s, sub, k0, k1);
+  for (int k = 0; k < s.count; ++k)
+    CHECK(slice_polygon(s.normal, s.position(k), sub).empty() == (k < k0 || k > k1));
+}
+
+TEST_CASE("the light grid covers the box's projection along the light", "[math][slicing]") {
+  for (const glm::dvec3& light : octant_directions()) {
+    const LightGrid g = make_light_grid(-light, kBox, 64);
+    CHECK(std::abs(glm::dot(g.u, light)) < 1e-12);
+    CHECK(std::abs(glm::dot(g.v, light)) < 1e-12);
+    CHECK(std::abs(glm::dot(g.u, g.v)) < 1e-12);
+    for (const glm::dvec3& c : box_corners(kBox)) {
+      const double u = (glm::dot(c, g.u) - g.u0) / g.du, v = (glm::dot(c, g.v) - g.v0) / g.dv;
+      CHECK((u >= -1e-9 && u <= 64 + 1e-9 && v >= -1e-9 && v <= 64 + 1e-9));
+    }
+    const Rect r = light_rect(g, box_corners(kBox));
+    CHECK((r.x0 == 0 && r.y0 == 0 && r.w == 64 && r.h == 64));
+  }
+}
+
+TEST_CASE("bricks partition the volume with sizes within one voxel and one ghost layer", "[math][bricks]") {
+  Volume v;
+  v.dims = {17, 10, 5};
+  v.spacing = {1, 2, 0.5};
+  for (const glm::ivec3 counts : {glm::ivec3(1, 1, 1), glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 1),
+                                  glm::ivec3(2, 2, 1), glm::ivec3(2, 2, 2), glm::ivec3(5, 1, 1),
+                                  glm::ivec3(17, 10, 5)}) {
+    const std::vector<Brick> bricks = make_bricks(v, counts);
+    REQUIRE(bricks.size() == size_t(counts.x * counts.y * counts.z));
+    std::vector<int> owner(v.voxel_count(), 0);
+    for (const Brick& b : bricks) {
+      for (int a = 0; a < 3; ++a) {
+        const int size = b.voxel_hi[a] - b.voxel_lo[a];
+        CHECK(size >= v.dims[a] / counts[a]);
+        CHECK(size <= v.dims[a] / counts[a] + 1);
+        CHECK(b.buf_origin[a] == std::max(0, b.voxel_lo[a] - 1));
+        CHECK(b.buf_origin[a] + b.buf_dims[a] == std::min(v.dims[a], b.voxel_hi[a] + 1));
+        CHECK(b.box.lo[a] == Approx(b.voxel_lo[a] * v.spacing[a] - v.dims[a] * v.spacing[a] / 2));
+        CHECK(b.hi_inclusive[a] == (b.voxel_hi[a] == v.dims[a]));
+      }
+      for (int k = b.voxel_lo.z; k < b.voxel_hi.z; ++k)
+        for (int j = b.voxel_lo.y; j < b.voxel_hi.y; ++j)
+          for (int i = b.voxel_lo.x; i < b.voxel_hi.x; ++i) ++owner[(size_t(k) * 10 + j) * 17 + i];
+    }
+    CHECK(std::all_of(owner.begin(), owner.end(), [](int n) { return n == 1; }));
+  }
+  CHECK_THROWS_AS(make_bricks(v, {1, 1, 6}), Error);
+  CHECK_THROWS_AS(make_bricks(v, {0, 1, 1}), Error);
+}
+
+// Marches rays through a brick grid and checks that the order in which each ray meets
+// the bricks agrees with the visibility key (eye) and with precedes_along (light).
+TEST_CASE("brick visibility order agrees with the order rays cross them", "[math][bricks]") {
+  Volume v;
+  v.dims = {12, 9, 7};
+  const std::vector<Brick> bricks = make_bricks(v, {3, 3, 2});
+  auto brick_at = [&](const glm::dvec3& p) {
+    for (const Brick& b : bricks)
+      if (glm::all(glm::greaterThanEqual(p, b.box.lo)) && glm::all(glm::lessThan(p, b.box.hi))) return b.id;
+    return -1;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const glm::dvec3 eye = glm::dvec3(u(rng), u(rng), u(rng)) * 20.0;
+    const glm::dvec3 target = glm::dvec3(u(rng) * 6, u(rng) * 4.5, u(rng) * 3.5);  // inside
+    const glm::dvec3 dir = glm::normalize(target - eye);
+    int last = -1;
+    for (double t = 0; t < 60; t += 0.01) {
+      const int id = brick_at(eye + t * dir);
+      if (id < 0 || id == last) continue;
+      if (last >= 0) {
+        CHECK(visibility_key(bricks[last], eye) <= visibility_key(bricks[id], eye) + 1e-9);
+        CHECK(precedes_along(bricks[last], bricks[id], dir));
+        CHECK_FALSE(precedes_along(bricks[id], bricks[last], dir));
+        ++checked;
+      }
+      last = id;
+    }
+  }
+  CHECK(checked > 300);
+}
+
+TEST_CASE("FrameParams has the same layout as the kernels assume", "[math]") {
+  // Only 4-byte members: the OpenCL struct has no padding either, so sizes match.
+  CHECK(sizeof(FrameParams) % 4 == 0);
+  CHECK(offsetof(FrameParams, eye) == 0);
+  CHECK(offsetof(FrameParams, fwd) == 12);
+  CHECK(sizeof(FrameParams) == 4 * (offsetof(FrameParams, pad_) / 4 + 1));
+}
