@@ -30,6 +30,13 @@ std::string Communicator::timeout_message(int src, int tag) const {
   return s.str();
 }
 
+std::string Communicator::barrier_timeout_message() const {
+  std::ostringstream s;
+  s << "rank " << rank() << ": barrier not reached by every rank within " << timeout_seconds_
+    << " s";
+  return s.str();
+}
+
 void Communicator::check_peer(int peer, const char* what) const {
   if (peer < 0 || peer >= size())
     throw Error("rank " + std::to_string(rank()) + ": " + what + " rank " + std::to_string(peer) +

@@ -48,6 +48,8 @@ class Communicator {
   // The message of a timed-out recv, the same for every implementation:
   // "rank R: no message from rank S (tag T) within N s".
   std::string timeout_message(int src, int tag) const;
+  // "rank R: barrier not reached by every rank within N s".
+  std::string barrier_timeout_message() const;
   // Throws dtvr::Error unless 0 <= peer < size().
   void check_peer(int peer, const char* what) const;
 

@@ -80,8 +80,7 @@ class LocalCommunicator : public Communicator {
     throw_if_aborted();
     if (!done) {
       --state_->barrier_count;  // leave, so a later barrier still counts correctly
-      throw Error("rank " + std::to_string(rank_) + ": barrier not reached by every rank within " +
-                  std::to_string(timeout_seconds()) + " s");
+      throw Error(barrier_timeout_message());
     }
   }
 

@@ -35,7 +35,7 @@ void write_atomically(const std::string& path, const char* what,
 void write_text_atomically(const std::string& path, const std::string& text) {
   write_atomically(path, "file", [&](const std::string& temporary) {
     std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw Error("cannot create " + temporary);
+    if (!out) throw Error("cannot create the file");
     out << text;
     out.close();
     if (!out) throw Error("write failed");

@@ -125,6 +125,13 @@ void apply_overrides(dtvr::Scene& scene, std::map<std::string, std::string>& o) 
   }
 }
 
+// An output path must be in an existing folder (else the render would be wasted).
+void check_output_folder(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw Error(path + ": cannot write: folder " + parent.string() + " does not exist");
+}
+
 int run_devices() {
   const std::vector<dtvr::DeviceInfo> devices = dtvr::list_devices();
   if (devices.empty()) throw Error(dtvr::kNoDeviceMessage);
@@ -140,11 +147,13 @@ int run_render(int argc, char** argv) {
   dtvr::Scene scene = o.count("--scene") ? dtvr::load_scene_file(o["--scene"]) : dtvr::default_scene();
   apply_overrides(scene, o);
   const std::string out = o.count("--out") ? o["--out"] : "dtvr.png";
-  {  // check the extension before spending time on the render
+  {  // check what can be checked before spending time on the render
     std::string ext = std::filesystem::path(out).extension().string();
     for (char& c : ext) c = char(std::tolower(c));
     if (ext != ".exr" && ext != ".png")
       throw Error(out + ": unsupported image extension (use .exr or .png)");
+    check_output_folder(out);
+    if (o.count("--stats")) check_output_folder(o["--stats"]);
   }
   dtvr::RenderOptions options;
   if (o.count("--method")) options.method = dtvr::parse_method(o["--method"]);
@@ -167,7 +176,13 @@ int run_render(int argc, char** argv) {
     result.stats["image"] = out;
     result.stats["width"] = scene.image.width;
     result.stats["height"] = scene.image.height;
-    dtvr::write_text_atomically(o["--stats"], result.stats.dump(2) + "\n");
+    try {
+      dtvr::write_text_atomically(o["--stats"], result.stats.dump(2) + "\n");
+    } catch (const Error&) {
+      std::error_code ignored;  // all outputs or none (SPEC §5)
+      std::filesystem::remove(out, ignored);
+      throw;
+    }
   }
   return 0;
 }

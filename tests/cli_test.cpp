@@ -340,7 +340,6 @@ struct BadInput {
   std::vector<std::string> args;      // appended after "render" and the setup's arguments
   std::vector<std::string> keywords;  // each must appear in the error line
   std::string env;                    // NAME=VALUE assignments for the child
-  bool known_bug = false;             // run by the [!mayfail] test case below instead
 };
 
 // Setup that writes `scene` as scene.json.
@@ -447,7 +446,7 @@ std::vector<BadInput> bad_inputs() {
        {"--out", "nodir/x.exr", "--stats", "s.json"}, {"nodir"}},
       // Known bug: the image is written before the stats file fails, and stays behind.
       {"stats folder does not exist", scene_file(base), {"--out", "x.png", "--stats", "nodir/s.json"},
-       {"nodir"}, "", true},
+       {"nodir"}},
       {"unknown option", scene_file(base), {"--frobnicate", "1"}, {"--frobnicate"}},
       {"option without a value", scene_file(base), {"--size"}, {"--size"}},
       {"bad --bricks", scene_file(base), {"--bricks", "2,x,1"}, {"--bricks"}},
@@ -463,9 +462,8 @@ std::vector<BadInput> bad_inputs() {
 
 }  // namespace
 
-static void run_bad_inputs(bool known_bugs) {
+TEST_CASE("bad input ends with one error line, a non-zero exit and no file", "[cli]") {
   for (const BadInput& c : bad_inputs()) {
-    if (c.known_bug != known_bugs) continue;
     DYNAMIC_SECTION(c.name) {
       ScratchDir dir;
       std::vector<std::string> args = {"render"};
@@ -479,14 +477,6 @@ static void run_bad_inputs(bool known_bugs) {
   }
 }
 
-TEST_CASE("bad input ends with one error line, a non-zero exit and no file", "[cli]") {
-  run_bad_inputs(false);
-}
-
-TEST_CASE("bad input, known bugs: one error line, a non-zero exit and no file",
-          "[cli][!mayfail]") {
-  run_bad_inputs(true);
-}
 
 TEST_CASE("unknown or missing command fails with usage", "[cli]") {
   ScratchDir dir;

@@ -1,0 +1,52 @@
+// Where the per-pixel work of compositing happens. A strategy (compositing.h) moves
+// pieces of images between ranks; the backend holds this rank's layer and composes each
+// received piece into it, so the strategies are written once for the CPU and for
+// OpenCL device memory (the paper: each step is a kernel on device memory).
+//
+// All pixels are interleaved premultiplied RGBA floats; offsets and counts are in
+// pixels of the full-size layer (partition.h's PixelRange).
+#pragma once
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace dtvr {
+
+// Premultiplied "over" in place, for i < n:
+//   incoming_in_front: layer[i] = incoming[i] OVER layer[i]
+//   otherwise:         layer[i] = layer[i] OVER incoming[i]
+// with A OVER B = A + (1 - A.alpha) * B on all four channels. The host version of
+// kernels/composite.cl's compose_into.
+void compose_pixels(float* layer, const float* incoming, size_t n, bool incoming_in_front);
+
+class ComposeBackend {
+ public:
+  virtual ~ComposeBackend() = default;
+  virtual std::string name() const = 0;
+  // Takes a copy of this rank's full layer (`pixels` RGBA pixels); resets earlier state.
+  virtual void load_layer(const float* rgba, size_t pixels) = 0;
+  // compose_pixels() on the layer's pixels [offset, offset + n) with `incoming`.
+  virtual void compose(size_t offset, const float* incoming, size_t n, bool incoming_in_front) = 0;
+  // Copies the layer's pixels [offset, offset + n) into `out` (n * 4 floats).
+  virtual void read(size_t offset, size_t n, float* out) = 0;
+
+  std::vector<float> read(size_t offset, size_t n) {
+    std::vector<float> out(n * 4);
+    read(offset, n, out.data());
+    return out;
+  }
+};
+
+class CpuComposeBackend : public ComposeBackend {
+ public:
+  std::string name() const override { return "cpu"; }
+  void load_layer(const float* rgba, size_t pixels) override;
+  void compose(size_t offset, const float* incoming, size_t n, bool incoming_in_front) override;
+  void read(size_t offset, size_t n, float* out) override;
+  using ComposeBackend::read;
+
+ private:
+  std::vector<float> layer_;
+};
+
+}  // namespace dtvr

@@ -1,0 +1,58 @@
+// Ordered sort-last compositing (the paper's pass 3, §4-§5): every rank holds a full-size
+// premultiplied RGBA layer of its part of the volume; the layers are composed front to
+// back with "over" in visibility order and the result lands on one root rank. As in
+// IceT, every strategy has the same signature and one function selects among them.
+//
+// Strategies (n ranks, S = one full image in bytes, s_k = strip k's bytes):
+//  - ParallelPipeline, the paper's Listing 1 [LRN96]: the ring is the visibility order.
+//    The image is cut into n row strips; in n-1 steps each position sends one strip to
+//    the next and composes the one it receives from the previous with its own copy.
+//    Strip k starts at position k, visits k+1..n-1 and wraps to 0..k-1. "Over" is not
+//    commutative, so after the wrap the message carries two accumulators: back
+//    (positions k..n-1, each new position composed under it) and front (positions 0..,
+//    in order); the last position composes front OVER back. Position (k-1) mod n ends
+//    with strip k and sends it to the root. Bytes (partition.h, pipeline_bytes):
+//    (n-1) s_0 + sum_{k>=1} (n+k-2) s_k, i.e. about 1.5 n S over the whole group (the
+//    paper's "independent of n" per rank holds for a single accumulator, that is for a
+//    ring in which no strip wraps: not true of ordered compositing).
+//  - DirectSend: position k owns strip k; everyone sends it strip k of its layer and it
+//    composes all n in order: (n-1) S in all.
+//  - BinarySwap [MPHK94]: log2 n rounds between partners in visibility order, each
+//    keeping half of their common pixel range and composing the partner's half in
+//    order; n not a power of two first folds pairs of order neighbours (partition.h):
+//    about 2 S (1 - 1/n) plus one layer per fold.
+// Each then gathers the finished pieces on the root, after a 12-byte header from every
+// rank to every other that checks the orders form a permutation and the sizes agree.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "communicator.h"
+#include "compose_backend.h"
+#include "image.h"
+
+namespace dtvr {
+
+enum class CompositeStrategy { ParallelPipeline, DirectSend, BinarySwap };
+
+// "pipeline", "direct", "binary-swap". parse throws dtvr::Error listing the names.
+const char* composite_strategy_name(CompositeStrategy s);
+CompositeStrategy parse_composite_strategy(const std::string& name);
+const std::vector<CompositeStrategy>& all_composite_strategies();
+
+struct CompositeStats {
+  uint64_t bytes_sent = 0;  // by this rank during the call, every message counted
+  double ms = 0;            // wall time of the call on this rank
+  int steps = 0;            // communication rounds after the header, gather included
+};
+
+// Called by every rank of `comm` with its layer (same size everywhere; zeros where the
+// rank has nothing) and its position `order` in the front-to-back visibility order (a
+// permutation of 0..n-1 over the ranks). Returns the composite on `root`, an empty Image
+// elsewhere. Throws dtvr::Error on bad arguments (on every rank alike) or when a peer
+// fails (within the communicator's timeout). `stats` may be null.
+Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
+                int root, ComposeBackend& backend, CompositeStats* stats = nullptr);
+
+}  // namespace dtvr

@@ -1,0 +1,208 @@
+// The MPI implementation of Communicator; the only file of dtvr that includes <mpi.h>.
+//
+// send: MPI_Isend of a private copy; the request and its buffer are kept until MPI
+// reports completion (checked on every later call), so send never waits for the
+// receiver. recv: MPI_Iprobe polled until the message shows up or the timeout passes,
+// then MPI_Get_count for its size and MPI_Irecv, also polled against the same deadline:
+// a plain MPI_Recv could still block forever if the sender died mid-transfer.
+#include "mpi_communicator.h"
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <limits>
+#include <list>
+#include <thread>
+
+#include "error.h"
+
+namespace dtvr {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string mpi_error_text(int code) {
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  if (MPI_Error_string(code, text, &length) != MPI_SUCCESS) return "code " + std::to_string(code);
+  return std::string(text, length);
+}
+
+// Waits politely: a few yields keep latency low for the ring's back-to-back messages,
+// then short sleeps leave the core to other ranks when they are oversubscribed.
+class Backoff {
+ public:
+  void pause() {
+    if (++count_ < 64)
+      std::this_thread::yield();
+    else
+      std::this_thread::sleep_for(std::chrono::microseconds(count_ < 1024 ? 20 : 200));
+  }
+
+ private:
+  int count_ = 0;
+};
+
+class MpiCommunicator : public Communicator {
+ public:
+  MpiCommunicator() {
+    check(MPI_Comm_dup(MPI_COMM_WORLD, &comm_), "MPI_Comm_dup");
+    check(MPI_Comm_set_errhandler(comm_, MPI_ERRORS_RETURN), "MPI_Comm_set_errhandler");
+    check(MPI_Comm_rank(comm_, &rank_), "MPI_Comm_rank");
+    check(MPI_Comm_size(comm_, &size_), "MPI_Comm_size");
+  }
+
+  ~MpiCommunicator() override {
+    int finalized = 0;
+    MPI_Finalized(&finalized);
+    if (finalized) return;
+    // Messages still in flight must complete before their buffers go; a receiver that
+    // never takes them must not hang us either, so give up after the timeout and leak
+    // the buffers (MPI may still read them after MPI_Request_free).
+    const auto deadline = Clock::now() + seconds(timeout_seconds());
+    Backoff backoff;
+    try {
+      while (reap() && Clock::now() < deadline) backoff.pause();
+    } catch (const Error&) {
+      // an MPI error while draining: nothing more to be done than dropping the rest
+    }
+    if (!pending_.empty()) {
+      std::cerr << "rank " << rank_ << ": " << pending_.size()
+                << " sent message(s) never received; dropping them\n";
+      for (Pending& p : pending_) {
+        MPI_Request_free(&p.request);
+        new std::vector<uint8_t>(std::move(p.data));  // deliberately leaked, see above
+      }
+    }
+    MPI_Comm_free(&comm_);
+  }
+
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+
+  void send(int dest, int tag, const void* data, size_t bytes) override {
+    check_peer(dest, "send to");
+    if (bytes > size_t(std::numeric_limits<int>::max()))
+      throw Error(where() + "message of " + std::to_string(bytes) + " bytes exceeds MPI's int count");
+    pending_.emplace_back();
+    Pending& p = pending_.back();
+    p.data.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+    check(MPI_Isend(p.data.data(), int(bytes), MPI_BYTE, dest, tag, comm_, &p.request), "MPI_Isend");
+    bytes_sent_ += bytes;
+    reap();
+  }
+
+  std::vector<uint8_t> recv(int src, int tag) override {
+    check_peer(src, "recv from");
+    const auto deadline = Clock::now() + seconds(timeout_seconds());
+    MPI_Status status;
+    Backoff backoff;
+    for (;;) {
+      int flag = 0;
+      check(MPI_Iprobe(src, tag, comm_, &flag, &status), "MPI_Iprobe");
+      if (flag) break;
+      reap();  // also drives progress of our own sends while we wait
+      if (Clock::now() >= deadline) throw Error(timeout_message(src, tag));
+      backoff.pause();
+    }
+    int count = 0;
+    check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
+    std::vector<uint8_t> message(size_t(count));
+    MPI_Request request;
+    check(MPI_Irecv(message.data(), count, MPI_BYTE, src, tag, comm_, &request), "MPI_Irecv");
+    wait(request, deadline, [&] { return timeout_message(src, tag); });
+    return message;
+  }
+
+  void barrier() override {
+    const auto deadline = Clock::now() + seconds(timeout_seconds());
+    MPI_Request request;
+    check(MPI_Ibarrier(comm_, &request), "MPI_Ibarrier");
+    wait(request, deadline, [&] { return barrier_timeout_message(); });
+  }
+
+  void abort(const std::string& message) override {
+    std::cerr << "rank " << rank_ << ": aborting: " << message << std::endl;
+    MPI_Abort(comm_, 1);
+    std::_Exit(1);  // MPI_Abort does not return; this is for an MPI that lets it
+  }
+
+ private:
+  struct Pending {
+    MPI_Request request = MPI_REQUEST_NULL;
+    std::vector<uint8_t> data;
+  };
+
+  static std::chrono::nanoseconds seconds(double s) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+  }
+  std::string where() const { return "rank " + std::to_string(rank_) + ": "; }
+
+  void check(int code, const char* call) const {
+    if (code != MPI_SUCCESS) throw Error(where() + call + " failed: " + mpi_error_text(code));
+  }
+
+  // Drops completed sends; returns whether any are still pending.
+  bool reap() {
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      int done = 0;
+      check(MPI_Test(&it->request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+      it = done ? pending_.erase(it) : std::next(it);
+    }
+    return !pending_.empty();
+  }
+
+  template <class Message>
+  void wait(MPI_Request& request, Clock::time_point deadline, Message message) {
+    Backoff backoff;
+    for (;;) {
+      int done = 0;
+      check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+      if (done) return;
+      reap();
+      if (Clock::now() >= deadline) {
+        MPI_Cancel(&request);
+        MPI_Request_free(&request);
+        throw Error(message());
+      }
+      backoff.pause();
+    }
+  }
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  int rank_ = 0, size_ = 1;
+  std::list<Pending> pending_;  // a list: Isend holds pointers into each element's buffer
+};
+
+}  // namespace
+
+bool mpi_launched() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(name)) return true;
+  return false;
+}
+
+void mpi_init(int* argc, char*** argv) {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (initialized) return;
+  if (MPI_Init(argc, argv) != MPI_SUCCESS) throw Error("MPI_Init failed");
+}
+
+void mpi_finalize() {
+  int initialized = 0, finalized = 0;
+  MPI_Initialized(&initialized);
+  MPI_Finalized(&finalized);
+  if (initialized && !finalized) MPI_Finalize();
+}
+
+std::unique_ptr<Communicator> make_mpi_communicator() {
+  int initialized = 0;
+  MPI_Initialized(&initialized);
+  if (!initialized) throw Error("make_mpi_communicator: MPI is not initialised (call mpi_init first)");
+  return std::make_unique<MpiCommunicator>();
+}
+
+}  // namespace dtvr
