@@ -123,7 +123,7 @@ json bench_scene(const std::string& path, const Args& args) {
   resolve_scene(scene, volume);
 
   RenderOptions options;
-  options.devices = args.device;
+  options.distributed.devices = args.device;
   render(scene, volume, options);  // warm-up: program build and PoCL's per-local-size compiles
 
   std::vector<double> frame_ms, dev_ms;
@@ -135,7 +135,7 @@ json bench_scene(const std::string& path, const Args& args) {
   }
 
   RenderOptions counting = options;
-  counting.brick.count_samples = true;
+  counting.distributed.brick.count_samples = true;
   const json counted = render(scene, volume, counting).stats;
   const uint64_t samples = counted["samples"].get<uint64_t>();
   const uint64_t eye_samples = counted["render_pass"]["eye_samples"].get<uint64_t>();

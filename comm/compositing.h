@@ -12,15 +12,15 @@
 //    (positions k..n-1, each new position composed under it) and front (positions 0..,
 //    in order); the last position composes front OVER back. Position (k-1) mod n ends
 //    with strip k and sends it to the root. Bytes (partition.h, pipeline_bytes):
-//    (n-1) s_0 + sum_{k>=1} (n+k-2) s_k, i.e. about 1.5 n S over the whole group (the
-//    paper's "independent of n" per rank holds for a single accumulator, that is for a
-//    ring in which no strip wraps: not true of ordered compositing).
+//    (n-1) s_0 + sum_{k>=1} (n+k-2) s_k in the ring, about (n-1)(1.5 n - 1)/n S over
+//    the group: per rank still bounded independently of n, as the paper says, but
+//    1.5 S instead of the S of an unordered ring, the price of the second accumulator.
 //  - DirectSend: position k owns strip k; everyone sends it strip k of its layer and it
 //    composes all n in order: (n-1) S in all.
 //  - BinarySwap [MPHK94]: log2 n rounds between partners in visibility order, each
 //    keeping half of their common pixel range and composing the partner's half in
-//    order; n not a power of two first folds pairs of order neighbours (partition.h):
-//    about 2 S (1 - 1/n) plus one layer per fold.
+//    order; n not a power of two first folds pairs of order neighbours (partition.h).
+//    With m = 2^floor(log2 n): (m-1) S in the rounds plus one full layer per fold.
 // Each then gathers the finished pieces on the root, after a 12-byte header from every
 // rank to every other that checks the orders form a permutation and the sizes agree.
 #pragma once

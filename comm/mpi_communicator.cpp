@@ -109,7 +109,7 @@ class MpiCommunicator : public Communicator {
     }
     int count = 0;
     check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
-    std::vector<uint8_t> message(size_t(count));
+    std::vector<uint8_t> message(static_cast<size_t>(count));
     MPI_Request request;
     check(MPI_Irecv(message.data(), count, MPI_BYTE, src, tag, comm_, &request), "MPI_Irecv");
     wait(request, deadline, [&] { return timeout_message(src, tag); });

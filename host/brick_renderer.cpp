@@ -33,21 +33,34 @@ cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n) {
 
 BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
                              const BrickRendererOptions& options)
-    : device_(device), brick_(brick), options_(options) {
+    : device_(device), volume_(volume), brick_(brick), options_(options) {
   const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
                               " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
   eye_kernel_ = device_.kernel("slice.cl", defines, "eye_slice");
   light_kernel_ = device_.kernel("slice.cl", defines, "light_slice");
   multiply_kernel_ = device_.kernel("shadow.cl", "", "multiply_rect");
-  std::vector<uint8_t> voxels = brick_voxels(volume, brick);
+  voxel_bytes_ = size_t(brick.buf_dims.x) * brick.buf_dims.y * brick.buf_dims.z *
+                 device_voxel_size(volume.type);
+  upload_voxels();
+}
+
+void BrickRenderer::release_voxels() {
+  voxels_ = cl::Buffer();
+  resident_ = false;
+}
+
+void BrickRenderer::upload_voxels() {
+  if (resident_) return;
+  std::vector<uint8_t> voxels = brick_voxels(volume_, brick_);
   try {
     voxels_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, voxels.size(),
                          voxels.data());
   } catch (const cl::Error& e) {
-    throw Error("cannot upload brick " + std::to_string(brick.id) + " (" +
+    throw Error("cannot upload brick " + std::to_string(brick_.id) + " (" +
                 std::to_string(voxels.size()) + " bytes) to " + device_.info().name + ": " +
                 cl_error_text(e));
   }
+  resident_ = true;
 }
 
 void BrickRenderer::set_transfer_table(const TransferTable& t) {
@@ -163,6 +176,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats) {
   const size_t n = size_t(map.rect.w) * map.rect.h;
   map.values.assign(n, 1.0f);
   if (n == 0) return map;
+  upload_voxels();
   cl::CommandQueue& q = device_.queue();
   try {
     cl::Context& ctx = device_.context();
@@ -191,6 +205,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
   out.r.assign(n, 0.0f);
   out.g = out.b = out.a = out.r;
   if (n == 0 || nl == 0) return out;
+  upload_voxels();
   cl::CommandQueue& q = device_.queue();
   try {
     cl::Context& ctx = device_.context();

@@ -52,6 +52,13 @@ class BrickRenderer {
                 const BrickRendererOptions& options);
   void set_transfer_table(const TransferTable& table);
 
+  // Device memory of the brick's voxels: resident from construction; release() frees
+  // it and the next pass uploads it again, so a device can stream more bricks than fit.
+  size_t voxel_bytes() const { return voxel_bytes_; }
+  bool resident() const { return resident_; }
+  void release_voxels();
+  void upload_voxels();
+
   const Brick& brick() const { return brick_; }
   // The rectangles this brick's buffers cover for a frame.
   Rect framelet_rect(const FrameSetup& frame) const;
@@ -69,7 +76,10 @@ class BrickRenderer {
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, PassStats& stats);
 
   ClDevice& device_;
+  const Volume& volume_;
   Brick brick_;
+  size_t voxel_bytes_ = 0;
+  bool resident_ = false;
   BrickRendererOptions options_;
   cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;
   cl::Buffer voxels_;

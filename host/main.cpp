@@ -157,16 +157,16 @@ int run_render(int argc, char** argv) {
   }
   dtvr::RenderOptions options;
   if (o.count("--method")) options.method = dtvr::parse_method(o["--method"]);
-  if (o.count("--device")) options.devices = o["--device"];
+  if (o.count("--device")) options.distributed.devices = o["--device"];
   if (o.count("--reference-step"))
     options.reference_eye_step = options.reference_light_step =
         parse_double("--reference-step", o["--reference-step"]);
   if (o.count("--local-size")) {
     auto l = parse_int_list("--local-size", o["--local-size"], 2, ',', 1, 1024);
-    options.brick.local_x = l[0];
-    options.brick.local_y = l[1];
+    options.distributed.brick.local_x = l[0];
+    options.distributed.brick.local_y = l[1];
   }
-  options.brick.count_samples = o.count("--stats") > 0;
+  options.distributed.brick.count_samples = o.count("--stats") > 0;
 
   const dtvr::Volume volume = dtvr::load_volume(scene.volume);
   dtvr::resolve_scene(scene, volume);

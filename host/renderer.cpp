@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <memory>
 #include <numeric>
 
 #include "error.h"
@@ -46,76 +45,23 @@ static double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-static nlohmann::json pass_json(const PassStats& s) {
+nlohmann::json pass_stats_json(const PassStats& s) {
   return {{"device_ms_eye", s.eye_ms},   {"device_ms_light", s.light_ms},
           {"device_ms_other", s.other_ms}, {"slices", s.slices},
           {"eye_samples", s.eye_samples}, {"light_samples", s.light_samples},
           {"eye_work_items", s.eye_work_items}, {"light_work_items", s.light_work_items}};
 }
 
-static RenderResult render_slicing(const Scene& scene, const Volume& volume, const RenderOptions& opt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  RenderResult result;
-  const std::vector<DeviceInfo> infos = select_devices(opt.devices);
-  std::vector<std::unique_ptr<ClDevice>> devices;
-  for (const DeviceInfo& info : infos) devices.push_back(std::make_unique<ClDevice>(info));
-
-  const FrameSetup frame = make_frame_setup(scene, volume);
-  const std::vector<Brick> bricks = make_bricks(volume, scene.distribution.bricks);
-  const TransferTable table = make_transfer_table(scene.transfer_function, scene.quality.tf_table_size);
-  std::vector<std::unique_ptr<BrickRenderer>> renderers;
-  for (const Brick& b : bricks) {
-    renderers.push_back(std::make_unique<BrickRenderer>(*devices[b.id % devices.size()], volume, b, opt.brick));
-    renderers.back()->set_transfer_table(table);
-  }
-  const double setup_ms = ms_since(t0);
-
-  // Pass 1: every brick's own transparency map (only needed with several bricks).
-  const auto t1 = std::chrono::steady_clock::now();
-  PassStats shadow_stats, render_stats;
-  std::vector<Plane> maps(bricks.size());
-  if (bricks.size() > 1)
-    for (size_t i = 0; i < bricks.size(); ++i) maps[i] = renderers[i]->shadow_map(frame, shadow_stats);
-  const double shadow_ms = ms_since(t1);
-
-  // Pass 2: each brick starts from the maps of the bricks before it along the light.
-  const auto t2 = std::chrono::steady_clock::now();
-  std::vector<Framelet> framelets(bricks.size());
-  for (size_t i = 0; i < bricks.size(); ++i) {
-    std::vector<Plane> incoming;
-    for (size_t j = 0; j < bricks.size(); ++j)
-      if (precedes_along(bricks[j], bricks[i], frame.slices.light_dir)) incoming.push_back(maps[j]);
-    framelets[i] = renderers[i]->render(frame, incoming, render_stats);
-  }
-  const double render_ms = ms_since(t2);
-
-  // Pass 3: framelets front to back.
-  const auto t3 = std::chrono::steady_clock::now();
-  result.image = Image(scene.image.width, scene.image.height);
-  for (int i : eye_order(bricks, frame)) composite_under(result.image, framelets[i]);
-  const double composite_ms = ms_since(t3);
-
-  nlohmann::json devs = nlohmann::json::array();
-  for (const DeviceInfo& d : infos) devs.push_back(d.name);
-  result.stats = {{"method", "slicing"},
-                  {"devices", devs},
-                  {"device", infos.front().name},
-                  {"bricks", bricks.size()},
-                  {"slices", frame.slices.count},
-                  {"slice_spacing", frame.slices.spacing},
-                  {"front_to_back", frame.slices.front_to_back},
-                  {"light_resolution", scene.quality.light_resolution},
-                  {"samples_counted", opt.brick.count_samples},
-                  {"samples", render_stats.eye_samples + render_stats.light_samples + shadow_stats.light_samples},
-                  {"wall_ms", {{"setup", setup_ms}, {"shadow_pass", shadow_ms}, {"render_pass", render_ms},
-                               {"composite_pass", composite_ms}, {"frame", shadow_ms + render_ms + composite_ms}}},
-                  {"shadow_pass", pass_json(shadow_stats)},
-                  {"render_pass", pass_json(render_stats)}};
-  return result;
-}
-
 RenderResult render(const Scene& scene, const Volume& volume, const RenderOptions& opt) {
-  if (opt.method == Method::Slicing) return render_slicing(scene, volume, opt);
+  if (opt.method == Method::Slicing) {
+    const auto t0 = std::chrono::steady_clock::now();
+    DistributedRenderer renderer(opt.ranks, volume, scene.distribution.bricks, opt.distributed);
+    const double setup_ms = ms_since(t0);
+    RenderResult result;
+    result.image = renderer.render(scene, &result.stats);
+    result.stats["wall_ms"]["setup"] = setup_ms;
+    return result;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   ReferenceOptions ro;
   ro.eye_step = opt.reference_eye_step;

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "brick_renderer.h"
+#include "communicator.h"
+#include "distributed_renderer.h"
 #include "image.h"
 #include "scene.h"
 #include "volume.h"
@@ -18,8 +20,8 @@ Method parse_method(const std::string& name);  // "slicing" | "reference"
 
 struct RenderOptions {
   Method method = Method::Slicing;
-  std::string devices;  // --device: index or name substring, comma-separated for several
-  BrickRendererOptions brick;
+  DistributedOptions distributed;  // devices, kernel options, compositing, memory cap
+  Communicator* ranks = nullptr;   // MPI ranks; nullptr: this process alone
   double reference_eye_step = 0, reference_light_step = 0;  // 0: the reference's defaults
 };
 
@@ -35,5 +37,7 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
 std::vector<int> eye_order(const std::vector<Brick>& bricks, const FrameSetup& frame);
 // Composites framelet `f` behind what `image` holds ("under", premultiplied).
 void composite_under(Image& image, const Framelet& f);
+// The --stats fields of one pass.
+nlohmann::json pass_stats_json(const PassStats& s);
 
 }  // namespace dtvr

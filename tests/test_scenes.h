@@ -91,7 +91,7 @@ inline Image render_slicing(Scene s, const Volume& volume, double spacing, int l
   s.quality.slice_spacing = spacing;
   s.quality.light_resolution = light_res;
   RenderOptions o;
-  o.devices = device;
+  o.distributed.devices = device;
   return render(s, volume, o).image;
 }
 

@@ -1,0 +1,252 @@
+// The compositing strategies against a serial front-to-back composite: every strategy,
+// odd and even group sizes (n = 1..8), random visibility orders and roots, on the
+// in-process communicator with one thread per rank; both compose backends; the byte
+// counts the header documents; and a rank that never takes part.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <thread>
+
+#include "cl_compose_backend.h"
+#include "compositing.h"
+#include "error.h"
+#include "local_communicator.h"
+#include "partition.h"
+
+using namespace dtvr;
+
+namespace {
+
+// A premultiplied layer with transparent, opaque and in-between pixels.
+Image random_layer(int w, int h, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Image im(w, h);
+  for (size_t i = 0; i < im.rgba.size(); i += 4) {
+    const float pick = u(rng);
+    const float a = pick < 0.2f ? 0.0f : pick > 0.9f ? 1.0f : u(rng);
+    for (int c = 0; c < 3; ++c) im.rgba[i + c] = a * u(rng);
+    im.rgba[i + 3] = a;
+  }
+  return im;
+}
+
+// The serial reference, written out independently of compose_pixels():
+// C = sum_p C_p * prod_{q<p} (1 - A_q), front to back.
+Image reference(const std::vector<Image>& layers, const std::vector<int>& order) {
+  std::vector<int> rank_at(order.size());
+  for (size_t r = 0; r < order.size(); ++r) rank_at[order[r]] = int(r);
+  Image out(layers[0].width, layers[0].height);
+  for (size_t i = 0; i < out.rgba.size(); i += 4) {
+    double transmit = 1.0, c[4] = {0, 0, 0, 0};
+    for (int r : rank_at) {
+      for (int k = 0; k < 4; ++k) c[k] += transmit * layers[r].rgba[i + k];
+      transmit *= 1.0 - layers[r].rgba[i + 3];
+    }
+    for (int k = 0; k < 4; ++k) out.rgba[i + k] = float(c[k]);
+  }
+  return out;
+}
+
+float max_difference(const Image& a, const Image& b) {
+  float d = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) d = std::max(d, std::fabs(a.rgba[i] - b.rgba[i]));
+  return d;
+}
+
+// Runs fn(rank, comm) on n threads over one local group; returns each rank's error
+// message ("" when none). Catch2's macros are not thread-safe: callers check afterwards.
+std::vector<std::string> run_group(int n, const std::function<void(int, Communicator&)>& fn) {
+  auto group = make_local_group(n);
+  std::vector<std::string> errors(n);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < n; ++r)
+    threads.emplace_back([&, r] {
+      try {
+        fn(r, *group[r]);
+      } catch (const std::exception& e) {
+        errors[r] = e.what();
+        group[r]->abort(e.what());  // so the others fail at once instead of timing out
+      }
+    });
+  for (auto& t : threads) t.join();
+  return errors;
+}
+
+struct Outcome {
+  std::vector<Image> results;
+  std::vector<CompositeStats> stats;
+  std::vector<std::string> errors;
+  uint64_t total_bytes() const {
+    uint64_t b = 0;
+    for (const CompositeStats& s : stats) b += s.bytes_sent;
+    return b;
+  }
+};
+
+using BackendFactory = std::function<std::unique_ptr<ComposeBackend>()>;
+
+Outcome run_composite(const std::vector<Image>& layers, const std::vector<int>& order,
+                      CompositeStrategy strategy, int root, const BackendFactory& make_backend) {
+  const int n = int(layers.size());
+  Outcome out;
+  out.results.resize(n);
+  out.stats.resize(n);
+  out.errors = run_group(n, [&](int r, Communicator& comm) {
+    std::unique_ptr<ComposeBackend> backend = make_backend();
+    out.results[r] = composite(comm, layers[r], order[r], strategy, root, *backend, &out.stats[r]);
+  });
+  return out;
+}
+
+BackendFactory cpu_backend() {
+  return [] { return std::make_unique<CpuComposeBackend>(); };
+}
+
+// Each thread gets its own ClDevice: a device's queue and program cache are not shared
+// safely between threads. The holder is the first base so the device outlives the
+// backend's buffers and kernel.
+struct DeviceHolder {
+  std::unique_ptr<ClDevice> device;
+};
+struct ClBackendWithDevice : DeviceHolder, ClComposeBackend {
+  explicit ClBackendWithDevice(const DeviceInfo& info)
+      : DeviceHolder{std::make_unique<ClDevice>(info)}, ClComposeBackend(*device) {}
+};
+BackendFactory cl_backend() {
+  static const DeviceInfo info = select_device("");
+  return [] { return std::make_unique<ClBackendWithDevice>(info); };
+}
+
+void check_composite(int n, int w, int h, CompositeStrategy strategy, const BackendFactory& backend,
+                     uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<Image> layers;
+  for (int r = 0; r < n; ++r) layers.push_back(random_layer(w, h, seed * 131 + r));
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  const int root = int(rng() % n);
+  INFO("strategy " << composite_strategy_name(strategy) << ", n = " << n << ", " << w << "x" << h
+                   << ", root " << root << ", seed " << seed);
+  const Outcome out = run_composite(layers, order, strategy, root, backend);
+  for (int r = 0; r < n; ++r) REQUIRE(out.errors[r] == "");
+  const Image expect = reference(layers, order);
+  REQUIRE(out.results[root].width == w);
+  REQUIRE(out.results[root].height == h);
+  CHECK(max_difference(out.results[root], expect) <= 1e-5f);
+  for (int r = 0; r < n; ++r)
+    if (r != root) CHECK(out.results[r].rgba.empty());
+  const int pos = order[root];
+  if (strategy == CompositeStrategy::ParallelPipeline) CHECK(out.total_bytes() == pipeline_bytes(w, h, n, pos));
+  if (strategy == CompositeStrategy::DirectSend) CHECK(out.total_bytes() == direct_send_bytes(w, h, n, pos));
+}
+
+}  // namespace
+
+TEST_CASE("strategy names round-trip", "[comm]") {
+  for (CompositeStrategy s : all_composite_strategies())
+    CHECK(parse_composite_strategy(composite_strategy_name(s)) == s);
+  CHECK(parse_composite_strategy("binary-swap") == CompositeStrategy::BinarySwap);
+  CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("pipeline, direct or binary-swap"));
+}
+
+TEST_CASE("every strategy matches the serial front-to-back composite (CPU backend)", "[comm]") {
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {1, 2, 3, 4, 5, 7, 8})
+      for (uint32_t seed = 1; seed <= 3; ++seed) {
+        check_composite(n, 13, 11, s, cpu_backend(), seed + 10 * n);
+        check_composite(n, 5, 3, s, cpu_backend(), seed + 10 * n);  // n > H: empty strips
+      }
+}
+
+TEST_CASE("every strategy matches the serial composite on the OpenCL backend", "[comm][device]") {
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {1, 2, 3, 4, 5})
+      check_composite(n, 17, 9, s, cl_backend(), 7 + n);
+}
+
+TEST_CASE("the OpenCL backend composes like the host one, both ways", "[comm][device]") {
+  const Image a = random_layer(33, 7, 1), b = random_layer(33, 7, 2);
+  const size_t n = 33 * 7;
+  for (bool front : {false, true}) {
+    CpuComposeBackend cpu;
+    auto cl = cl_backend()();
+    for (ComposeBackend* be : {static_cast<ComposeBackend*>(&cpu), cl.get()}) {
+      be->load_layer(a.rgba.data(), n);
+      be->compose(5, b.rgba.data(), n - 11, front);  // an offset piece, not the whole layer
+    }
+    Image x(33, 7), y(33, 7);
+    cpu.read(0, n, x.rgba.data());
+    cl->read(0, n, y.rgba.data());
+    CHECK(max_difference(x, y) <= 1e-6f);
+    CHECK(max_difference(x, a) > 0.01f);  // it did compose something
+  }
+}
+
+TEST_CASE("binary swap on a power of two moves (m-1) images in the rounds", "[comm]") {
+  // 16x8 = 128 pixels halve exactly for m up to 8: rounds move (m-1) S, the gather
+  // S - S/m (the root keeps its own piece), plus the headers.
+  for (int n : {2, 4, 8}) {
+    std::vector<Image> layers;
+    for (int r = 0; r < n; ++r) layers.push_back(random_layer(16, 8, 50 + r));
+    std::vector<int> order(n);
+    std::iota(order.rbegin(), order.rend(), 0);
+    const Outcome out = run_composite(layers, order, CompositeStrategy::BinarySwap, 0, cpu_backend());
+    const uint64_t S = 16 * 8 * 16;
+    CHECK(out.total_bytes() == header_bytes(n) + (n - 1) * S + S - S / n);
+    int log2n = 0;
+    while ((1 << log2n) < n) ++log2n;
+    CHECK(out.stats[0].steps == log2n + 1);
+  }
+}
+
+TEST_CASE("pipeline steps: n-1 ring steps and the gather", "[comm]") {
+  std::vector<Image> layers;
+  for (int r = 0; r < 5; ++r) layers.push_back(random_layer(8, 8, r));
+  const Outcome out = run_composite(layers, {4, 2, 0, 1, 3}, CompositeStrategy::ParallelPipeline, 2,
+                                    cpu_backend());
+  for (const CompositeStats& s : out.stats) {
+    CHECK(s.steps == 5);
+    CHECK(s.ms >= 0.0);
+  }
+}
+
+TEST_CASE("composite rejects orders that are not a permutation, on every rank", "[comm]") {
+  std::vector<Image> layers(3, Image(4, 4));
+  const Outcome out = run_composite(layers, {0, 2, 2}, CompositeStrategy::DirectSend, 0, cpu_backend());
+  for (const std::string& e : out.errors) CHECK_THAT(e, Catch::Contains("both have order 2"));
+  std::vector<Image> sizes = {Image(4, 4), Image(4, 5)};
+  const Outcome bad = run_composite(sizes, {0, 1}, CompositeStrategy::BinarySwap, 0, cpu_backend());
+  for (const std::string& e : bad.errors) CHECK_THAT(e, Catch::Contains("layer"));
+}
+
+TEST_CASE("a rank that never takes part makes the others fail within the timeout", "[comm]") {
+  setenv("DTVR_COMM_TIMEOUT", "1", 1);
+  auto group = make_local_group(3);
+  unsetenv("DTVR_COMM_TIMEOUT");
+  std::vector<std::string> errors(3);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> threads;
+  for (int r : {0, 2})  // rank 1 is dead: it never calls composite
+    threads.emplace_back([&, r] {
+      try {
+        CpuComposeBackend backend;
+        composite(*group[r], Image(4, 4), r, CompositeStrategy::ParallelPipeline, 0, backend);
+      } catch (const Error& e) {
+        errors[r] = e.what();
+      }
+    });
+  for (auto& t : threads) t.join();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(errors[0] == "rank 0: no message from rank 1 (tag 32000) within 1 s");
+  CHECK_THAT(errors[2], Catch::Contains("rank 2: no message from rank 1"));
+  CHECK(s < 3.0);
+}
