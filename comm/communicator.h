@@ -8,8 +8,11 @@
 //    which everyone sends first and receives afterwards cannot deadlock;
 //  - messages from one source with one tag arrive in the order they were sent;
 //  - recv() and barrier() wait at most timeout_seconds() and then throw dtvr::Error
-//    naming this rank and the one it waited for: a dead peer ends the job, never hangs it.
+//    naming this rank and the one it waited for: a dead peer ends the job, never hangs it;
+//  - send() and recv() may be called from several threads at once (the brick network
+//    multiplexes the bricks of one rank over one rank communicator).
 #pragma once
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -53,7 +56,7 @@ class Communicator {
   // Throws dtvr::Error unless 0 <= peer < size().
   void check_peer(int peer, const char* what) const;
 
-  uint64_t bytes_sent_ = 0;
+  std::atomic<uint64_t> bytes_sent_{0};
 
  private:
   double timeout_seconds_;

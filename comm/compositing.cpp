@@ -40,7 +40,8 @@ namespace {
 
 // Tags of the phases, apart so that a message can never be taken for another phase's
 // (messages of one phase from one source arrive in order, which the phases rely on).
-enum Tag : int { kTagHeader = 0x7d00, kTagRing, kTagDirect, kTagFold, kTagSwap, kTagGather };
+// Below 1024: BrickNetwork packs brick ids into the tag above that.
+enum Tag : int { kTagHeader = 0x380, kTagRing, kTagDirect, kTagFold, kTagSwap, kTagGather };
 
 // A finished piece of the composite and the rank that holds it.
 struct Piece {

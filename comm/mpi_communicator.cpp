@@ -5,8 +5,16 @@
 // receiver. recv: MPI_Iprobe polled until the message shows up or the timeout passes,
 // then MPI_Get_count for its size and MPI_Irecv, also polled against the same deadline:
 // a plain MPI_Recv could still block forever if the sender died mid-transfer.
+//
+// Threads: MPI is initialised with MPI_THREAD_SERIALIZED and every MPI call of every
+// communicator is made under one process-wide mutex, released while waiting, so several threads (the
+// bricks of one rank) share it. recv uses the matched probe (MPI_Improbe / MPI_Imrecv),
+// so a message one thread has probed cannot be taken by another thread's receive.
 #include "mpi_communicator.h"
 
+// dtvr uses MPI's C API only; the deprecated C++ bindings only add warnings.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 
 #include <chrono>
@@ -14,6 +22,7 @@
 #include <iostream>
 #include <limits>
 #include <list>
+#include <mutex>
 #include <thread>
 
 #include "error.h"
@@ -22,6 +31,9 @@ namespace dtvr {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Around every MPI call that may run beside another thread's (see the top of the file).
+std::mutex g_mpi_mutex;
 
 std::string mpi_error_text(int code) {
   char text[MPI_MAX_ERROR_STRING];
@@ -64,7 +76,13 @@ class MpiCommunicator : public Communicator {
     const auto deadline = Clock::now() + seconds(timeout_seconds());
     Backoff backoff;
     try {
-      while (reap() && Clock::now() < deadline) backoff.pause();
+      for (;;) {
+        {
+          std::lock_guard<std::mutex> lock(g_mpi_mutex);
+          if (!reap() || Clock::now() >= deadline) break;
+        }
+        backoff.pause();
+      }
     } catch (const Error&) {
       // an MPI error while draining: nothing more to be done than dropping the rest
     }
@@ -86,10 +104,12 @@ class MpiCommunicator : public Communicator {
     check_peer(dest, "send to");
     if (bytes > size_t(std::numeric_limits<int>::max()))
       throw Error(where() + "message of " + std::to_string(bytes) + " bytes exceeds MPI's int count");
-    pending_.emplace_back();
-    Pending& p = pending_.back();
+    Pending p;
     p.data.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
-    check(MPI_Isend(p.data.data(), int(bytes), MPI_BYTE, dest, tag, comm_, &p.request), "MPI_Isend");
+    std::lock_guard<std::mutex> lock(g_mpi_mutex);
+    pending_.push_back(std::move(p));
+    Pending& q = pending_.back();
+    check(MPI_Isend(q.data.data(), int(bytes), MPI_BYTE, dest, tag, comm_, &q.request), "MPI_Isend");
     bytes_sent_ += bytes;
     reap();
   }
@@ -98,20 +118,28 @@ class MpiCommunicator : public Communicator {
     check_peer(src, "recv from");
     const auto deadline = Clock::now() + seconds(timeout_seconds());
     MPI_Status status;
+    MPI_Message handle = MPI_MESSAGE_NULL;
     Backoff backoff;
     for (;;) {
-      int flag = 0;
-      check(MPI_Iprobe(src, tag, comm_, &flag, &status), "MPI_Iprobe");
-      if (flag) break;
-      reap();  // also drives progress of our own sends while we wait
+      {
+        std::lock_guard<std::mutex> lock(g_mpi_mutex);
+        int flag = 0;
+        check(MPI_Improbe(src, tag, comm_, &flag, &handle, &status), "MPI_Improbe");
+        if (flag) break;
+        reap();  // also drives progress of our own sends while we wait
+      }
       if (Clock::now() >= deadline) throw Error(timeout_message(src, tag));
       backoff.pause();
     }
-    int count = 0;
-    check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
-    std::vector<uint8_t> message(static_cast<size_t>(count));
+    std::vector<uint8_t> message;
     MPI_Request request;
-    check(MPI_Irecv(message.data(), count, MPI_BYTE, src, tag, comm_, &request), "MPI_Irecv");
+    {
+      std::lock_guard<std::mutex> lock(g_mpi_mutex);
+      int count = 0;
+      check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
+      message.resize(static_cast<size_t>(count));
+      check(MPI_Imrecv(message.data(), count, MPI_BYTE, &handle, &request), "MPI_Imrecv");
+    }
     wait(request, deadline, [&] { return timeout_message(src, tag); });
     return message;
   }
@@ -119,7 +147,10 @@ class MpiCommunicator : public Communicator {
   void barrier() override {
     const auto deadline = Clock::now() + seconds(timeout_seconds());
     MPI_Request request;
-    check(MPI_Ibarrier(comm_, &request), "MPI_Ibarrier");
+    {
+      std::lock_guard<std::mutex> lock(g_mpi_mutex);
+      check(MPI_Ibarrier(comm_, &request), "MPI_Ibarrier");
+    }
     wait(request, deadline, [&] { return barrier_timeout_message(); });
   }
 
@@ -144,7 +175,7 @@ class MpiCommunicator : public Communicator {
     if (code != MPI_SUCCESS) throw Error(where() + call + " failed: " + mpi_error_text(code));
   }
 
-  // Drops completed sends; returns whether any are still pending.
+  // Drops completed sends; returns whether any are still pending. Under g_mpi_mutex.
   bool reap() {
     for (auto it = pending_.begin(); it != pending_.end();) {
       int done = 0;
@@ -158,14 +189,17 @@ class MpiCommunicator : public Communicator {
   void wait(MPI_Request& request, Clock::time_point deadline, Message message) {
     Backoff backoff;
     for (;;) {
-      int done = 0;
-      check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "MPI_Test");
-      if (done) return;
-      reap();
-      if (Clock::now() >= deadline) {
-        MPI_Cancel(&request);
-        MPI_Request_free(&request);
-        throw Error(message());
+      {
+        std::lock_guard<std::mutex> lock(g_mpi_mutex);
+        int done = 0;
+        check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+        if (done) return;
+        reap();
+        if (Clock::now() >= deadline) {
+          MPI_Cancel(&request);
+          MPI_Request_free(&request);
+          throw Error(message());
+        }
       }
       backoff.pause();
     }
@@ -188,7 +222,11 @@ void mpi_init(int* argc, char*** argv) {
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (initialized) return;
-  if (MPI_Init(argc, argv) != MPI_SUCCESS) throw Error("MPI_Init failed");
+  // SERIALIZED is what the communicator's mutex needs; a library that gives less still
+  // works as long as one thread at a time uses dtvr's MPI communicators.
+  int provided = 0;
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
+    throw Error("MPI_Init_thread failed");
 }
 
 void mpi_finalize() {

@@ -11,6 +11,7 @@
 
 #include "assignment.h"
 #include "brick_network.h"
+#include "collectives.h"
 #include "cl_compose_backend.h"
 #include "error.h"
 #include "frame_setup.h"
@@ -31,24 +32,6 @@ constexpr int kShadowTag = 1;
 using Clock = std::chrono::steady_clock;
 double ms_between(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-// Every rank's vector of doubles, on every rank.
-std::vector<std::vector<double>> allgather(Communicator* ranks, const std::vector<double>& mine, int tag) {
-  if (!ranks) return {mine};
-  std::vector<std::vector<double>> all(ranks->size());
-  for (int r = 0; r < ranks->size(); ++r)
-    if (r != ranks->rank()) ranks->send(r, tag, mine.data(), mine.size() * sizeof(double));
-  for (int r = 0; r < ranks->size(); ++r) {
-    if (r == ranks->rank()) {
-      all[r] = mine;
-      continue;
-    }
-    const std::vector<uint8_t> bytes = ranks->recv(r, tag);
-    all[r].resize(bytes.size() / sizeof(double));
-    std::memcpy(all[r].data(), bytes.data(), all[r].size() * sizeof(double));
-  }
-  return all;
 }
 
 // Runs fn(i) for i < n on n threads; rethrows the first failure after all have ended.
@@ -154,7 +137,7 @@ DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volu
   // Workers of every rank with their measured speeds.
   std::vector<double> my_speeds;
   for (auto& d : local_->devices) my_speeds.push_back(options.calibrate ? measure_speed(*d) : 1.0);
-  const std::vector<std::vector<double>> speeds = allgather(ranks, my_speeds, kSpeedsTag);
+  const std::vector<std::vector<double>> speeds = allgather_values(ranks, my_speeds, kSpeedsTag);
   std::vector<double> worker_speed;
   for (int r = 0; r < nranks; ++r)
     for (size_t d = 0; d < speeds[r].size(); ++d) {
@@ -329,7 +312,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     }
     const uint64_t bytes = L.network->remote_bytes_sent() - bytes0;
     // Bytes sent by every rank, gathered on all ranks (small messages, not counted).
-    const auto all_bytes = allgather(ranks_, {double(bytes), double(shadow_bytes)}, kStatsTag);
+    const auto all_bytes = allgather_values<double>(ranks_, {double(bytes), double(shadow_bytes)}, kStatsTag);
     nlohmann::json per_rank = nlohmann::json::array(), workers = nlohmann::json::array();
     for (const auto& v : all_bytes) per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}});
     for (size_t w = 0; w < workers_.size(); ++w) {

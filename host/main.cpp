@@ -1,7 +1,11 @@
 // dtvr — the command-line tool (SPEC §5).
 //   dtvr render [--scene S.json] [--out I.exr|I.png] [options]   render a scene
+//   dtvr orbit --scene S.json --frames N --json OUT.json         the paper's benchmark
 //   dtvr devices                                                list OpenCL devices
-// Every failure ends with one line "dtvr: error: ..." on stderr and a non-zero exit.
+// Under mpirun every rank runs the same command; rank 0 writes the outputs. Every
+// failure ends with one line "dtvr: error: ..." on stderr and a non-zero exit: input
+// errors are agreed on by all ranks and printed by rank 0 alone; a failure while
+// rendering is printed by the rank that saw it, which then ends the job.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +16,9 @@
 
 #include "atomic_file.h"
 #include "cl_runtime.h"
+#include "collectives.h"
+#include "mpi_communicator.h"
+#include "orbit.h"
 #include "error.h"
 #include "image.h"
 #include "renderer.h"
@@ -20,6 +27,7 @@
 
 namespace {
 
+using dtvr::Communicator;
 using dtvr::Error;
 
 const char* const kUsage =
@@ -38,15 +46,24 @@ const char* const kUsage =
     "    --size WxH                   overrides image.width and image.height\n"
     "    --reference-step H           reference integrator step along eye and light rays\n"
     "    --local-size X,Y             work-group size of the slice kernels\n"
+    "    --compositing S              pipeline (the paper's, default), direct or binary-swap\n"
+    "    --display-rank on|off        rank 0 renders no brick, only shows (needs >= 2 ranks)\n"
+    "    --device-memory-mb M         cap on brick voxels resident per device (streams bricks)\n"
+    "    --calibrate on|off           map bricks by measured device speed (default on)\n"
     "    --stats FILE.json            device time per pass, slices, samples, wall time\n"
-    "  dtvr devices                   list OpenCL platforms and devices\n";
+    "  dtvr orbit [--scene S.json] [--frames N] [--json OUT.json] [render options]\n"
+    "      renders N frames (default 36) while the volume turns about two axes and reports\n"
+    "      average fps, shadow-pass fps, shadow overhead and bytes sent per rank per frame\n"
+    "  dtvr devices                   list OpenCL platforms and devices\n"
+    "Under mpirun -np N every rank takes a share of the bricks; rank 0 writes the files.\n";
 
 // --name value pairs; every option takes exactly one value.
 std::map<std::string, std::string> parse_options(int argc, char** argv, int first) {
   static const std::vector<std::string> known = {
       "--scene", "--out", "--method", "--device", "--bricks", "--slice-spacing",
       "--light-resolution", "--early-termination", "--tf-table-size", "--size",
-      "--reference-step", "--local-size", "--stats"};
+      "--reference-step", "--local-size", "--stats", "--compositing", "--display-rank",
+      "--device-memory-mb", "--calibrate", "--frames", "--json"};
   std::map<std::string, std::string> out;
   for (int i = first; i < argc; ++i) {
     std::string name = argv[i], value;
@@ -142,40 +159,101 @@ int run_devices() {
   return 0;
 }
 
-int run_render(int argc, char** argv) {
-  auto o = parse_options(argc, argv, 2);
-  dtvr::Scene scene = o.count("--scene") ? dtvr::load_scene_file(o["--scene"]) : dtvr::default_scene();
-  apply_overrides(scene, o);
-  const std::string out = o.count("--out") ? o["--out"] : "dtvr.png";
-  {  // check what can be checked before spending time on the render
-    std::string ext = std::filesystem::path(out).extension().string();
-    for (char& c : ext) c = char(std::tolower(c));
-    if (ext != ".exr" && ext != ".png")
-      throw Error(out + ": unsupported image extension (use .exr or .png)");
-    check_output_folder(out);
-    if (o.count("--stats")) check_output_folder(o["--stats"]);
-  }
-  dtvr::RenderOptions options;
-  if (o.count("--method")) options.method = dtvr::parse_method(o["--method"]);
-  if (o.count("--device")) options.distributed.devices = o["--device"];
-  if (o.count("--reference-step"))
-    options.reference_eye_step = options.reference_light_step =
-        parse_double("--reference-step", o["--reference-step"]);
-  if (o.count("--local-size")) {
-    auto l = parse_int_list("--local-size", o["--local-size"], 2, ',', 1, 1024);
-    options.distributed.brick.local_x = l[0];
-    options.distributed.brick.local_y = l[1];
-  }
-  options.distributed.brick.count_samples = o.count("--stats") > 0;
+bool parse_switch(const std::string& option, const std::string& v) {
+  if (v != "on" && v != "off") throw Error(option + ": expected on or off, got \"" + v + "\"");
+  return v == "on";
+}
 
-  const dtvr::Volume volume = dtvr::load_volume(scene.volume);
-  dtvr::resolve_scene(scene, volume);
-  dtvr::RenderResult result = dtvr::render(scene, volume, options);
-  dtvr::write_image(result.image, scene.image.background, out);
+// The process's place among MPI ranks (none when not launched by mpirun).
+struct Session {
+  std::unique_ptr<Communicator> ranks;
+  int rank = 0;
+  bool rendering = false;  // past the setup every rank agreed on
+};
+
+
+constexpr int kSetupTag = (1 << 30) + 10;
+
+// Every rank reports whether its setup worked; if any failed, every rank throws the
+// first failure's message (so rank 0 can print it once and all exit alike).
+void agree_on_setup(Session& session, const std::string& my_error) {
+  if (!session.ranks) {
+    if (!my_error.empty()) throw Error(my_error);
+    return;
+  }
+  const std::vector<std::string> errors = dtvr::allgather_strings(session.ranks.get(), my_error, kSetupTag);
+  for (size_t r = 0; r < errors.size(); ++r)
+    if (!errors[r].empty())
+      throw Error(int(r) == session.rank ? errors[r] : "rank " + std::to_string(r) + ": " + errors[r]);
+}
+
+struct Job {
+  dtvr::Scene scene;
+  dtvr::Volume volume;
+  dtvr::RenderOptions options;
+};
+
+// Scene, overrides, volume and options, shared by render and orbit.
+Job load_job(std::map<std::string, std::string>& o, Session& session) {
+  Job job;
+  std::string error;
+  try {
+    job.scene = o.count("--scene") ? dtvr::load_scene_file(o["--scene"]) : dtvr::default_scene();
+    apply_overrides(job.scene, o);
+    dtvr::RenderOptions& options = job.options;
+    if (o.count("--method")) options.method = dtvr::parse_method(o["--method"]);
+    if (o.count("--device")) options.distributed.devices = o["--device"];
+    if (o.count("--reference-step"))
+      options.reference_eye_step = options.reference_light_step =
+          parse_double("--reference-step", o["--reference-step"]);
+    if (o.count("--local-size")) {
+      auto l = parse_int_list("--local-size", o["--local-size"], 2, ',', 1, 1024);
+      options.distributed.brick.local_x = l[0];
+      options.distributed.brick.local_y = l[1];
+    }
+    if (o.count("--compositing"))
+      options.distributed.strategy = dtvr::parse_composite_strategy(o["--compositing"]);
+    if (o.count("--display-rank"))
+      options.distributed.display_rank = parse_switch("--display-rank", o["--display-rank"]);
+    if (o.count("--device-memory-mb"))
+      options.distributed.device_memory_cap =
+          size_t(parse_int("--device-memory-mb", o["--device-memory-mb"], 1, 1 << 20)) << 20;
+    if (o.count("--calibrate")) options.distributed.calibrate = parse_switch("--calibrate", o["--calibrate"]);
+    options.distributed.brick.count_samples = o.count("--stats") > 0;
+    options.ranks = session.ranks.get();
+    if (options.method == dtvr::Method::Reference && session.ranks && session.ranks->size() > 1)
+      throw Error("--method reference runs on one rank only");
+    job.volume = dtvr::load_volume(job.scene.volume);
+    dtvr::resolve_scene(job.scene, job.volume);
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  agree_on_setup(session, error);
+  return job;
+}
+
+void check_image_path(const std::string& out) {
+  std::string ext = std::filesystem::path(out).extension().string();
+  for (char& c : ext) c = char(std::tolower(c));
+  if (ext != ".exr" && ext != ".png") throw Error(out + ": unsupported image extension (use .exr or .png)");
+  check_output_folder(out);
+}
+
+int run_render(int argc, char** argv, Session& session) {
+  auto o = parse_options(argc, argv, 2);
+  const std::string out = o.count("--out") ? o["--out"] : "dtvr.png";
+  // Check what can be checked before spending time on the render.
+  check_image_path(out);
+  if (o.count("--stats")) check_output_folder(o["--stats"]);
+  Job job = load_job(o, session);
+  session.rendering = true;
+  dtvr::RenderResult result = dtvr::render(job.scene, job.volume, job.options);
+  if (session.rank != 0) return 0;
+  dtvr::write_image(result.image, job.scene.image.background, out);
   if (o.count("--stats")) {
     result.stats["image"] = out;
-    result.stats["width"] = scene.image.width;
-    result.stats["height"] = scene.image.height;
+    result.stats["width"] = job.scene.image.width;
+    result.stats["height"] = job.scene.image.height;
     try {
       dtvr::write_text_atomically(o["--stats"], result.stats.dump(2) + "\n");
     } catch (const Error&) {
@@ -187,29 +265,79 @@ int run_render(int argc, char** argv) {
   return 0;
 }
 
+int run_orbit(int argc, char** argv, Session& session) {
+  auto o = parse_options(argc, argv, 2);
+  const int frames = o.count("--frames") ? parse_int("--frames", o["--frames"], 1, 100000) : 36;
+  if (o.count("--json")) check_output_folder(o["--json"]);
+  if (o.count("--out")) check_image_path(o["--out"]);
+  Job job = load_job(o, session);
+  if (job.options.method != dtvr::Method::Slicing) throw Error("orbit: only --method slicing");
+  session.rendering = true;
+  dtvr::DistributedRenderer renderer(job.options.ranks, job.volume, job.scene.distribution.bricks,
+                                     job.options.distributed);
+  renderer.render(job.scene, nullptr);  // warm-up: kernel builds, first uploads
+  nlohmann::json summary = dtvr::run_orbit(renderer, job.scene, frames);
+  if (session.rank != 0) return 0;
+  summary["scene"] = o.count("--scene") ? o["--scene"] : "(default scene)";
+  summary["compositing"] = dtvr::composite_strategy_name(job.options.distributed.strategy);
+  summary["width"] = job.scene.image.width;
+  summary["height"] = job.scene.image.height;
+  std::printf("%d frames, %zu ranks, %zu bricks: %.2f fps, shadow pass %.2f fps, shadow overhead %.1f%%, "
+              "%.0f bytes sent per rank per frame\n",
+              frames, summary["ranks"].get<size_t>(), summary["bricks"].get<size_t>(),
+              summary["average_fps"].get<double>(), summary["average_shadow_fps"].get<double>(),
+              100 * summary["shadow_overhead"].get<double>(),
+              summary["bytes_sent_per_rank_per_frame"].get<double>());
+  if (o.count("--json")) dtvr::write_text_atomically(o["--json"], summary.dump(2) + "\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  Session session;
+  int status = 1;
+  std::string failure;
   try {
-    const std::string command = argc > 1 ? argv[1] : "";
-    if (command == "render") return run_render(argc, argv);
-    if (command == "devices") return run_devices();
-    if (command == "--help" || command == "-h" || command == "help") {
-      std::fputs(kUsage, stdout);
-      return 0;
+    if (dtvr::mpi_launched()) {
+      dtvr::mpi_init(&argc, &argv);
+      session.ranks = dtvr::make_mpi_communicator();
+      session.rank = session.ranks->rank();
     }
-    std::fputs(kUsage, stderr);
-    std::fprintf(stderr, "dtvr: error: %s\n",
-                 command.empty() ? "no command given" : ("unknown command " + command).c_str());
-    return 2;
+    const std::string command = argc > 1 ? argv[1] : "";
+    if (command == "render") {
+      status = run_render(argc, argv, session);
+    } else if (command == "orbit") {
+      status = run_orbit(argc, argv, session);
+    } else if (command == "devices") {
+      status = session.rank == 0 ? run_devices() : 0;
+    } else if (command == "--help" || command == "-h" || command == "help") {
+      if (session.rank == 0) std::fputs(kUsage, stdout);
+      status = 0;
+    } else {
+      if (session.rank == 0) std::fputs(kUsage, stderr);
+      failure = command.empty() ? "no command given" : "unknown command " + command;
+      status = 2;
+    }
   } catch (const dtvr::Error& e) {
-    std::fprintf(stderr, "dtvr: error: %s\n", e.what());
+    failure = e.what();
   } catch (const cl::Error& e) {
-    std::fprintf(stderr, "dtvr: error: %s\n", dtvr::cl_error_text(e).c_str());
+    failure = dtvr::cl_error_text(e);
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "dtvr: error: out of host memory\n");
+    failure = "out of host memory";
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dtvr: error: %s\n", e.what());
+    failure = e.what();
   }
-  return 1;
+  if (!failure.empty()) {
+    if (session.rank == 0 || session.rendering)
+      std::fprintf(stderr, "dtvr: error: %s%s\n",
+                   session.rank == 0 ? "" : ("rank " + std::to_string(session.rank) + ": ").c_str(),
+                   failure.c_str());
+    if (status == 0) status = 1;
+    // Peers may be waiting on this rank mid-frame: end the whole job rather than hang it.
+    if (session.ranks && session.rendering) session.ranks->abort(failure);
+  }
+  session.ranks.reset();
+  dtvr::mpi_finalize();
+  return status;
 }

@@ -246,7 +246,7 @@ TEST_CASE("a rank that never takes part makes the others fail within the timeout
     });
   for (auto& t : threads) t.join();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  CHECK(errors[0] == "rank 0: no message from rank 1 (tag 32000) within 1 s");
+  CHECK(errors[0] == "rank 0: no message from rank 1 (tag 896) within 1 s");
   CHECK_THAT(errors[2], Catch::Contains("rank 2: no message from rank 1"));
   CHECK(s < 3.0);
 }

@@ -1,0 +1,15 @@
+#include "collectives.h"
+
+namespace dtvr {
+
+std::vector<std::vector<uint8_t>> allgather_bytes(Communicator* comm, const std::vector<uint8_t>& mine, int tag) {
+  if (!comm) return {mine};
+  const int n = comm->size(), me = comm->rank();
+  std::vector<std::vector<uint8_t>> all(n);
+  for (int r = 0; r < n; ++r)
+    if (r != me) comm->send(r, tag, mine.data(), mine.size());
+  for (int r = 0; r < n; ++r) all[r] = r == me ? mine : comm->recv(r, tag);
+  return all;
+}
+
+}  // namespace dtvr

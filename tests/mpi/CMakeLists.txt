@@ -1,0 +1,29 @@
+# MPI tests: the compositing strategies on real ranks (tests/mpi_compositing_main.cpp),
+# run under mpiexec for 1-4 ranks; the program's exit code is the verdict on every rank.
+add_executable(mpi_compositing ../mpi_compositing_main.cpp)
+target_link_libraries(mpi_compositing PRIVATE dtvr_core)
+
+# Root in containers, more ranks than cores, one PoCL thread a rank so 4 ranks do not
+# fight over 2 cores.
+set(DTVR_MPI_TEST_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1 POCL_MAX_PTHREAD_COUNT=1)
+
+foreach(np 1 2 3 4)
+  add_test(NAME mpi_compositing_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+                   ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_compositing> ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(mpi_compositing_np${np} PROPERTIES
+                       ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 120 LABELS mpi)
+endforeach()
+
+# A rank that leaves without composing: the others must report it by name within the
+# 2 s timeout and abort the job (which then ends non-zero) rather than hang. The pass
+# condition is the survivors' line; CTest ignores the exit code with
+# PASS_REGULAR_EXPRESSION, and TIMEOUT catches a hang.
+add_test(NAME mpi_compositing_dead_rank
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 3 --oversubscribe
+                 ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_compositing> --test-dead-rank
+                 ${MPIEXEC_POSTFLAGS})
+set_tests_properties(mpi_compositing_dead_rank PROPERTIES
+                     ENVIRONMENT "${DTVR_MPI_TEST_ENV};DTVR_COMM_TIMEOUT=2" TIMEOUT 30 LABELS mpi
+                     PASS_REGULAR_EXPRESSION "dead-rank check: rank [02]: no message from rank 1 \\(tag [0-9]+\\) within 2 s")
