@@ -8,7 +8,6 @@
 #include <array>
 #include <chrono>
 #include <cstring>
-#include <sstream>
 
 #include "error.h"
 #include "partition.h"

@@ -155,9 +155,18 @@ class MpiCommunicator : public Communicator {
   }
 
   void abort(const std::string& message) override {
-    std::cerr << "rank " << rank_ << ": aborting: " << message << std::endl;
+    // One write, so the lines of several dying ranks do not interleave.
+    std::cerr << ("rank " + std::to_string(rank_) + ": aborting: " + message + "\n") << std::flush;
+#ifdef OPEN_MPI
+    // Open MPI 4.1's mpirun can hang or crash (ORTE_ERROR_LOG in show_help.c) when
+    // several ranks call MPI_Abort at once, which is exactly what a dead peer causes:
+    // every survivor times out together. A rank that exits non-zero without
+    // MPI_Finalize makes mpirun kill the whole job just as well, without that path.
+    std::_Exit(1);
+#else
     MPI_Abort(comm_, 1);
     std::_Exit(1);  // MPI_Abort does not return; this is for an MPI that lets it
+#endif
   }
 
  private:

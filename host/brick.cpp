@@ -1,6 +1,7 @@
 #include "brick.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -29,12 +30,24 @@ std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
           b.box.lo[a] = b.voxel_lo[a] * volume.spacing[a] - half[a];
           b.box.hi[a] = b.voxel_hi[a] * volume.spacing[a] - half[a];
           b.hi_inclusive[a] = i == counts[a] - 1;
-          b.buf_origin[a] = std::max(b.voxel_lo[a] - 1, 0);
-          b.buf_dims[a] = std::min(b.voxel_hi[a] + 1, n) - b.buf_origin[a];
         }
-        bricks.push_back(b);
+        bricks.push_back(with_ghost(b, volume, 1));
       }
   return bricks;
+}
+
+Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
+  Brick b = brick;
+  for (int a = 0; a < 3; ++a) {
+    b.buf_origin[a] = std::max(b.voxel_lo[a] - ghost, 0);
+    b.buf_dims[a] = std::min(b.voxel_hi[a] + ghost, volume.dims[a]) - b.buf_origin[a];
+  }
+  return b;
+}
+
+int ghost_for_margin(const Volume& volume, double margin) {
+  const double s = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+  return 1 + int(std::ceil(margin / s));
 }
 
 const char* device_voxel_type(VoxelType type) {

@@ -24,6 +24,13 @@ struct Brick {
 // voxel along each axis. Throws dtvr::Error when a count exceeds the voxels on its axis.
 std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts);
 
+// The brick with a buffer reaching `ghost` voxels beyond its own on every side (clamped
+// to the volume). One ghost voxel is what trilinear sampling needs; the pass-2 light
+// sweep over the brick grown by the light margin needs more.
+Brick with_ghost(const Brick& brick, const Volume& volume, int ghost);
+// Ghost voxels a brick needs to sweep `margin` world units beyond its box.
+int ghost_for_margin(const Volume& volume, double margin);
+
 // Voxel values of the brick's buffer range, converted to the device's voxel type
 // (uint8 and uint16 stay, int16 and float32 become float). Returns bytes.
 std::vector<uint8_t> brick_voxels(const Volume& volume, const Brick& brick);

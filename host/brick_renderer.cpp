@@ -80,8 +80,24 @@ Rect BrickRenderer::framelet_rect(const FrameSetup& f) const {
                      box_corners(brick_.box));
 }
 
+Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) {
+  if (brick.box == f.volume_box) return brick.box;
+  return grow_box(brick.box, f.light_margin, f.volume_box);
+}
+
 Rect BrickRenderer::light_buffer_rect(const FrameSetup& f) const {
-  return light_rect(f.light, box_corners(brick_.box));
+  return light_rect(f.light, box_corners(light_box(brick_, f)));
+}
+
+void BrickRenderer::ensure_ghost(int ghost) {
+  if (ghost <= ghost_) return;
+  const bool was_resident = resident_;
+  brick_ = with_ghost(brick_, volume_, ghost);
+  ghost_ = ghost;
+  voxel_bytes_ = size_t(brick_.buf_dims.x) * brick_.buf_dims.y * brick_.buf_dims.z *
+                 device_voxel_size(volume_.type);
+  release_voxels();
+  if (was_resident) upload_voxels();
 }
 
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
@@ -100,6 +116,8 @@ FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, con
     P.hi_inclusive[a] = brick_.hi_inclusive[a];
     P.buf_origin[a] = brick_.buf_origin[a];
     P.buf_dims[a] = brick_.buf_dims[a];
+    P.light_lo[a] = P.brick_lo[a];
+    P.light_hi[a] = P.brick_hi[a];
   }
   if (tf_size_ < 2) throw Error("internal: transfer table not set");
   P.tf_size = tf_size_;
@@ -117,31 +135,38 @@ static void launch(cl::CommandQueue& q, cl::Kernel& k, const Rect& r, int ox, in
                          cl::NDRange(lx, ly), nullptr, &events.back());
 }
 
-void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass, PassStats& stats) {
+void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
+                          const Box& light_region, PassStats& stats) {
   cl::CommandQueue& q = device_.queue();
   const Rect frame{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
   eye_kernel_.setArg(0, sizeof(FrameParams), &P);
   light_kernel_.setArg(0, sizeof(FrameParams), &P);
-  int k0, k1;
-  slice_range(f.slices, brick_.box, k0, k1);
+  int k0, k1, e0, e1;
+  slice_range(f.slices, light_region, k0, k1);
+  slice_range(f.slices, brick_.box, e0, e1);
+  if (eye_pass) {  // the light buffer is not read after the last eye slice
+    k0 = std::min(k0, e0);
+    k1 = e1;
+  }
   std::vector<cl::Event> eye_events, light_events;
   for (int k = k0; k <= k1; ++k) {
     const float position = float(f.slices.position(k));
-    const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), brick_.box);
-    if (polygon.empty()) continue;
     ++stats.slices;
-    if (eye_pass) {
-      const Rect r = intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
-                                           f.scene->image.height, polygon), frame);
+    if (eye_pass && k >= e0) {
+      const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), brick_.box);
+      const Rect r = polygon.empty() ? Rect{}
+                                     : intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
+                                                             f.scene->image.height, polygon), frame);
       if (!r.empty()) {
         eye_kernel_.setArg(1, position);
         launch(q, eye_kernel_, r, frame.x0, frame.y0, options_.local_x, options_.local_y, eye_events);
         stats.eye_work_items += uint64_t(r.w) * r.h;
       }
     }
-    // The light buffer after the last slice is never read in pass 2.
     if (eye_pass && k == k1) break;
+    const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), light_region);
+    if (polygon.empty()) continue;
     const Rect lr = intersect(light_rect(f.light, polygon), lrect);
     if (!lr.empty()) {
       light_kernel_.setArg(1, position);
@@ -170,9 +195,11 @@ void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts) {
   light_kernel_.setArg(5, counts);
 }
 
-Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats) {
+Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box* exclude,
+                                const Rect* region) {
   Plane map;
-  map.rect = light_buffer_rect(f);
+  map.rect = light_rect(f.light, box_corners(brick_.box));
+  if (region) map.rect = intersect(map.rect, *region);
   const size_t n = size_t(map.rect.w) * map.rect.h;
   map.values.assign(n, 1.0f);
   if (n == 0) return map;
@@ -184,9 +211,16 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats) {
     cl::Buffer& counts = light_counts_.at_least(ctx, n);
     q.enqueueFillBuffer(light, 1.0f, 0, n * 4);
     if (options_.count_samples) q.enqueueFillBuffer(counts, cl_int(0), 0, n * 4);
-    const FrameParams P = brick_params(f, Rect{}, map.rect);
+    FrameParams P = brick_params(f, Rect{}, map.rect);
+    if (exclude) {
+      P.has_exclusion = 1;
+      for (int a = 0; a < 3; ++a) {
+        P.excl_lo[a] = float(exclude->lo[a]);
+        P.excl_hi[a] = float(exclude->hi[a]);
+      }
+    }
     set_light_args(light, counts);
-    sweep(f, P, false, stats);
+    sweep(f, P, false, brick_.box, stats);
     q.enqueueReadBuffer(light, CL_TRUE, 0, n * 4, map.values.data());
     if (options_.count_samples) stats.light_samples += sum_counts(q, counts, n);
   } catch (const cl::Error& e) {
@@ -205,6 +239,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
   out.r.assign(n, 0.0f);
   out.g = out.b = out.a = out.r;
   if (n == 0 || nl == 0) return out;
+  if (!(brick_.box == f.volume_box)) ensure_ghost(ghost_for_margin(volume_, f.light_margin));
   upload_voxels();
   cl::CommandQueue& q = device_.queue();
   try {
@@ -244,7 +279,13 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
       stats.other_ms += events_ms(ev);
     }
 
-    const FrameParams P = brick_params(f, out.rect, lrect);
+    FrameParams P = brick_params(f, out.rect, lrect);
+    const Box region = light_box(brick_, f);
+    P.light_grown = !(region == brick_.box);
+    for (int a = 0; a < 3; ++a) {
+      P.light_lo[a] = float(region.lo[a]);
+      P.light_hi[a] = float(region.hi[a]);
+    }
     eye_kernel_.setArg(2, voxels_);
     eye_kernel_.setArg(3, tf_sigma_);
     eye_kernel_.setArg(4, tf_r_);
@@ -254,7 +295,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     for (int c = 0; c < 4; ++c) eye_kernel_.setArg(8 + c, *eye[c]);
     eye_kernel_.setArg(12, eye_counts);
     set_light_args(light, light_counts);
-    sweep(f, P, true, stats);
+    sweep(f, P, true, region, stats);
     q.enqueueReadBuffer(*eye[0], CL_FALSE, 0, n * 4, out.r.data());
     q.enqueueReadBuffer(*eye[1], CL_FALSE, 0, n * 4, out.g.data());
     q.enqueueReadBuffer(*eye[2], CL_FALSE, 0, n * 4, out.b.data());

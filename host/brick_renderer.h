@@ -60,12 +60,19 @@ class BrickRenderer {
   void upload_voxels();
 
   const Brick& brick() const { return brick_; }
-  // The rectangles this brick's buffers cover for a frame.
+  // The region this brick's pass-2 light sweep covers: its box grown by the frame's
+  // light margin when it has neighbours (clipped to the volume), else its box.
+  static Box light_box(const Brick& brick, const FrameSetup& frame);
+  // The rectangles this brick's buffers cover for a frame (the light buffer: the light
+  // box's footprint).
   Rect framelet_rect(const FrameSetup& frame) const;
   Rect light_buffer_rect(const FrameSetup& frame) const;
 
-  // Pass 1: the transmittance through this brick alone over its light rectangle.
-  Plane shadow_map(const FrameSetup& frame, PassStats& stats);
+  // Pass 1: the transmittance through this brick alone over its own footprint, or over
+  // `region` of it; with `exclude`, leaving out the samples inside that closed box (what
+  // the receiver of this map sweeps itself).
+  Plane shadow_map(const FrameSetup& frame, PassStats& stats, const Box* exclude = nullptr,
+                   const Rect* region = nullptr);
   // Pass 2: multiplies `incoming` maps (each over a sub-rectangle of the light grid) into
   // a light buffer of ones, then renders the framelet.
   Framelet render(const FrameSetup& frame, const std::vector<Plane>& incoming, PassStats& stats);
@@ -73,12 +80,18 @@ class BrickRenderer {
  private:
   FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
   void set_light_args(cl::Buffer& light, cl::Buffer& counts);
-  void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, PassStats& stats);
+  // Queues the slices: the eye kernel on this brick's box (eye_pass), the light kernel
+  // on `light_region`.
+  void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
+             PassStats& stats);
+  // Re-uploads the voxels with a wider ghost layer when `ghost` exceeds the current one.
+  void ensure_ghost(int ghost);
 
   ClDevice& device_;
   const Volume& volume_;
   Brick brick_;
   size_t voxel_bytes_ = 0;
+  int ghost_ = 1;
   bool resident_ = false;
   BrickRendererOptions options_;
   cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;

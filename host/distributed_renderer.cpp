@@ -195,11 +195,17 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
 
   // What every rank computes alike: light rectangles, who shades whom, the eye order.
   std::vector<Rect> lrect(n);
-  for (int b = 0; b < n; ++b) lrect[b] = light_rect(frame.light, box_corners(bricks_[b].box));
+  std::vector<Box> light_box(n);
+  for (int b = 0; b < n; ++b) {
+    light_box[b] = BrickRenderer::light_box(bricks_[b], frame);
+    lrect[b] = light_rect(frame.light, box_corners(light_box[b]));
+  }
   std::vector<std::vector<int>> upstream(n), downstream(n);
+  // Brick a sends its map to brick b when some light ray passes through a and then into
+  // b's light box (the region b's light buffer must be right for).
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
-      if (precedes_along(bricks_[a], bricks_[b], frame.slices.light_dir) &&
+      if (a != b && ray_can_pass(bricks_[a].box, light_box[b], frame.slices.light_dir) &&
           !intersect(lrect[a], lrect[b]).empty()) {
         upstream[b].push_back(a);
         downstream[a].push_back(b);
@@ -245,9 +251,13 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     run_parallel(ndev, [&](int d) {
       for (int b : L.device_bricks[d]) {
         make_room(d, b);
-        const Plane map = L.renderers[b]->shadow_map(frame, shadow_stats[d]);
+        BrickRenderer& r = *L.renderers[b];
         for (int c : downstream[b]) {
-          const std::vector<uint8_t> msg = pack_plane(map, intersect(map.rect, lrect[c]));
+          // Each receiver gets, per texel, this brick's attenuation before the texel's
+          // ray enters the receiver's light box: beyond that point the receiver sweeps
+          // the light itself, slice by slice.
+          const Plane map = r.shadow_map(frame, shadow_stats[d], &light_box[c], &lrect[c]);
+          const std::vector<uint8_t> msg = pack_plane(map, map.rect);
           L.network->endpoint(b).send(c, kShadowTag, msg.data(), msg.size());
         }
       }

@@ -1,5 +1,7 @@
 #include "frame_setup.h"
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace dtvr {
@@ -20,6 +22,7 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   f.slices = make_slice_setup(f.camera.forward, scene.light.direction, f.volume_box,
                               scene.quality.slice_spacing);
   f.light = make_light_grid(f.slices.light_dir, f.volume_box, scene.quality.light_resolution);
+  f.light_margin = 2.0 * std::max(f.light.du, f.light.dv) * 1.01;
 
   FrameParams& P = f.params;
   put(P.eye, scene.camera.eye);

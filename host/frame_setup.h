@@ -15,6 +15,10 @@ struct FrameSetup {
   Box volume_box;
   SliceSetup slices;
   LightGrid light;
+  // How far a brick's pass-2 light sweep reaches beyond its box: two light texels, the
+  // farthest a texel that an eye lookup inside the brick touches can meet the lookup's
+  // plane from the lookup point (a plane at most 45 degrees from the light plane).
+  double light_margin = 0;
   FrameParams params{};  // brick fields left zero
 };
 

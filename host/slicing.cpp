@@ -13,6 +13,28 @@ std::vector<glm::dvec3> box_corners(const Box& b) {
   return c;
 }
 
+Box grow_box(const Box& b, double margin, const Box& clip) {
+  return Box{glm::max(b.lo - margin, clip.lo), glm::min(b.hi + margin, clip.hi)};
+}
+
+bool operator==(const Box& a, const Box& b) { return a.lo == b.lo && a.hi == b.hi; }
+
+bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir) {
+  const glm::dvec3 lo = to.lo - from.hi, hi = to.hi - from.lo;
+  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (dir[a] == 0.0) {
+      if (lo[a] > 0.0 || hi[a] < 0.0) return false;
+      continue;
+    }
+    double ta = lo[a] / dir[a], tb = hi[a] / dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
 static void extent_along(const glm::dvec3& n, const Box& box, double& lo, double& hi) {
   lo = std::numeric_limits<double>::infinity();
   hi = -lo;

@@ -41,6 +41,12 @@ void slice_range(const SliceSetup& s, const Box& box, int& k0, int& k1);
 // unordered; enough for bounding rectangles).
 std::vector<glm::dvec3> slice_polygon(const glm::dvec3& normal, double position, const Box& box);
 std::vector<glm::dvec3> box_corners(const Box& box);
+// `box` grown by `margin` on every side, clipped to `clip`.
+Box grow_box(const Box& box, double margin, const Box& clip);
+bool operator==(const Box& a, const Box& b);
+// Whether some ray travelling along `dir` passes through `from` and later through `to`
+// (or they overlap): the ray t * dir, t > 0, meets the Minkowski difference to - from.
+bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir);
 
 struct LightGrid {
   glm::dvec3 u, v;         // orthonormal basis of the light plane (both orthogonal to p)

@@ -58,6 +58,17 @@ typedef struct {
   float brick_lo[3];
   float brick_hi[3];
   dtvr_int hi_inclusive[3];
+  /* The region the light kernel sweeps: this brick's own samples (light_grown 0), or the
+   * closed box light_lo..light_hi (pass 2: the brick grown by the light margin, so that
+   * every texel an eye lookup touches holds the light at its own point on the plane).
+   * With has_exclusion (pass 1's map for one receiver, whose light box is
+   * excl_lo..excl_hi), a texel is attenuated only by samples before its light ray enters
+   * that box: the receiver sweeps the rest itself and never reads the texel later. */
+  float light_lo[3];
+  float light_hi[3];
+  float excl_lo[3];
+  float excl_hi[3];
+  dtvr_int light_grown, has_exclusion;
   float to_voxel_scale[3];
   float to_voxel_offset[3];
   dtvr_int vol_dims[3];

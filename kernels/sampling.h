@@ -18,6 +18,39 @@ inline int brick_owns(const FrameParams* P, float x, float y, float z) {
          (z < P->brick_hi[2] || (P->hi_inclusive[2] && z <= P->brick_hi[2]));
 }
 
+inline int in_closed_box(const float* lo, const float* hi, float x, float y, float z) {
+  return x >= lo[0] && y >= lo[1] && z >= lo[2] && x <= hi[0] && y <= hi[1] && z <= hi[2];
+}
+
+/* Does the light kernel attenuate by the sample at (x, y, z)? See FrameParams. */
+inline int light_sweeps(const FrameParams* P, float x, float y, float z) {
+  return P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z);
+}
+
+/* Slab test of the light ray q + t * light_dir against one axis of the receiver's box. */
+inline void clip_slab(float o, float d, float lo, float hi, float* tmin, float* tmax) {
+  if (fabs(d) < 1e-12f) {
+    if (o < lo || o > hi) *tmin = INFINITY;
+    return;
+  }
+  const float t1 = (lo - o) / d, t2 = (hi - o) / d;
+  *tmin = fmax(*tmin, fmin(t1, t2));
+  *tmax = fmin(*tmax, fmax(t1, t2));
+}
+
+/* For pass 1's map towards one receiver: whether the sample on plane `position` of the
+ * light ray through (qx, qy, qz) (its point on the light plane, slice coordinate qn)
+ * lies before the ray enters the receiver's light box. Rays that miss the box are never
+ * read by the receiver; they are left alone. */
+inline int before_receiver(const FrameParams* P, float qx, float qy, float qz, float qn, float ln,
+                           float position) {
+  float tmin = -INFINITY, tmax = INFINITY;
+  clip_slab(qx, P->light_dir[0], P->excl_lo[0], P->excl_hi[0], &tmin, &tmax);
+  clip_slab(qy, P->light_dir[1], P->excl_lo[1], P->excl_hi[1], &tmin, &tmax);
+  clip_slab(qz, P->light_dir[2], P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
+  return tmin <= tmax && position < qn + tmin * ln;
+}
+
 /* Trilinear sample of the raw value, clamp to edge of the whole volume (SPEC §1), read
  * from the brick buffer, which holds every voxel a point the brick owns can touch. */
 inline float sample_volume(const FrameParams* P, __global const VOXEL_T* vol, float x, float y,

@@ -124,7 +124,8 @@ __kernel void light_slice(FrameParams P, float position, __global const VOXEL_T*
   const float x = qx + lambda * P.light_dir[0];
   const float y = qy + lambda * P.light_dir[1];
   const float z = qz + lambda * P.light_dir[2];
-  if (!brick_owns(&P, x, y, z)) return;
+  if (!light_sweeps(&P, x, y, z)) return;
+  if (P.has_exclusion && !before_receiver(&P, qx, qy, qz, qn, ln, position)) return;
 
   int ti;
   float tw;

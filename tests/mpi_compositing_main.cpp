@@ -7,10 +7,11 @@
 //
 //   mpi_compositing [--cpu-only]   run the checks (the OpenCL backend too unless --cpu-only)
 //   mpi_compositing --test-dead-rank
-//       rank 1 finalises MPI and exits without composing. The others must then fail
+//       rank 1 never takes part (it sleeps past the timeout). The others must then fail
 //       with "no message from rank 1" within DTVR_COMM_TIMEOUT and abort the job, which
 //       ends non-zero instead of hanging. Each survivor prints
 //       "dead-rank check: <error>" first.
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "cl_compose_backend.h"
 #include "compositing.h"
@@ -151,9 +153,12 @@ int main(int argc, char** argv) {
       if (dead_rank) {
         if (comm->size() < 2) throw Error("--test-dead-rank needs at least 2 ranks");
         if (comm->rank() == 1) {
-          comm.reset();
-          mpi_finalize();
-          return 0;  // leaves without a word: the others must notice by the timeout
+          // Alive but silent, like a rank stuck in a driver: the others must notice by
+          // their timeout. (Finalising early instead leaves this rank in MPI_Finalize's
+          // PMIx fence, and Open MPI 4.1's mpirun then sometimes crashes or hangs while
+          // tearing the aborted job down.) mpirun kills this rank once another fails.
+          std::this_thread::sleep_for(std::chrono::duration<double>(comm->timeout_seconds() + 30));
+          return 3;
         }
         try {
           CpuComposeBackend cpu;

@@ -1,0 +1,133 @@
+// SPEC §6 in one process: any brick split, on one or two devices and with every
+// compositing strategy, renders the single-brick image. SPEC §6 allows differences
+// where light lookups straddle a brick boundary in light space; dtvr removes them (each
+// brick sweeps the light over its box grown by two texels, and each shadow map stops
+// where a texel's ray enters the receiver's grown box), so the tests ask for 1e-4
+// everywhere, with and without shadows, and for the RMS error against the integral not
+// to rise by more than 5%. (The same checks under mpirun: tests/mpi_render_main.cpp.)
+#include <catch2/catch.hpp>
+
+#include "cl_runtime.h"
+#include "test_scenes.h"
+
+using namespace dtvr;
+using namespace dtvr::testing;
+
+namespace {
+
+const std::vector<glm::ivec3> kSplits = {{1, 1, 1}, {2, 1, 1}, {1, 3, 1}, {2, 2, 1}, {2, 2, 2}, {5, 1, 1}};
+
+Volume test_volume() {
+  Volume v = make_procedural("blobs", {20, 18, 16});
+  v.min_max(v.range_lo, v.range_hi);
+  return v;
+}
+
+Image render_split(Scene s, const Volume& v, const glm::ivec3& split, CompositeStrategy strategy,
+                   const std::string& devices = "", bool calibrate = false) {
+  s.distribution.bricks = split;
+  RenderOptions o;
+  o.distributed.devices = devices;
+  o.distributed.strategy = strategy;
+  o.distributed.calibrate = calibrate;
+  return render(s, v, o).image;
+}
+
+std::vector<ViewLight> distribution_cases() {
+  std::vector<ViewLight> all = view_light_cases(), out;
+  for (const ViewLight& c : all)
+    if (c.name == "side light 60deg" || c.name == "light at 89deg" || c.name == "light at 91deg" ||
+        c.name == "backlit" || c.name == "octant -x-y-z" || c.name == "perspective close")
+      out.push_back(c);
+  return out;
+}
+
+// Runs every split and strategy for the given devices and checks SPEC §6.
+void check_spec6(const std::string& devices) {
+  const Volume volume = test_volume();
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.2;
+  for (const ViewLight& vl : distribution_cases()) {
+    Scene lit = make_case_scene(volume, vl, 40, 36);
+    Scene unlit = lit;
+    unlit.light.ambient = 1.0;
+    const Image single_lit = render_split(lit, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+    const Image single_unlit = render_split(unlit, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+    const double base_error = image_difference(single_lit, render_reference(lit, volume, ro)).rms;
+    const Image ref = render_reference(lit, volume, ro);
+    for (const glm::ivec3& split : kSplits)
+      for (CompositeStrategy strategy : all_composite_strategies()) {
+        INFO(vl.name << ", split " << split.x << "x" << split.y << "x" << split.z << ", "
+                     << composite_strategy_name(strategy) << ", devices '" << devices << "'");
+        const Image u = render_split(unlit, volume, split, strategy, devices);
+        CHECK(image_difference(u, single_unlit).max_abs <= 1e-4);
+        const Image l = render_split(lit, volume, split, strategy, devices);
+        const double error = image_difference(l, ref).rms;
+        CHECK(error <= 1.05 * base_error);
+        CHECK(image_difference(l, single_lit).max_abs <= 1e-4);
+      }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("bricks: every split and strategy renders the single-brick image (SPEC 6)", "[device][distribution]") {
+  check_spec6("");
+}
+
+TEST_CASE("bricks: no seam at any light resolution, however coarse", "[device][distribution]") {
+  const Volume volume = test_volume();
+  for (const ViewLight& vl : distribution_cases()) {
+    Scene s = make_case_scene(volume, vl, 48, 48);
+    for (int res : {8, 32, 128}) {
+      s.quality.light_resolution = res;
+      const Image one = render_split(s, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+      const Image split = render_split(s, volume, {2, 2, 2}, CompositeStrategy::ParallelPipeline);
+      INFO(vl.name << ", light resolution " << res);
+      CHECK(image_difference(one, split).max_abs <= 1e-4);
+    }
+  }
+}
+
+TEST_CASE("bricks: early termination keeps splits within the thresholds", "[device][distribution]") {
+  const Volume volume = test_volume();
+  Scene s = make_case_scene(volume, view_light_cases()[1], 40, 40);
+  s.quality.early_termination = true;
+  s.light.ambient = 1.0;
+  const Image one = render_split(s, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+  for (const glm::ivec3& split : kSplits)
+    CHECK(image_difference(one, render_split(s, volume, split, CompositeStrategy::DirectSend)).max_abs <= 0.011);
+}
+
+// Run by CTest with POCL_DEVICES="basic pthread" (tests/CMakeLists.txt): two devices of
+// different speeds in one process.
+TEST_CASE("bricks on two devices of different speeds (SPEC 6, load balance)", "[.two-devices]") {
+  REQUIRE(list_devices().size() >= 2);
+  check_spec6("0,1");
+  // Calibrated mapping: the faster device gets more bricks.
+  const Volume volume = make_procedural("blobs", {64, 64, 64});
+  Scene s = make_case_scene(volume, view_light_cases()[1], 64, 64);
+  RenderOptions o;
+  o.distributed.devices = "0,1";
+  s.distribution.bricks = {4, 2, 2};
+  const RenderResult r = render(s, volume, o);
+  const auto& workers = r.stats["workers"];
+  REQUIRE(workers.size() == 2);
+  const bool first_faster = workers[0]["speed"].get<double>() > workers[1]["speed"].get<double>();
+  const int fast = first_faster ? 0 : 1, slow = 1 - fast;
+  WARN("device speeds " << workers[0]["speed"] << " and " << workers[1]["speed"] << "; bricks "
+                        << workers[0]["bricks"] << " and " << workers[1]["bricks"]);
+  CHECK(workers[fast]["bricks"].get<int>() > workers[slow]["bricks"].get<int>());
+}
+
+TEST_CASE("bricks stream through a device memory cap smaller than the volume", "[device][distribution]") {
+  const Volume volume = test_volume();
+  Scene s = make_case_scene(volume, view_light_cases()[1], 40, 40);
+  s.distribution.bricks = {2, 2, 2};
+  RenderOptions o;
+  o.distributed.calibrate = false;
+  const Image all = render(s, volume, o).image;
+  o.distributed.device_memory_cap = volume.voxel_count() * 4 / 4;  // a quarter of the volume
+  const Image streamed = render(s, volume, o).image;
+  CHECK(image_difference(all, streamed).max_abs == 0.0);
+}
