@@ -15,6 +15,7 @@ ClComposeBackend::ClComposeBackend(ClDevice& device)
     : device_(device), kernel_(device.kernel("composite.cl", "", "compose_into")) {}
 
 void ClComposeBackend::load_layer(const float* rgba, size_t pixels) {
+  std::lock_guard<std::mutex> lock(device_.mutex());
   if (pixels > size_t(std::numeric_limits<int>::max()))
     throw Error("opencl compose backend: layer of " + std::to_string(pixels) + " pixels is too large");
   try {
@@ -35,6 +36,7 @@ void ClComposeBackend::compose(size_t offset, const float* incoming, size_t n,
   if (offset > layer_pixels_ || n > layer_pixels_ - offset)
     throw Error("opencl compose backend: compose outside the layer");
   if (n == 0) return;
+  std::lock_guard<std::mutex> lock(device_.mutex());
   try {
     if (n > incoming_capacity_) {
       incoming_ = cl::Buffer(device_.context(), CL_MEM_READ_ONLY, n * kPixelBytes);
@@ -56,6 +58,7 @@ void ClComposeBackend::compose(size_t offset, const float* incoming, size_t n,
 }
 
 void ClComposeBackend::read(size_t offset, size_t n, float* out) {
+  std::lock_guard<std::mutex> lock(device_.mutex());
   if (offset > layer_pixels_ || n > layer_pixels_ - offset)
     throw Error("opencl compose backend: read outside the layer");
   if (n == 0) return;

@@ -4,6 +4,7 @@
 #pragma once
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ class ClDevice {
   const DeviceInfo& info() const { return info_; }
   cl::Context& context() { return context_; }
   cl::CommandQueue& queue() { return queue_; }
+  // Held by code that may share this device's queue among threads (pass 3's
+  // compositing participants): PoCL's basic device deadlocks on concurrent commands.
+  std::mutex& mutex() { return mutex_; }
   // Kernel `kernel_name` from kernel file `file` built with `options` (e.g. defines).
   // A failed build prints the device's build log to stderr and throws dtvr::Error.
   cl::Kernel kernel(const std::string& file, const std::string& options,
@@ -47,6 +51,7 @@ class ClDevice {
   cl::Context context_;
   cl::CommandQueue queue_;
   std::map<std::string, cl::Program> programs_;
+  std::mutex mutex_;
 };
 
 // Duration of a profiled command range in ms: from `first` starting to `last` ending.

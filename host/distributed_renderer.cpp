@@ -56,18 +56,21 @@ void run_parallel(int n, const std::function<void(int)>& fn, const std::function
   if (first) std::rethrow_exception(first);
 }
 
-// A small fixed workload to compare device speeds (samples per second, any unit).
+// A fixed workload to compare device speeds (frames per second of it). It must be large
+// enough that per-launch costs do not hide the difference between devices: a PoCL
+// "basic" device launches in 1 us where "pthread" takes 14 us, so tiny frames rate them
+// alike although pthread has twice the cores.
 double measure_speed(ClDevice& device) {
-  Volume v = make_procedural("blobs", {40, 40, 40});
+  Volume v = make_procedural("blobs", {64, 64, 64});
   v.min_max(v.range_lo, v.range_hi);
   Scene s;
   s.transfer_function.points = {{0, 1, 1, 1, 0}, {1, 1, 1, 1, 0.2}};
   s.camera.projection = Projection::Orthographic;
-  s.camera.eye = {0, -100, 0};
-  s.camera.height = 80;
+  s.camera.eye = {0, -150, 0};
+  s.camera.height = 120;
   s.light.direction = glm::normalize(glm::dvec3(0.5, -0.5, 0.7));
-  s.image.width = s.image.height = 96;
-  s.quality.light_resolution = 96;
+  s.image.width = s.image.height = 192;
+  s.quality.light_resolution = 192;
   s.quality.slice_spacing = 1.0;
   resolve_scene(s, v);
   const std::vector<Brick> bricks = make_bricks(v, {1, 1, 1});
@@ -80,10 +83,10 @@ double measure_speed(ClDevice& device) {
     PassStats stats;
     const auto t0 = Clock::now();
     r.render(f, {}, stats);
-    times.push_back(ms_between(t0, Clock::now()));
+    if (rep > 0) times.push_back(ms_between(t0, Clock::now()));  // the first builds kernels
   }
   std::sort(times.begin(), times.end());
-  return 1000.0 / std::max(times[1], 1e-3);  // the second fastest: the first builds nothing
+  return 1000.0 / std::max(times[1], 1e-3);  // the median of three
 }
 
 }  // namespace
@@ -135,8 +138,10 @@ DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volu
     local_->devices.push_back(std::make_unique<ClDevice>(info));
 
   // Workers of every rank with their measured speeds.
+  // With a single worker in the whole job there is nothing to balance: skip the measurement.
+  const bool calibrate = options.calibrate && (nranks > 1 || local_->devices.size() > 1);
   std::vector<double> my_speeds;
-  for (auto& d : local_->devices) my_speeds.push_back(options.calibrate ? measure_speed(*d) : 1.0);
+  for (auto& d : local_->devices) my_speeds.push_back(calibrate ? measure_speed(*d) : 1.0);
   const std::vector<std::vector<double>> speeds = allgather_values(ranks, my_speeds, kSpeedsTag);
   std::vector<double> worker_speed;
   for (int r = 0; r < nranks; ++r)

@@ -27,3 +27,15 @@ add_test(NAME mpi_compositing_dead_rank
 set_tests_properties(mpi_compositing_dead_rank PROPERTIES
                      ENVIRONMENT "${DTVR_MPI_TEST_ENV};DTVR_COMM_TIMEOUT=2" TIMEOUT 30 LABELS mpi
                      PASS_REGULAR_EXPRESSION "dead-rank check: rank [02]: no message from rank 1 \\(tag [0-9]+\\) within 2 s")
+
+# SPEC §6 on real ranks: the distributed renderer against the single-brick image.
+add_executable(mpi_render ../mpi_render_main.cpp)
+target_link_libraries(mpi_render PRIVATE dtvr_core)
+target_include_directories(mpi_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+foreach(np 1 2 3 4)
+  add_test(NAME mpi_render_np${np}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+                   ${MPIEXEC_PREFLAGS} $<TARGET_FILE:mpi_render> ${MPIEXEC_POSTFLAGS})
+  set_tests_properties(mpi_render_np${np} PROPERTIES
+                       ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 600 LABELS mpi)
+endforeach()

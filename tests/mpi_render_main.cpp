@@ -1,0 +1,81 @@
+// SPEC §6 under mpirun (registered with CTest for 1-4 ranks by tests/mpi/CMakeLists.txt):
+// every brick split, view/light pair (orthographic and perspective, 89/91 degrees,
+// backlit) and compositing strategy rendered by the ranks together must match, on rank
+// 0, the single-brick image rendered by rank 0 alone within 1e-4 per channel (dtvr's
+// bricks have no light seam, see tests/distribution_test.cpp). Also: rank 0 as a display
+// rank without bricks, and bricks streamed through a device memory cap. Every rank exits
+// non-zero when any check failed anywhere.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "collectives.h"
+#include "error.h"
+#include "mpi_communicator.h"
+#include "test_scenes.h"
+
+using namespace dtvr;
+using namespace dtvr::testing;
+
+int main(int argc, char** argv) {
+  mpi_init(&argc, &argv);
+  int failures = 0, checks = 0;
+  {
+    std::unique_ptr<Communicator> ranks = make_mpi_communicator();
+    const int me = ranks->rank(), n = ranks->size();
+    try {
+      Volume volume = make_procedural("blobs", {20, 18, 16});
+      volume.min_max(volume.range_lo, volume.range_hi);
+      std::vector<ViewLight> cases;
+      for (const ViewLight& c : view_light_cases())
+        if (c.name == "light at 89deg" || c.name == "light at 91deg" || c.name == "backlit" ||
+            c.name == "perspective close")
+          cases.push_back(c);
+      const std::vector<glm::ivec3> splits = {{1, 1, 1}, {2, 1, 1}, {1, 3, 1}, {2, 2, 1}, {2, 2, 2}, {5, 1, 1}};
+      struct Variant {
+        CompositeStrategy strategy;
+        bool display_rank;
+        size_t memory_cap;
+      };
+      std::vector<Variant> variants;
+      for (CompositeStrategy s : all_composite_strategies()) variants.push_back({s, false, 0});
+      if (n >= 2) variants.push_back({CompositeStrategy::ParallelPipeline, true, 0});
+      variants.push_back({CompositeStrategy::DirectSend, false, 4096});
+
+      for (const ViewLight& vl : cases) {
+        Scene scene = make_case_scene(volume, vl, 40, 36);
+        DistributedOptions local;
+        local.calibrate = false;
+        Image single;
+        if (me == 0) single = DistributedRenderer(nullptr, volume, {1, 1, 1}, local).render(scene, nullptr);
+        for (const glm::ivec3& split : splits)
+          for (const Variant& v : variants) {
+            DistributedOptions o = local;
+            o.strategy = v.strategy;
+            o.display_rank = v.display_rank;
+            o.device_memory_cap = v.memory_cap;
+            DistributedRenderer renderer(ranks.get(), volume, split, o);
+            const Image img = renderer.render(scene, nullptr);
+            if (me != 0) continue;
+            ++checks;
+            const double diff = img.width == single.width ? image_difference(img, single).max_abs : 1.0;
+            if (!(diff <= 1e-4)) {
+              ++failures;
+              std::printf("FAILED: %d ranks, %s, split %dx%dx%d, %s%s%s: max difference %g\n", n,
+                          vl.name.c_str(), split.x, split.y, split.z, composite_strategy_name(v.strategy),
+                          v.display_rank ? ", display rank" : "", v.memory_cap ? ", memory cap" : "", diff);
+            }
+          }
+      }
+    } catch (const Error& e) {
+      std::fprintf(stderr, "rank %d: %s\n", me, e.what());
+      ranks->abort(e.what());
+    }
+    int total = 0;
+    for (const auto& v : allgather_values<int>(ranks.get(), {failures}, (1 << 30) + 99)) total += v[0];
+    if (me == 0) std::printf("%d ranks: %d checks, %d failed\n", n, checks, total);
+    failures = total;
+  }
+  mpi_finalize();
+  return failures == 0 ? 0 : 1;
+}
