@@ -39,3 +39,9 @@ foreach(np 1 2 3 4)
   set_tests_properties(mpi_render_np${np} PROPERTIES
                        ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 600 LABELS mpi)
 endforeach()
+
+# A rank killed in the middle of an orbit ends the job, naming a rank, within 60 s.
+add_test(NAME mpi_render_dead_rank
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dead_rank.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>)
+set_tests_properties(mpi_render_dead_rank PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
+                     TIMEOUT 120 LABELS mpi PASS_REGULAR_EXPRESSION "PASS")
