@@ -55,7 +55,7 @@ def main():
             r = run(path, n, a.frames, a.size, bricks, a.dtvr)
             row = {"scene": os.path.basename(scene), "ranks": n, "bricks": bricks,
                    "frames": a.frames, "size": a.size, "average_fps": r["average_fps"],
-                   "average_shadow_fps": r["average_shadow_fps"] if n > 1 else 0.0,
+                   "average_shadow_fps": r["average_shadow_fps"] if r["average_shadow_fps"] else "",
                    "shadow_overhead": r["shadow_overhead"],
                    "bytes_sent_per_rank_per_frame": r["bytes_sent_per_rank_per_frame"]}
             rows.append(row)

@@ -282,10 +282,12 @@ int run_orbit(int argc, char** argv, Session& session) {
   summary["compositing"] = dtvr::composite_strategy_name(job.options.distributed.strategy);
   summary["width"] = job.scene.image.width;
   summary["height"] = job.scene.image.height;
-  std::printf("%d frames, %zu ranks, %zu bricks: %.2f fps, shadow pass %.2f fps, shadow overhead %.1f%%, "
+  const nlohmann::json& shadow_fps = summary["average_shadow_fps"];
+  std::printf("%d frames, %zu ranks, %zu bricks: %.2f fps, shadow pass %s fps, shadow overhead %.1f%%, "
               "%.0f bytes sent per rank per frame\n",
               frames, summary["ranks"].get<size_t>(), summary["bricks"].get<size_t>(),
-              summary["average_fps"].get<double>(), summary["average_shadow_fps"].get<double>(),
+              summary["average_fps"].get<double>(),
+              shadow_fps.is_null() ? "-" : std::to_string(shadow_fps.get<double>()).c_str(),
               100 * summary["shadow_overhead"].get<double>(),
               summary["bytes_sent_per_rank_per_frame"].get<double>());
   if (o.count("--json")) dtvr::write_text_atomically(o["--json"], summary.dump(2) + "\n");

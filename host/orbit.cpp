@@ -47,7 +47,10 @@ nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int 
           {"ranks", ranks},
           {"bricks", renderer.bricks().size()},
           {"average_fps", frame_ms > 0 ? 1000.0 * frames / frame_ms : 0.0},
-          {"average_shadow_fps", shadow_ms > 0 ? 1000.0 * frames / shadow_ms : 0.0},
+          // One brick has no shadow pass (its light buffer starts at full transmittance).
+          {"average_shadow_fps", renderer.bricks().size() > 1 && shadow_ms > 0
+                                     ? nlohmann::json(1000.0 * frames / shadow_ms)
+                                     : nlohmann::json(nullptr)},
           {"shadow_overhead", frame_ms > 0 ? shadow_ms / frame_ms : 0.0},
           {"bytes_sent_per_rank_per_frame", frames > 0 ? bytes / frames / double(ranks) : 0.0},
           {"per_frame", rows}};

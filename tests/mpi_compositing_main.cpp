@@ -25,6 +25,7 @@
 #include "compositing.h"
 #include "error.h"
 #include "mpi_communicator.h"
+#include "serial_composite.h"
 
 using namespace dtvr;
 
@@ -57,18 +58,7 @@ std::vector<int> visibility_order(int n, uint32_t round) {
 Image reference(int n, const std::vector<int>& order, uint32_t round) {
   std::vector<Image> layers;
   for (int r = 0; r < n; ++r) layers.push_back(random_layer(r, round));
-  std::vector<int> rank_at(n);
-  for (int r = 0; r < n; ++r) rank_at[order[r]] = r;
-  Image out(kWidth, kHeight);
-  for (size_t i = 0; i < out.rgba.size(); i += 4) {
-    double transmit = 1.0, c[4] = {0, 0, 0, 0};
-    for (int r : rank_at) {
-      for (int k = 0; k < 4; ++k) c[k] += transmit * layers[r].rgba[i + k];
-      transmit *= 1.0 - layers[r].rgba[i + 3];
-    }
-    for (int k = 0; k < 4; ++k) out.rgba[i + k] = float(c[k]);
-  }
-  return out;
+  return dtvr::testing::serial_composite(layers, order);
 }
 
 // Sum of `value` over the ranks, on every rank (through rank 0; no <mpi.h> here).

@@ -2,6 +2,7 @@
 # run under mpiexec for 1-4 ranks; the program's exit code is the verdict on every rank.
 add_executable(mpi_compositing ../mpi_compositing_main.cpp)
 target_link_libraries(mpi_compositing PRIVATE dtvr_core)
+target_include_directories(mpi_compositing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
 # Root in containers, more ranks than cores, one PoCL thread a rank so 4 ranks do not
 # fight over 2 cores.
