@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "error.h"
+#include "transfer_function.h"
 
 namespace dtvr {
 
@@ -31,7 +33,17 @@ std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
           b.box.hi[a] = b.voxel_hi[a] * volume.spacing[a] - half[a];
           b.hi_inclusive[a] = i == counts[a] - 1;
         }
-        bricks.push_back(with_ghost(b, volume, 1));
+        b = with_ghost(b, volume, 1);
+        b.value_min = std::numeric_limits<double>::infinity();
+        b.value_max = -b.value_min;
+        for (int k = b.buf_origin.z; k < b.buf_origin.z + b.buf_dims.z; ++k)
+          for (int j = b.buf_origin.y; j < b.buf_origin.y + b.buf_dims.y; ++j)
+            for (int i = b.buf_origin.x; i < b.buf_origin.x + b.buf_dims.x; ++i) {
+              const double v = volume.value(i, j, k);
+              b.value_min = std::min(b.value_min, v);
+              b.value_max = std::max(b.value_max, v);
+            }
+        bricks.push_back(b);
       }
   return bricks;
 }
@@ -43,6 +55,12 @@ Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
     b.buf_dims[a] = std::min(b.voxel_hi[a] + ghost, volume.dims[a]) - b.buf_origin[a];
   }
   return b;
+}
+
+bool brick_visible(const Brick& b, const Volume& volume, const TransferFunction& tf) {
+  // NaN voxels compare false both ways: keep such a brick.
+  if (!(b.value_min <= b.value_max)) return true;
+  return tf.max_opacity(volume.to_tf_coordinate(b.value_min), volume.to_tf_coordinate(b.value_max)) > 0.0;
 }
 
 int ghost_for_margin(const Volume& volume, double margin) {

@@ -18,7 +18,14 @@ struct Brick {
   Box box;                         // world box of the owned voxels' cells
   glm::bvec3 hi_inclusive{true};   // max face on the volume's max side
   glm::ivec3 buf_origin{0}, buf_dims{0};  // device buffer: owned voxels plus ghosts
+  // Raw value range of every voxel a sample inside the box can read (owned voxels and
+  // one ghost layer): what decides, under a TF, whether the brick can show anything.
+  double value_min = 0, value_max = 0;
 };
+
+// Whether any sample of the brick can have a non-zero opacity under `tf`.
+struct TransferFunction;
+bool brick_visible(const Brick& brick, const Volume& volume, const TransferFunction& tf);
 
 // Splits `dims` into counts.x * counts.y * counts.z bricks, sizes differing by at most one
 // voxel along each axis. Throws dtvr::Error when a count exceeds the voxels on its axis.

@@ -16,6 +16,7 @@
 #include "error.h"
 #include "frame_setup.h"
 #include "procedural.h"
+#include "subgroup_communicator.h"
 #include "renderer.h"
 
 namespace dtvr {
@@ -198,6 +199,14 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     L.tf_size = scene.quality.tf_table_size;
   }
 
+  // Bricks the TF hides completely take part in no pass: no shadow map, no framelet, no
+  // message (every rank decides alike from the bricks' value ranges).
+  std::vector<char> visible(n);
+  int skipped = 0;
+  for (int b = 0; b < n; ++b) {
+    visible[b] = brick_visible(bricks_[b], volume_, tf);
+    skipped += !visible[b];
+  }
   // What every rank computes alike: light rectangles, who shades whom, the eye order.
   std::vector<Rect> lrect(n);
   std::vector<Box> light_box(n);
@@ -210,18 +219,24 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   // b's light box (the region b's light buffer must be right for).
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b)
-      if (a != b && ray_can_pass(bricks_[a].box, light_box[b], frame.slices.light_dir) &&
+      if (a != b && visible[a] && visible[b] &&
+          ray_can_pass(bricks_[a].box, light_box[b], frame.slices.light_dir) &&
           !intersect(lrect[a], lrect[b]).empty()) {
         upstream[b].push_back(a);
         downstream[a].push_back(b);
       }
-  const std::vector<int> order = eye_order(bricks_, frame);
-  std::vector<int> position(n);
-  for (int i = 0; i < n; ++i) position[order[i]] = i;
+  // Pass 3's participants: the visible bricks, in the eye's front-to-back order.
+  std::vector<int> members, position(n, -1);
+  for (int b : eye_order(bricks_, frame))
+    if (visible[b]) {
+      position[b] = int(members.size());
+      members.push_back(b);
+    }
+  std::sort(members.begin(), members.end());
   int root = -1;
-  for (int b = 0; b < n && root < 0; ++b)
-    if (L.network->owner(b) == 0) root = b;
-  if (root < 0) root = 0;  // display rank: brick 0's rank sends the image on
+  for (int b : members)
+    if (L.network->owner(b) == 0 && root < 0) root = b;
+  if (root < 0 && !members.empty()) root = members.front();  // its rank sends the image on
 
   auto abort_all = [&](const std::string& why) {
     for (auto& [id, r] : L.renderers) L.network->endpoint(id).abort(why);
@@ -255,6 +270,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   if (n > 1)
     run_parallel(ndev, [&](int d) {
       for (int b : L.device_bricks[d]) {
+        if (!visible[b] || downstream[b].empty()) continue;
         make_room(d, b);
         BrickRenderer& r = *L.renderers[b];
         for (int c : downstream[b]) {
@@ -276,6 +292,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   std::mutex framelets_mutex;
   run_parallel(ndev, [&](int d) {
     for (int b : L.device_bricks[d]) {
+      if (!visible[b]) continue;
       std::vector<Plane> incoming;
       for (int a : upstream[b]) incoming.push_back(unpack_plane(L.network->endpoint(b).recv(a, kShadowTag)));
       make_room(d, b);
@@ -290,22 +307,26 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   // Pass 3: ordered compositing of the framelets, one participant per brick.
   Image result;
   std::vector<int> local_bricks;
-  for (auto& [id, r] : L.renderers) local_bricks.push_back(id);
+  for (auto& [id, r] : L.renderers)
+    if (visible[id]) local_bricks.push_back(id);
   std::vector<CompositeStats> cstats(local_bricks.size());
   run_parallel(int(local_bricks.size()), [&](int i) {
     const int b = local_bricks[i];
     Image layer(scene.image.width, scene.image.height);
     composite_under(layer, framelets.at(b));
-    if (n == 1) {
+    if (members.size() == 1) {
       result = std::move(layer);
       return;
     }
-    Image img = composite(L.network->endpoint(b), layer, position[b], options_.strategy, root,
-                          *L.backends[b], &cstats[i]);
+    SubgroupCommunicator group(L.network->endpoint(b), members);
+    const int group_root = int(std::find(members.begin(), members.end(), root) - members.begin());
+    Image img = composite(group, layer, position[b], options_.strategy, group_root, *L.backends[b], &cstats[i]);
     if (b == root) result = std::move(img);
   }, abort_all);
+  // Nothing visible at all: the image is empty (transparent).
+  if (members.empty() && my_rank == 0) result = Image(scene.image.width, scene.image.height);
   // The root brick's rank hands the image to rank 0 (the display) when it is another.
-  const int root_rank = L.network->owner(root);
+  const int root_rank = members.empty() ? 0 : L.network->owner(root);
   if (ranks_ && root_rank != 0) {
     if (my_rank == root_rank)
       ranks_->send(0, kImageTag, result.rgba.data(), result.rgba.size() * 4);
@@ -345,6 +366,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
               {"devices", devs},
               {"ranks", ranks_ ? ranks_->size() : 1},
               {"bricks", n},
+              {"bricks_skipped", skipped},
               {"workers", workers},
               {"compositing", composite_strategy_name(options_.strategy)},
               {"slices", frame.slices.count},

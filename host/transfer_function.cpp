@@ -19,6 +19,13 @@ glm::dvec4 TransferFunction::evaluate(double x) const {
   return glm::mix(rgba(a), rgba(b), w);
 }
 
+double TransferFunction::max_opacity(double x0, double x1) const {
+  double a = std::max(evaluate(x0).a, evaluate(x1).a);
+  for (const auto& p : points)
+    if (p[0] >= x0 && p[0] <= x1) a = std::max(a, p[4]);
+  return a;
+}
+
 double TransferFunction::sigma_from_opacity(double a, double reference_distance) {
   return -std::log(1.0 - std::min(a, 1.0 - 1e-6)) / reference_distance;
 }

@@ -18,6 +18,9 @@ struct TransferFunction {
   // Extinction sigma(x) = -ln(1 - min(a, 1 - 1e-6)) / reference_distance.
   double sigma(double x) const;
   static double sigma_from_opacity(double a, double reference_distance);
+  // The largest opacity over [x0, x1] (at the ends or at points inside: the TF is
+  // piecewise linear). Zero means a value range that the TF hides completely.
+  double max_opacity(double x0, double x1) const;
 };
 
 // Opacity correction of SPEC §2: alpha = 1 - (1 - a)^(distance / reference_distance).

@@ -7,6 +7,8 @@
 // to rise by more than 5%. (The same checks under mpirun: tests/mpi_render_main.cpp.)
 #include <catch2/catch.hpp>
 
+#include <cstring>
+
 #include "cl_runtime.h"
 #include "test_scenes.h"
 
@@ -130,4 +132,39 @@ TEST_CASE("bricks stream through a device memory cap smaller than the volume", "
   o.distributed.device_memory_cap = volume.voxel_count() * 4 / 4;  // a quarter of the volume
   const Image streamed = render(s, volume, o).image;
   CHECK(image_difference(all, streamed).max_abs == 0.0);
+}
+
+// Issue "model no more than a scene needs": a brick whose value range the TF hides takes
+// part in no pass, and the image is the same.
+TEST_CASE("bricks the transfer function hides are skipped in every pass", "[device][distribution]") {
+  Volume volume = make_procedural("blobs", {24, 20, 16});
+  volume.min_max(volume.range_lo, volume.range_hi);
+  // Empty the +x half: its bricks hold only zeros, which the TF maps to opacity 0.
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 12; i < 24; ++i) {
+        const float zero = 0.0f;
+        std::memcpy(&volume.bytes[((size_t(k) * 20 + j) * 24 + i) * 4], &zero, 4);
+      }
+  volume.range_lo = 0;
+  for (const ViewLight& vl : distribution_cases()) {
+    Scene s = make_case_scene(volume, vl, 40, 36);
+    s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.05, 1, 1, 1, 0.0}, {1.0, 1, 0.8, 0.5, 0.3}};
+    const Image one = render_split(s, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+    s.distribution.bricks = {4, 2, 1};
+    RenderOptions o;
+    o.distributed.calibrate = false;
+    const RenderResult r = render(s, volume, o);
+    INFO(vl.name);
+    // Bricks x in [18, 24) are empty; those at [12, 18) read the non-empty ghost voxel 11.
+    CHECK(r.stats["bricks_skipped"].get<int>() == 2);
+    CHECK(image_difference(one, r.image).max_abs <= 1e-4);
+  }
+  // A TF that hides everything: every brick is skipped and the image is empty.
+  Scene s = make_case_scene(volume, distribution_cases()[0], 16, 16);
+  s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {1.0, 1, 1, 1, 0.0}};
+  s.distribution.bricks = {2, 2, 1};
+  const RenderResult r = render(s, volume, RenderOptions{});
+  CHECK(r.stats["bricks_skipped"].get<int>() == 4);
+  for (float v : r.image.rgba) REQUIRE(v == 0.0f);
 }

@@ -1,0 +1,41 @@
+#include "subgroup_communicator.h"
+
+#include <algorithm>
+
+#include "error.h"
+
+namespace dtvr {
+
+SubgroupCommunicator::SubgroupCommunicator(Communicator& base, std::vector<int> members)
+    : base_(base), members_(std::move(members)) {
+  const auto it = std::find(members_.begin(), members_.end(), base.rank());
+  if (it == members_.end()) throw Error("subgroup: this rank is not a member");
+  rank_ = int(it - members_.begin());
+  set_timeout_seconds(base.timeout_seconds());
+}
+
+void SubgroupCommunicator::send(int dest, int tag, const void* data, size_t bytes) {
+  check_peer(dest, "send");
+  bytes_sent_ += bytes;
+  base_.send(members_[dest], tag, data, bytes);
+}
+
+std::vector<uint8_t> SubgroupCommunicator::recv(int src, int tag) {
+  check_peer(src, "recv");
+  return base_.recv(members_[src], tag);
+}
+
+// Everyone reports to member 0, which releases them (a message barrier of the subgroup).
+void SubgroupCommunicator::barrier() {
+  const int kTag = 0x3fe;
+  const uint8_t token = 1;
+  if (rank_ == 0) {
+    for (int r = 1; r < size(); ++r) recv(r, kTag);
+    for (int r = 1; r < size(); ++r) send(r, kTag, &token, 1);
+  } else {
+    send(0, kTag, &token, 1);
+    recv(0, kTag);
+  }
+}
+
+}  // namespace dtvr
