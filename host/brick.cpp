@@ -36,6 +36,11 @@ std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
         b = with_ghost(b, volume, 1);
         b.value_min = std::numeric_limits<double>::infinity();
         b.value_max = -b.value_min;
+        if (volume.bytes.size() < volume.voxel_count() * voxel_type_size(volume.type)) {
+          std::swap(b.value_min, b.value_max);  // no voxels (geometry only): any value
+          bricks.push_back(b);
+          continue;
+        }
         for (int k = b.buf_origin.z; k < b.buf_origin.z + b.buf_dims.z; ++k)
           for (int j = b.buf_origin.y; j < b.buf_origin.y + b.buf_dims.y; ++j)
             for (int i = b.buf_origin.x; i < b.buf_origin.x + b.buf_dims.x; ++i) {
