@@ -23,6 +23,7 @@
 #include "atomic_file.h"
 #include "cl_runtime.h"
 #include "error.h"
+#include "option_values.h"
 #include "renderer.h"
 #include "scene.h"
 #include "volume_io.h"
@@ -53,17 +54,6 @@ struct Args {
   std::string device;
   std::string json_out;
 };
-
-int parse_int(const std::string& option, const std::string& s, int lo, int hi) {
-  try {
-    size_t used = 0;
-    const long v = std::stol(s, &used);
-    if (used == s.size() && v >= lo && v <= hi) return int(v);
-  } catch (const std::exception&) {
-  }
-  throw Error(option + ": expected an integer in [" + std::to_string(lo) + ", " +
-              std::to_string(hi) + "], got \"" + s + "\"");
-}
 
 Args parse_args(int argc, char** argv) {
   Args a;

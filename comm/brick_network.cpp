@@ -3,6 +3,7 @@
 #include <atomic>
 #include <string>
 
+#include "collectives.h"
 #include "error.h"
 #include "local_communicator.h"
 
@@ -31,18 +32,8 @@ class BrickNetwork::Endpoint : public Communicator {
     return net_.ranks_->recv(net_.owner_[src], encode(tag, src, brick_));
   }
 
-  // A message barrier among all bricks: everyone reports to brick 0, which releases them.
-  void barrier() override {
-    const int kTag = 0x3ff;
-    const uint8_t token = 1;
-    if (brick_ == 0) {
-      for (int b = 1; b < size(); ++b) recv(b, kTag);
-      for (int b = 1; b < size(); ++b) send(b, kTag, &token, 1);
-    } else {
-      send(0, kTag, &token, 1);
-      recv(0, kTag);
-    }
-  }
+  // A message barrier among all bricks.
+  void barrier() override { message_barrier(*this, 0x3ff); }
 
   void abort(const std::string& message) override {
     net_.local_[brick_]->abort(message);

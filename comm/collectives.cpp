@@ -12,4 +12,15 @@ std::vector<std::vector<uint8_t>> allgather_bytes(Communicator* comm, const std:
   return all;
 }
 
+void message_barrier(Communicator& comm, int tag) {
+  const uint8_t token = 1;
+  if (comm.rank() == 0) {
+    for (int r = 1; r < comm.size(); ++r) comm.recv(r, tag);
+    for (int r = 1; r < comm.size(); ++r) comm.send(r, tag, &token, 1);
+  } else {
+    comm.send(0, tag, &token, 1);
+    comm.recv(0, tag);
+  }
+}
+
 }  // namespace dtvr

@@ -27,6 +27,10 @@ std::vector<std::vector<T>> allgather_values(Communicator* comm, const std::vect
   return out;
 }
 
+// A barrier made of messages: everyone reports to rank 0, which releases them. For
+// communicators whose ranks are not processes (bricks, subgroups).
+void message_barrier(Communicator& comm, int tag);
+
 inline std::vector<std::string> allgather_strings(Communicator* comm, const std::string& mine, int tag) {
   std::vector<std::string> out;
   for (const auto& b : allgather_bytes(comm, std::vector<uint8_t>(mine.begin(), mine.end()), tag))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "collectives.h"
 #include "error.h"
 
 namespace dtvr {
@@ -25,17 +26,6 @@ std::vector<uint8_t> SubgroupCommunicator::recv(int src, int tag) {
   return base_.recv(members_[src], tag);
 }
 
-// Everyone reports to member 0, which releases them (a message barrier of the subgroup).
-void SubgroupCommunicator::barrier() {
-  const int kTag = 0x3fe;
-  const uint8_t token = 1;
-  if (rank_ == 0) {
-    for (int r = 1; r < size(); ++r) recv(r, kTag);
-    for (int r = 1; r < size(); ++r) send(r, kTag, &token, 1);
-  } else {
-    send(0, kTag, &token, 1);
-    recv(0, kTag);
-  }
-}
+void SubgroupCommunicator::barrier() { message_barrier(*this, 0x3fe); }
 
 }  // namespace dtvr

@@ -18,6 +18,7 @@
 #include "cl_runtime.h"
 #include "collectives.h"
 #include "mpi_communicator.h"
+#include "option_values.h"
 #include "orbit.h"
 #include "error.h"
 #include "image.h"
@@ -29,6 +30,9 @@ namespace {
 
 using dtvr::Communicator;
 using dtvr::Error;
+using dtvr::parse_double;
+using dtvr::parse_int;
+using dtvr::parse_int_list;
 
 const char* const kUsage =
     "usage:\n"
@@ -80,38 +84,6 @@ std::map<std::string, std::string> parse_options(int argc, char** argv, int firs
       throw Error(name + ": unknown option (see `dtvr --help`)");
     out[name] = value;
   }
-  return out;
-}
-
-double parse_double(const std::string& option, const std::string& s) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used == s.size() && std::isfinite(v)) return v;
-  } catch (const std::exception&) {
-  }
-  throw Error(option + ": expected a number, got \"" + s + "\"");
-}
-
-int parse_int(const std::string& option, const std::string& s, int lo, int hi) {
-  try {
-    size_t used = 0;
-    const long v = std::stol(s, &used);
-    if (used == s.size() && v >= lo && v <= hi) return int(v);
-  } catch (const std::exception&) {
-  }
-  throw Error(option + ": expected an integer in [" + std::to_string(lo) + ", " +
-              std::to_string(hi) + "], got \"" + s + "\"");
-}
-
-std::vector<int> parse_int_list(const std::string& option, const std::string& s, size_t count,
-                                char sep, int lo, int hi) {
-  std::vector<int> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, sep)) out.push_back(parse_int(option, part, lo, hi));
-  if (out.size() != count)
-    throw Error(option + ": expected " + std::to_string(count) + " integers, got \"" + s + "\"");
   return out;
 }
 
