@@ -13,5 +13,5 @@ catch_discover_tests(dtvr_tests PROPERTIES ENVIRONMENT "POCL_MAX_PTHREAD_COUNT=2
 # Two OpenCL devices of different speeds in one process (PoCL's basic and pthread).
 add_test(NAME two_devices_in_one_process COMMAND dtvr_tests "[.two-devices]")
 set_tests_properties(two_devices_in_one_process PROPERTIES
-  ENVIRONMENT "POCL_DEVICES=basic pthread;POCL_MAX_PTHREAD_COUNT=2" TIMEOUT 900)
+  ENVIRONMENT "POCL_DEVICES=basic pthread;POCL_MAX_PTHREAD_COUNT=2" TIMEOUT 900 RUN_SERIAL TRUE)
 add_subdirectory(mpi)

@@ -115,11 +115,16 @@ TEST_CASE("bricks on two devices of different speeds (SPEC 6, load balance)", "[
   const RenderResult r = render(s, volume, o);
   const auto& workers = r.stats["workers"];
   REQUIRE(workers.size() == 2);
-  const bool first_faster = workers[0]["speed"].get<double>() > workers[1]["speed"].get<double>();
-  const int fast = first_faster ? 0 : 1, slow = 1 - fast;
-  WARN("device speeds " << workers[0]["speed"] << " and " << workers[1]["speed"] << "; bricks "
-                        << workers[0]["bricks"] << " and " << workers[1]["bricks"]);
-  CHECK(workers[fast]["bricks"].get<int>() > workers[slow]["bricks"].get<int>());
+  const double s0 = workers[0]["speed"].get<double>(), s1 = workers[1]["speed"].get<double>();
+  const int fast = s0 > s1 ? 0 : 1, slow = 1 - fast;
+  WARN("device speeds " << s0 << " and " << s1 << "; bricks " << workers[0]["bricks"] << " and "
+                        << workers[1]["bricks"]);
+  // The speeds are measured, so they depend on what else the machine runs (CTest runs
+  // this test alone for that reason). Where they differ clearly, as basic (one thread)
+  // and pthread (two) do on an idle 2-core machine, the faster must get more bricks.
+  if (std::max(s0, s1) > 1.25 * std::min(s0, s1))
+    CHECK(workers[fast]["bricks"].get<int>() > workers[slow]["bricks"].get<int>());
+  CHECK(workers[0]["bricks"].get<int>() + workers[1]["bricks"].get<int>() == 16);
 }
 
 TEST_CASE("bricks stream through a device memory cap smaller than the volume", "[device][distribution]") {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "assignment.h"
 #include "brick.h"
 #include "error.h"
 #include "kernels/dtvr_shared.h"
@@ -179,4 +180,18 @@ TEST_CASE("FrameParams has the same layout as the kernels assume", "[math]") {
   CHECK(offsetof(FrameParams, eye) == 0);
   CHECK(offsetof(FrameParams, fwd) == 12);
   CHECK(sizeof(FrameParams) == 4 * (offsetof(FrameParams, pad_) / 4 + 1));
+}
+
+TEST_CASE("bricks go to workers by speed: a device twice as fast gets twice the work", "[math][bricks]") {
+  const std::vector<double> cost(12, 1.0);
+  const std::vector<int> w = assign_by_speed(cost, {1.0, 2.0});
+  CHECK(std::count(w.begin(), w.end(), 1) == 8);
+  CHECK(std::count(w.begin(), w.end(), 0) == 4);
+  CHECK(makespan(cost, {1.0, 2.0}, w) == Approx(4.0));
+  // Uneven bricks: longest first keeps the finishing times close.
+  const std::vector<double> uneven = {5, 4, 3, 3, 2, 2, 1};
+  const std::vector<int> u = assign_by_speed(uneven, {1.0, 1.0, 1.0});
+  CHECK(makespan(uneven, {1.0, 1.0, 1.0}, u) <= 7.0);
+  CHECK_THROWS_AS(assign_by_speed(cost, {}), Error);
+  CHECK_THROWS_AS(assign_by_speed(cost, {1.0, 0.0}), Error);
 }
