@@ -342,7 +342,8 @@ ImageDesc read_image(const json& j) {
 Quality read_quality(const json& j) {
   const std::string path = "quality";
   check_object(j, path,
-               {"slice_spacing", "light_resolution", "early_termination", "tf_table_size"});
+               {"slice_spacing", "light_resolution", "early_termination", "tf_table_size",
+                "light_midpoint"});
   Quality q;
   if (const json* v = find(j, "slice_spacing")) {
     const bool is_auto = v->is_string() && v->get<std::string>() == "auto";
@@ -356,6 +357,8 @@ Quality read_quality(const json& j) {
     q.early_termination = read_bool(*v, child(path, "early_termination"));
   if (const json* v = find(j, "tf_table_size"))
     q.tf_table_size = read_int(*v, child(path, "tf_table_size"), 2, 65536);
+  if (const json* v = find(j, "light_midpoint"))
+    q.light_midpoint = read_bool(*v, child(path, "light_midpoint"));
   return q;
 }
 

@@ -32,7 +32,7 @@ json full_scene() {
     "light": { "direction": [0, 3, 4], "color": [0.5, 1, 2], "ambient": 0.25 },
     "image": { "width": 320, "height": 200, "background": [0.1, 0.2, 0.3, 0.5] },
     "quality": { "slice_spacing": 0.25, "light_resolution": 256,
-                 "early_termination": false, "tf_table_size": 1024 },
+                 "early_termination": false, "tf_table_size": 1024, "light_midpoint": false },
     "distribution": { "bricks": [2, 3, 1] }
   })");
 }
@@ -125,6 +125,7 @@ TEST_CASE("parse_scene reads every key of a full scene", "[scene]") {
   CHECK(s.quality.light_resolution == 256);
   CHECK_FALSE(s.quality.early_termination);
   CHECK(s.quality.tf_table_size == 1024);
+  CHECK_FALSE(s.quality.light_midpoint);
   CHECK(s.distribution.bricks == glm::ivec3(2, 3, 1));
 }
 
@@ -148,6 +149,7 @@ TEST_CASE("parse_scene applies defaults for optional keys", "[scene]") {
   CHECK(s.quality.light_resolution == 512);
   CHECK(s.quality.early_termination);
   CHECK(s.quality.tf_table_size == 4096);
+  CHECK(s.quality.light_midpoint);
   CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
 }
 
@@ -252,6 +254,7 @@ TEST_CASE("parse_scene rejects bad input naming the key", "[scene]") {
       {[](json& j) { j["quality"]["light_resolution"] = 1; }, "quality.light_resolution:"},
       {[](json& j) { j["quality"]["early_termination"] = 1; }, "quality.early_termination:"},
       {[](json& j) { j["quality"]["tf_table_size"] = "4096"; }, "quality.tf_table_size:"},
+      {[](json& j) { j["quality"]["light_midpoint"] = 1; }, "quality.light_midpoint:"},
       {[](json& j) {
          j["distribution"]["bricks"] = {2, 0, 1};
        },
