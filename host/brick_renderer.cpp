@@ -34,10 +34,16 @@ cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n) {
 BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
                              const BrickRendererOptions& options)
     : device_(device), volume_(volume), brick_(brick), options_(options) {
-  const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
-                              " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
-  eye_kernel_ = device_.kernel("slice.cl", defines, "eye_slice");
-  light_kernel_ = device_.kernel("slice.cl", defines, "light_slice");
+  vector_width_ = options.vector_width > 0 ? options.vector_width
+                                            : (device.info().type == "CPU" ? 16 : 1);
+  if (vector_width_ != 1 && vector_width_ != 4 && vector_width_ != 8 && vector_width_ != 16)
+    throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width_));
+  std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
+                        " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
+  const std::string file = vector_width_ == 1 ? "slice.cl" : "slice_vec.cl";
+  if (vector_width_ > 1) defines += " -DVW=" + std::to_string(vector_width_);
+  eye_kernel_ = device_.kernel(file, defines, "eye_slice");
+  light_kernel_ = device_.kernel(file, defines, "light_slice");
   multiply_kernel_ = device_.kernel("shadow.cl", "", "multiply_rect");
   voxel_bytes_ = size_t(brick.buf_dims.x) * brick.buf_dims.y * brick.buf_dims.z *
                  device_voxel_size(volume.type);
@@ -135,13 +141,30 @@ static void launch(cl::CommandQueue& q, cl::Kernel& k, const Rect& r, int ox, in
                          cl::NDRange(lx, ly), nullptr, &events.back());
 }
 
+// The launch rectangle of `r` (inside a buffer starting at x = ox) for work-items that
+// each take `vw` consecutive pixels: x in groups of vw from the buffer's start.
+static Rect lanes(const Rect& r, int ox, int vw) {
+  const int first = (r.x0 - ox) / vw, end = (r.x0 - ox + r.w + vw - 1) / vw;
+  return Rect{first, r.y0, end - first, r.h};
+}
+
 void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
                           const Box& light_region, PassStats& stats) {
   cl::CommandQueue& q = device_.queue();
   const Rect frame{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
-  eye_kernel_.setArg(0, sizeof(FrameParams), &P);
-  light_kernel_.setArg(0, sizeof(FrameParams), &P);
+  if (vector_width_ == 1) {
+    eye_kernel_.setArg(0, sizeof(FrameParams), &P);
+    light_kernel_.setArg(0, sizeof(FrameParams), &P);
+  } else {  // slice_vec.cl reads the parameters from a __constant buffer
+    cl::Buffer& params = params_.at_least(device_.context(), (sizeof(FrameParams) + 3) / 4);
+    q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
+    eye_kernel_.setArg(0, params);
+    light_kernel_.setArg(0, params);
+  }
+  const int vw = vector_width_;
+  // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
+  const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
   int k0, k1, e0, e1;
   slice_range(f.slices, light_region, k0, k1);
   slice_range(f.slices, brick_.box, e0, e1);
@@ -160,7 +183,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
                                                              f.scene->image.height, polygon), frame);
       if (!r.empty()) {
         eye_kernel_.setArg(1, position);
-        launch(q, eye_kernel_, r, frame.x0, frame.y0, options_.local_x, options_.local_y, eye_events);
+        launch(q, eye_kernel_, lanes(r, frame.x0, vw), 0, frame.y0, lx, ly, eye_events);
         stats.eye_work_items += uint64_t(r.w) * r.h;
       }
     }
@@ -170,7 +193,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
     const Rect lr = intersect(light_rect(f.light, polygon), lrect);
     if (!lr.empty()) {
       light_kernel_.setArg(1, position);
-      launch(q, light_kernel_, lr, lrect.x0, lrect.y0, options_.local_x, options_.local_y, light_events);
+      launch(q, light_kernel_, lanes(lr, lrect.x0, vw), 0, lrect.y0, lx, ly, light_events);
       stats.light_work_items += uint64_t(lr.w) * lr.h;
     }
   }

@@ -44,6 +44,10 @@ struct BrickRendererOptions {
   // compiles the kernel anew for every local size it picks (60-250 ms each), and
   // per-slice launches of varying extent would make it pick many.
   int local_x = 16, local_y = 8;
+  // Pixels (texels) per work-item: 4, 8 or 16 run kernels/slice_vec.cl with explicit
+  // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
+  // want); 0 picks 16 on CPU devices and 1 elsewhere.
+  int vector_width = 0;
 };
 
 class BrickRenderer {
@@ -104,7 +108,8 @@ class BrickRenderer {
     size_t capacity = 0;
     cl::Buffer& at_least(cl::Context& ctx, size_t n);
   };
-  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_;
+  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_, params_;
+  int vector_width_ = 1;
 };
 
 }  // namespace dtvr

@@ -521,9 +521,10 @@ TEST_CASE("a kernel that does not compile fails with its build log", "[cli]") {
   ScratchDir dir;
   ScratchDir kernels("dtvr_cli_kernels_");
   fs::copy(fs::path(DTVR_SOURCE_DIR) / "kernels", kernels.path(), fs::copy_options::recursive);
-  REQUIRE(fs::exists(kernels.path() / "slice.cl"));
-  {
-    std::ofstream out(kernels.path() / "slice.cl", std::ios::app);
+  // Both the scalar and the vector slice kernels (which one a device uses depends on it).
+  for (const char* name : {"slice.cl", "slice_vec.cl"}) {
+    REQUIRE(fs::exists(kernels.path() / name));
+    std::ofstream out(kernels.path() / name, std::ios::app);
     out << "\ndtvr_deliberate_syntax_error here is not OpenCL C;\n";
   }
   const auto before = listing(dir.path());
@@ -535,7 +536,7 @@ TEST_CASE("a kernel that does not compile fails with its build log", "[cli]") {
   REQUIRE(lines.size() >= 2);
   // The last line is the one error line; the build log comes before it.
   CHECK(lines.back().rfind("dtvr: error: kernel build failed", 0) == 0);
-  CHECK(lines.back().find("slice.cl") != std::string::npos);
+  CHECK(lines.back().find("slice") != std::string::npos);
   size_t error_lines = 0;
   for (const std::string& l : lines)
     if (l.rfind("dtvr: error: ", 0) == 0) ++error_lines;

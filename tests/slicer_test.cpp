@@ -115,3 +115,24 @@ TEST_CASE("slicer: converges to the reference integral in every view/light confi
     }
   }
 }
+
+// The scalar kernels (slice.cl, what GPUs run) and the explicit-vector kernels
+// (slice_vec.cl, what CPU devices run) compute the same samples.
+TEST_CASE("slicer: every vector width renders the same image", "[device]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases()) {
+    Scene s = make_case_scene(volume, vl, 37, 29);  // widths that end rows mid-vector
+    s.distribution.bricks = {2, 1, 2};
+    s.quality.early_termination = true;
+    Image images[4];
+    const int widths[4] = {1, 4, 8, 16};
+    for (int i = 0; i < 4; ++i) {
+      RenderOptions o;
+      o.distributed.brick.vector_width = widths[i];
+      o.distributed.brick.count_samples = true;
+      images[i] = render(s, volume, o).image;
+    }
+    INFO(vl.name);
+    for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
+  }
+}

@@ -1,0 +1,255 @@
+/* slice_vec.cl — the per-slice kernels of slice.cl with VW lanes per work-item (explicit
+ * OpenCL vectors of VW = 4, 8 or 16 pixels or texels of one row). PoCL does not
+ * vectorize slice.cl's scalar work-items (its SLP pass packs pairs of scalar operations
+ * first, after which the work-item loop is refused; see README "Speed"), so on CPU
+ * devices the lanes are written out: 16 lanes map onto AVX-512, 8 onto AVX2. The maths
+ * is slice.cl's, lane by lane; lanes that take no sample (outside the brick, behind the
+ * eye, terminated, past the row's end) compute with opacity 0, which leaves their
+ * accumulators bit-identical, and every lane's addresses are clamped into its buffers.
+ *
+ * Same arguments and buffer layouts as slice.cl; the launch's x range counts groups of
+ * VW pixels (texels). Defines: VOXEL_T, COUNT_SAMPLES, VW.
+ */
+#include "dtvr_shared.h"
+
+#ifndef COUNT_SAMPLES
+#define COUNT_SAMPLES 0
+#endif
+#ifndef VW
+#define VW 16
+#endif
+
+#define CAT_(a, b) a##b
+#define CAT(a, b) CAT_(a, b)
+#define FV CAT(float, VW)
+#define IV CAT(int, VW)
+#define VLOAD CAT(vload, VW)
+#define VSTORE CAT(vstore, VW)
+#define CONVERT_FV CAT(convert_float, VW)
+
+/* LANES(F) applies F(component suffix, lane index) to every lane. */
+#if VW == 4
+#define LANES(F) F(0, 0) F(1, 1) F(2, 2) F(3, 3)
+#define IOTA ((FV)(0, 1, 2, 3))
+#elif VW == 8
+#define LANES(F) F(0, 0) F(1, 1) F(2, 2) F(3, 3) F(4, 4) F(5, 5) F(6, 6) F(7, 7)
+#define IOTA ((FV)(0, 1, 2, 3, 4, 5, 6, 7))
+#elif VW == 16
+#define LANES(F)                                                                           \
+  F(0, 0) F(1, 1) F(2, 2) F(3, 3) F(4, 4) F(5, 5) F(6, 6) F(7, 7) F(8, 8) F(9, 9) F(a, 10) \
+  F(b, 11) F(c, 12) F(d, 13) F(e, 14) F(f, 15)
+#define IOTA ((FV)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#else
+#error "VW must be 4, 8 or 16"
+#endif
+
+/* Per-lane gather: out.sN = (float)ptr[idx.sN]. */
+#define GATHER_LANE(c, n) out.s##c = (float)ptr[idx.s##c];
+static inline FV gather_f(__global const float* ptr, IV idx) {
+  FV out;
+  LANES(GATHER_LANE)
+  return out;
+}
+static inline FV gather_v(__global const VOXEL_T* ptr, IV idx) {
+  FV out;
+  LANES(GATHER_LANE)
+  return out;
+}
+
+/* Vector masks are 0 or -1 per lane; scalar flags become full masks. */
+static inline IV mask_of(int flag) { return (IV)(flag ? -1 : 0); }
+
+static inline IV brick_owns_v(__constant const FrameParams* P, FV x, FV y, FV z) {
+  return (x >= P->brick_lo[0]) & (y >= P->brick_lo[1]) & (z >= P->brick_lo[2]) &
+         ((x < P->brick_hi[0]) | ((x <= P->brick_hi[0]) & mask_of(P->hi_inclusive[0]))) &
+         ((y < P->brick_hi[1]) | ((y <= P->brick_hi[1]) & mask_of(P->hi_inclusive[1]))) &
+         ((z < P->brick_hi[2]) | ((z <= P->brick_hi[2]) & mask_of(P->hi_inclusive[2])));
+}
+
+static inline IV in_closed_box_v(__constant const float* lo, __constant const float* hi, FV x, FV y, FV z) {
+  return (x >= lo[0]) & (y >= lo[1]) & (z >= lo[2]) & (x <= hi[0]) & (y <= hi[1]) & (z <= hi[2]);
+}
+
+/* One axis of a trilinear or bilinear lookup, clamped into the buffer [origin, origin + n). */
+#define AXIS_V(coord, origin, n, i0, i1, frac)                                  \
+  const FV coord##_c = clamp(coord, (float)(origin), (float)((origin) + (n)-1)); \
+  const FV coord##_f = floor(coord##_c);                                        \
+  const FV frac = coord##_c - coord##_f;                                        \
+  const IV i0 = CAT(convert_int, VW)(coord##_f) - (origin);                     \
+  const IV i1 = min(i0 + 1, (IV)((n)-1));
+
+static inline FV sample_volume_v(__constant const FrameParams* P, __global const VOXEL_T* vol, FV x,
+                                 FV y, FV z) {
+  const FV u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
+  const FV v = y * P->to_voxel_scale[1] + P->to_voxel_offset[1];
+  const FV w = z * P->to_voxel_scale[2] + P->to_voxel_offset[2];
+  AXIS_V(u, P->buf_origin[0], P->buf_dims[0], u0, u1, au)
+  AXIS_V(v, P->buf_origin[1], P->buf_dims[1], v0, v1, av)
+  AXIS_V(w, P->buf_origin[2], P->buf_dims[2], w0, w1, aw)
+  const int sx = P->buf_dims[0], sxy = P->buf_dims[0] * P->buf_dims[1];
+  const IV r00 = v0 * sx + w0 * sxy, r10 = v1 * sx + w0 * sxy;
+  const IV r01 = v0 * sx + w1 * sxy, r11 = v1 * sx + w1 * sxy;
+  const FV c00 = mix(gather_v(vol, r00 + u0), gather_v(vol, r00 + u1), au);
+  const FV c10 = mix(gather_v(vol, r10 + u0), gather_v(vol, r10 + u1), au);
+  const FV c01 = mix(gather_v(vol, r01 + u0), gather_v(vol, r01 + u1), au);
+  const FV c11 = mix(gather_v(vol, r11 + u0), gather_v(vol, r11 + u1), au);
+  return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
+}
+
+/* TF table position of raw values (SPEC §1): lower entry and weight. */
+#define TF_POSITION_V(P, value, ti, tw)                                                   \
+  const FV tx_ = clamp(((value) - (P)->value_lo) * (P)->value_scale, 0.0f, 1.0f) *         \
+                 (float)((P)->tf_size - 1);                                              \
+  const IV ti = min(CAT(convert_int, VW)(tx_), (IV)((P)->tf_size - 2));                  \
+  const FV tw = tx_ - CONVERT_FV(ti);
+
+static inline FV tf_lookup_v(__global const float* table, IV i, FV w) {
+  return mix(gather_f(table, i), gather_f(table, i + 1), w);
+}
+
+static inline FV light_lookup_v(__constant const FrameParams* P, __global const float* light, FV x, FV y,
+                                FV z) {
+  const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
+  const FV lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
+  const FV fu = (lu - P->light_u0) / P->light_du - 0.5f - (float)P->lrect_x0;
+  const FV fv = (lv - P->light_v0) / P->light_dv - 0.5f - (float)P->lrect_y0;
+  AXIS_V(fu, 0, P->lrect_w, i0, i1, au)
+  AXIS_V(fv, 0, P->lrect_h, j0, j1, av)
+  const FV t0 = mix(gather_f(light, j0 * P->lrect_w + i0), gather_f(light, j0 * P->lrect_w + i1), au);
+  const FV t1 = mix(gather_f(light, j1 * P->lrect_w + i0), gather_f(light, j1 * P->lrect_w + i1), au);
+  return mix(t0, t1, av);
+}
+
+/* Loads and stores of VW consecutive floats of a row that may end inside the group. */
+#define LOAD_LANE(c, n) if (n < count) out.s##c = p[n];
+static inline FV load_row(__global const float* p, int count) {
+  if (count >= VW) return VLOAD(0, p);
+  FV out = (FV)(0.0f);
+  LANES(LOAD_LANE)
+  return out;
+}
+#define STORE_LANE(c, n) if (n < count) p[n] = v.s##c;
+static inline void store_row(__global float* p, int count, FV v) {
+  if (count >= VW) {
+    VSTORE(v, 0, p);
+    return;
+  }
+  LANES(STORE_LANE)
+}
+#define ADD_LANE(c, n) if (n < count) p[n] += add.s##c;
+static inline void add_row(__global int* p, int count, IV add) { LANES(ADD_LANE) }
+
+__kernel void eye_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
+                        __global const float* tf_sigma, __global const float* tf_r,
+                        __global const float* tf_g, __global const float* tf_b,
+                        __global const float* light, __global float* eye_r,
+                        __global float* eye_g, __global float* eye_b, __global float* eye_a,
+                        __global int* counts) {
+  const int lx0 = get_global_id(0) * VW, ly = get_global_id(1);
+  if (lx0 >= P->frame_w || ly >= P->frame_h) return;
+  const int count = min(VW, P->frame_w - lx0);
+  const FV px = 2.0f * (CONVERT_FV((IV)(lx0 + P->frame_x0)) + IOTA + 0.5f) / (float)P->image_w - 1.0f;
+  const float py = 1.0f - 2.0f * ((float)(ly + P->frame_y0) + 0.5f) / (float)P->image_h;
+
+  /* The eye ray of SPEC §3. */
+  FV ox = (FV)(P->eye[0]), oy = (FV)(P->eye[1]), oz = (FV)(P->eye[2]);
+  FV dx = (FV)(P->fwd[0]), dy = (FV)(P->fwd[1]), dz = (FV)(P->fwd[2]);
+  const FV sx = px * P->tan_x;
+  const float sy = py * P->tan_y;
+  if (P->perspective) {
+    dx += sx * P->right[0] + sy * P->up[0];
+    dy += sx * P->right[1] + sy * P->up[1];
+    dz += sx * P->right[2] + sy * P->up[2];
+    const FV inv = rsqrt(dx * dx + dy * dy + dz * dz);
+    dx *= inv;
+    dy *= inv;
+    dz *= inv;
+  } else {
+    ox += sx * P->right[0] + sy * P->up[0];
+    oy += sx * P->right[1] + sy * P->up[1];
+    oz += sx * P->right[2] + sy * P->up[2];
+  }
+  const FV dn = dx * P->slice_normal[0] + dy * P->slice_normal[1] + dz * P->slice_normal[2];
+  const FV on = ox * P->slice_normal[0] + oy * P->slice_normal[1] + oz * P->slice_normal[2];
+  const FV adn = fmax(fabs(dn), 1e-7f);
+  const FV t = (position - on) / select(adn, -adn, dn < 0.0f);
+  IV active = (fabs(dn) >= 1e-7f) & (t >= 0.0f) & (IOTA < (float)count);
+  /* Lanes without a sample are moved to the origin so that every value stays finite. */
+  const FV x = select((FV)(0.0f), ox + t * dx, active);
+  const FV y = select((FV)(0.0f), oy + t * dy, active);
+  const FV z = select((FV)(0.0f), oz + t * dz, active);
+  active &= brick_owns_v(P, x, y, z);
+
+  const int idx = ly * P->frame_w + lx0;
+  const FV acc_r = load_row(eye_r + idx, count), acc_g = load_row(eye_g + idx, count);
+  const FV acc_b = load_row(eye_b + idx, count), acc_a = load_row(eye_a + idx, count);
+  const IV front_to_back = dn > 0.0f;
+  active &= ~(front_to_back & (acc_a > P->eye_termination));
+
+  TF_POSITION_V(P, sample_volume_v(P, vol, x, y, z), ti, tw)
+  const FV sigma = tf_lookup_v(tf_sigma, ti, tw);
+  const FV alpha = select((FV)(0.0f), 1.0f - exp(-sigma * P->slice_spacing / adn), active);
+#if COUNT_SAMPLES
+  add_row(counts + idx, count, -active);
+#endif
+  /* Light through half of the sample's own slab (the midpoint rule, see slice.cl). */
+  const FV through = light_lookup_v(P, light, x, y, z) * exp(-sigma * P->light_half_step);
+  const FV lit = P->ambient + (1.0f - P->ambient) * through;
+  const FV cr = alpha * tf_lookup_v(tf_r, ti, tw) * P->light_color[0] * lit;
+  const FV cg = alpha * tf_lookup_v(tf_g, ti, tw) * P->light_color[1] * lit;
+  const FV cb = alpha * tf_lookup_v(tf_b, ti, tw) * P->light_color[2] * lit;
+  const FV rest = 1.0f - acc_a, keep = 1.0f - alpha;
+  store_row(eye_r + idx, count, select(cr + keep * acc_r, acc_r + rest * cr, front_to_back));
+  store_row(eye_g + idx, count, select(cg + keep * acc_g, acc_g + rest * cg, front_to_back));
+  store_row(eye_b + idx, count, select(cb + keep * acc_b, acc_b + rest * cb, front_to_back));
+  store_row(eye_a + idx, count, select(alpha + keep * acc_a, acc_a + rest * alpha, front_to_back));
+}
+
+/* Slab test of light rays against one axis of the receiver's box (see sampling.h). */
+static inline void clip_slab_v(FV o, float d, float lo, float hi, FV* tmin, FV* tmax) {
+  if (fabs(d) < 1e-12f) {
+    *tmin = select(*tmin, (FV)(INFINITY), (o < lo) | (o > hi));
+    return;
+  }
+  const FV t1 = (lo - o) / d, t2 = (hi - o) / d;
+  *tmin = fmax(*tmin, fmin(t1, t2));
+  *tmax = fmin(*tmax, fmax(t1, t2));
+}
+
+__kernel void light_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
+                          __global const float* tf_sigma, __global float* light,
+                          __global int* counts) {
+  const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
+  if (li0 >= P->lrect_w || lj >= P->lrect_h) return;
+  const int count = min(VW, P->lrect_w - li0);
+  const int idx = lj * P->lrect_w + li0;
+  const FV trans = load_row(light + idx, count);
+
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(li0 + P->lrect_x0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)(lj + P->lrect_y0) + 0.5f) * P->light_dv;
+  const FV qx = a * P->light_u[0] + b * P->light_v[0];
+  const FV qy = a * P->light_u[1] + b * P->light_v[1];
+  const FV qz = a * P->light_u[2] + b * P->light_v[2];
+  const FV qn = qx * P->slice_normal[0] + qy * P->slice_normal[1] + qz * P->slice_normal[2];
+  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
+                   P->light_dir[2] * P->slice_normal[2];
+  const FV lambda = (position - qn) / ln;
+  const FV x = qx + lambda * P->light_dir[0];
+  const FV y = qy + lambda * P->light_dir[1];
+  const FV z = qz + lambda * P->light_dir[2];
+  IV active = (IOTA < (float)count) & (trans >= P->light_termination);
+  active &= P->light_grown ? in_closed_box_v(P->light_lo, P->light_hi, x, y, z) : brick_owns_v(P, x, y, z);
+  if (P->has_exclusion) {
+    FV tmin = (FV)(-INFINITY), tmax = (FV)(INFINITY);
+    clip_slab_v(qx, P->light_dir[0], P->excl_lo[0], P->excl_hi[0], &tmin, &tmax);
+    clip_slab_v(qy, P->light_dir[1], P->excl_lo[1], P->excl_hi[1], &tmin, &tmax);
+    clip_slab_v(qz, P->light_dir[2], P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
+    active &= (tmin <= tmax) & (position < qn + tmin * ln);
+  }
+  TF_POSITION_V(P, sample_volume_v(P, vol, x, y, z), ti, tw)
+  const FV sigma = select((FV)(0.0f), tf_lookup_v(tf_sigma, ti, tw), active);
+#if COUNT_SAMPLES
+  add_row(counts + idx, count, -active);
+#endif
+  store_row(light + idx, count, trans * exp(-sigma * P->light_step));
+}
