@@ -5,6 +5,8 @@
 // known exactly.
 #include <catch2/catch.hpp>
 
+#include "test_volumes.h"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -42,22 +44,7 @@ Camera looking_along_y(Projection projection) {
 }
 
 // A float32 volume of dims d whose voxel (i, j, k) holds f(i, j, k).
-template <class F>
-Volume float_volume(glm::ivec3 d, glm::dvec3 spacing, F f) {
-  Volume v;
-  v.dims = d;
-  v.spacing = spacing;
-  v.type = VoxelType::Float32;
-  v.bytes.resize(size_t(d.x) * d.y * d.z * sizeof(float));
-  size_t n = 0;
-  for (int k = 0; k < d.z; ++k)
-    for (int j = 0; j < d.y; ++j)
-      for (int i = 0; i < d.x; ++i, ++n) {
-        const float x = float(f(i, j, k));
-        std::memcpy(v.bytes.data() + n * sizeof(float), &x, sizeof(float));
-      }
-  return v;
-}
+using dtvr::testing::float_volume;
 
 // Values without structure, so an interpolation that picks wrong neighbours shows.
 double scrambled(int i, int j, int k) { return double((i * 7 + j * 13 + k * 29) % 17) + 0.25 * i; }

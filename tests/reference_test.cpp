@@ -6,6 +6,8 @@
 // a smooth volume (which also reports the estimated error of the finest render).
 #include <catch2/catch.hpp>
 
+#include "test_volumes.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -20,21 +22,7 @@ namespace {
 
 template <class F>
 Volume float_volume(glm::ivec3 d, F f) {
-  Volume v;
-  v.dims = d;
-  v.spacing = glm::dvec3(1.0);
-  v.type = VoxelType::Float32;
-  v.range_lo = 0.0;
-  v.range_hi = 1.0;
-  v.bytes.resize(size_t(d.x) * d.y * d.z * sizeof(float));
-  size_t n = 0;
-  for (int k = 0; k < d.z; ++k)
-    for (int j = 0; j < d.y; ++j)
-      for (int i = 0; i < d.x; ++i, ++n) {
-        const float x = float(f(i, j, k));
-        std::memcpy(v.bytes.data() + n * sizeof(float), &x, sizeof(float));
-      }
-  return v;
+  return dtvr::testing::float_volume(d, glm::dvec3(1.0), f);
 }
 
 // 16^3 voxels of 1.0, spacing 1: the box is [-8, 8]^3.
