@@ -1,6 +1,7 @@
 #include "brick_renderer.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "error.h"
 
@@ -95,6 +96,71 @@ Rect BrickRenderer::light_buffer_rect(const FrameSetup& f) const {
   return light_rect(f.light, box_corners(light_box(brick_, f)));
 }
 
+void BrickRenderer::set_transfer_function(const TransferFunction& tf, int table_size) {
+  set_transfer_table(make_transfer_table(tf, table_size));
+  if (!options_.skip_empty) return;
+  tf_ = tf;
+  has_tf_ = true;
+  if (cells_.x == 0) compute_cells();
+  update_visible_region();
+}
+
+void BrickRenderer::compute_cells() {
+  const glm::ivec3 n = brick_.buf_dims;
+  cells_ = (n + kCell - 1) / kCell;
+  const size_t count = size_t(cells_.x) * cells_.y * cells_.z;
+  cell_min_.assign(count, std::numeric_limits<float>::infinity());
+  cell_max_.assign(count, -std::numeric_limits<float>::infinity());
+  for (int cz = 0; cz < cells_.z; ++cz)
+    for (int cy = 0; cy < cells_.y; ++cy)
+      for (int cx = 0; cx < cells_.x; ++cx) {
+        const glm::ivec3 c(cx, cy, cz);
+        const glm::ivec3 lo = glm::max(c * kCell - 1, glm::ivec3(0));
+        const glm::ivec3 hi = glm::min(c * kCell + kCell, n - 1);  // inclusive, with the border
+        float mn = std::numeric_limits<float>::infinity(), mx = -mn;
+        for (int k = lo.z; k <= hi.z; ++k)
+          for (int j = lo.y; j <= hi.y; ++j)
+            for (int i = lo.x; i <= hi.x; ++i) {
+              const float v = float(volume_.value(brick_.buf_origin.x + i, brick_.buf_origin.y + j,
+                                                  brick_.buf_origin.z + k));
+              mn = std::min(mn, v);
+              mx = std::max(mx, v);
+            }
+        const size_t id = (size_t(cz) * cells_.y + cy) * cells_.x + cx;
+        cell_min_[id] = mn;
+        cell_max_[id] = mx;
+      }
+}
+
+void BrickRenderer::update_visible_region() {
+  // In voxel-centre coordinates u, a sample reads voxels floor(u) and floor(u) + 1, so
+  // the cell of buffer voxels [8c, 8c + 8) covers u in [8c - 1, 8c + 7) (the first and
+  // last cells reach out to everything clamped onto them).
+  glm::dvec3 ulo(1e300), uhi(-1e300);
+  for (int cz = 0; cz < cells_.z; ++cz)
+    for (int cy = 0; cy < cells_.y; ++cy)
+      for (int cx = 0; cx < cells_.x; ++cx) {
+        const size_t id = (size_t(cz) * cells_.y + cy) * cells_.x + cx;
+        const bool nan = !(cell_min_[id] <= cell_max_[id]);
+        if (!nan && tf_.max_opacity(volume_.to_tf_coordinate(cell_min_[id]),
+                                    volume_.to_tf_coordinate(cell_max_[id])) <= 0.0)
+          continue;
+        const glm::ivec3 c(cx, cy, cz);
+        for (int a = 0; a < 3; ++a) {
+          const double lo = c[a] == 0 ? -1e300 : brick_.buf_origin[a] + c[a] * kCell - 1.0;
+          const double hi = c[a] == cells_[a] - 1 ? 1e300 : brick_.buf_origin[a] + c[a] * kCell + kCell - 1.0;
+          ulo[a] = std::min(ulo[a], lo);
+          uhi[a] = std::max(uhi[a], hi);
+        }
+      }
+  // Back to world coordinates: p = (u + 0.5) * s - n * s / 2 (SPEC §1).
+  for (int a = 0; a < 3; ++a) {
+    const double s = volume_.spacing[a], half = volume_.dims[a] * s / 2;
+    visible_.lo[a] = ulo[a] <= -1e299 ? -1e300 : (ulo[a] + 0.5) * s - half;
+    visible_.hi[a] = uhi[a] >= 1e299 ? 1e300 : (uhi[a] + 0.5) * s - half;
+  }
+}
+
 void BrickRenderer::ensure_ghost(int ghost) {
   if (ghost <= ghost_) return;
   const bool was_resident = resident_;
@@ -104,6 +170,10 @@ void BrickRenderer::ensure_ghost(int ghost) {
                  device_voxel_size(volume_.type);
   release_voxels();
   if (was_resident) upload_voxels();
+  if (has_tf_) {  // the cells tile the buffer, which just grew
+    compute_cells();
+    update_visible_region();
+  }
 }
 
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
@@ -165,9 +235,13 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   const int vw = vector_width_;
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
+  // Empty-space skipping: only where the TF can make a sample visible.
+  const Box eye_region = intersect_boxes(brick_.box, visible_);
+  const Box light_part = intersect_boxes(light_region, visible_);
+  if (box_empty(light_part) || (eye_pass && box_empty(eye_region))) return;
   int k0, k1, e0, e1;
-  slice_range(f.slices, light_region, k0, k1);
-  slice_range(f.slices, brick_.box, e0, e1);
+  slice_range(f.slices, light_part, k0, k1);
+  slice_range(f.slices, eye_region, e0, e1);
   if (eye_pass) {  // the light buffer is not read after the last eye slice
     k0 = std::min(k0, e0);
     k1 = e1;
@@ -177,7 +251,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
     const float position = float(f.slices.position(k));
     ++stats.slices;
     if (eye_pass && k >= e0) {
-      const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), brick_.box);
+      const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), eye_region);
       const Rect r = polygon.empty() ? Rect{}
                                      : intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
                                                              f.scene->image.height, polygon), frame);
@@ -188,7 +262,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       }
     }
     if (eye_pass && k == k1) break;
-    const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), light_region);
+    const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), light_part);
     if (polygon.empty()) continue;
     const Rect lr = intersect(light_rect(f.light, polygon), lrect);
     if (!lr.empty()) {

@@ -48,6 +48,8 @@ struct BrickRendererOptions {
   // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
   // want); 0 picks 16 on CPU devices and 1 elsewhere.
   int vector_width = 0;
+  // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0).
+  bool skip_empty = true;
 };
 
 class BrickRenderer {
@@ -55,6 +57,13 @@ class BrickRenderer {
   BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
                 const BrickRendererOptions& options);
   void set_transfer_table(const TransferTable& table);
+  // The table of `tf` and, for empty-space skipping, the region of the buffer where `tf`
+  // can give a sample any opacity: the union of the 8^3 cells whose value range (with a
+  // one-voxel border, all that a trilinear sample inside the cell reads) it does not hide.
+  // Sweeps then cover only that region: outside it every sample has opacity 0, so the
+  // image and the light are exactly the same.
+  void set_transfer_function(const TransferFunction& tf, int table_size);
+  const Box& visible_region() const { return visible_; }
 
   // Device memory of the brick's voxels: resident from construction; release() frees
   // it and the next pass uploads it again, so a device can stream more bricks than fit.
@@ -96,6 +105,15 @@ class BrickRenderer {
   Brick brick_;
   size_t voxel_bytes_ = 0;
   int ghost_ = 1;
+  // Empty-space skipping (set_transfer_function).
+  void compute_cells();
+  void update_visible_region();
+  static constexpr int kCell = 8;
+  glm::ivec3 cells_{0};
+  std::vector<float> cell_min_, cell_max_;
+  TransferFunction tf_;
+  bool has_tf_ = false;
+  Box visible_{glm::dvec3(-1e300), glm::dvec3(1e300)};
   bool resident_ = false;
   BrickRendererOptions options_;
   cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;

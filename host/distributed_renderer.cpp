@@ -192,8 +192,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   const TransferFunction& tf = scene.transfer_function;
   if (tf.points != L.tf_points || tf.reference_distance != L.tf_reference ||
       scene.quality.tf_table_size != L.tf_size) {
-    const TransferTable table = make_transfer_table(tf, scene.quality.tf_table_size);
-    for (auto& [id, r] : L.renderers) r->set_transfer_table(table);
+    for (auto& [id, r] : L.renderers) r->set_transfer_function(tf, scene.quality.tf_table_size);
     L.tf_points = tf.points;
     L.tf_reference = tf.reference_distance;
     L.tf_size = scene.quality.tf_table_size;

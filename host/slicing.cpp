@@ -19,6 +19,10 @@ Box grow_box(const Box& b, double margin, const Box& clip) {
 
 bool operator==(const Box& a, const Box& b) { return a.lo == b.lo && a.hi == b.hi; }
 
+Box intersect_boxes(const Box& a, const Box& b) { return Box{glm::max(a.lo, b.lo), glm::min(a.hi, b.hi)}; }
+
+bool box_empty(const Box& b) { return b.lo.x > b.hi.x || b.lo.y > b.hi.y || b.lo.z > b.hi.z; }
+
 bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir) {
   const glm::dvec3 lo = to.lo - from.hi, hi = to.hi - from.lo;
   double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();

@@ -44,6 +44,8 @@ std::vector<glm::dvec3> box_corners(const Box& box);
 // `box` grown by `margin` on every side, clipped to `clip`.
 Box grow_box(const Box& box, double margin, const Box& clip);
 bool operator==(const Box& a, const Box& b);
+Box intersect_boxes(const Box& a, const Box& b);
+bool box_empty(const Box& b);  // lo > hi on some axis
 // Whether some ray travelling along `dir` passes through `from` and later through `to`
 // (or they overlap): the ray t * dir, t > 0, meets the Minkowski difference to - from.
 bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir);

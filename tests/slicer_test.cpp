@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "test_scenes.h"
+#include "test_volumes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;
@@ -134,5 +135,29 @@ TEST_CASE("slicer: every vector width renders the same image", "[device]") {
     }
     INFO(vl.name);
     for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
+  }
+}
+
+// Empty-space skipping leaves out only samples of opacity 0: same image, less work.
+TEST_CASE("slicer: empty-space skipping gives the same image with fewer samples", "[device]") {
+  // A small ball in one corner of an otherwise empty volume.
+  Volume volume = dtvr::testing::float_volume({40, 36, 32}, glm::dvec3(1.0), [](int i, int j, int k) {
+    const double r2 = (i - 10.0) * (i - 10.0) + (j - 9.0) * (j - 9.0) + (k - 8.0) * (k - 8.0);
+    return std::exp(-r2 / 30.0);
+  });
+  for (const ViewLight& vl : view_light_cases()) {
+    Scene s = make_case_scene(volume, vl, 40, 40);
+    s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.3, 1, 1, 1, 0.0}, {1.0, 1, 0.7, 0.4, 0.2}};
+    for (const glm::ivec3 split : {glm::ivec3(1, 1, 1), glm::ivec3(2, 2, 1)}) {
+      s.distribution.bricks = split;
+      RenderOptions on, off;
+      on.distributed.brick.count_samples = off.distributed.brick.count_samples = true;
+      off.distributed.brick.skip_empty = false;
+      const RenderResult a = render(s, volume, on), b = render(s, volume, off);
+      INFO(vl.name << ", " << split.x << "x" << split.y << "x" << split.z);
+      CHECK(image_difference(a.image, b.image).max_abs <= 1e-6);
+      CHECK(a.stats["render_pass"]["eye_work_items"].get<double>() <
+            0.9 * b.stats["render_pass"]["eye_work_items"].get<double>());
+    }
   }
 }
