@@ -40,13 +40,14 @@ using nlohmann::json;
 const char* const kUsage =
     "usage:\n"
     "  dtvr-bench render [--scene S.json ...] [--frames N] [--size WxH] [--device D]\n"
-    "                    [--vector-width N] [--json OUT]\n"
+    "                    [--vector-width N] [--skip-empty on|off] [--json OUT]\n"
     "      (no --scene: the embedded default scene and scenes/engine.json of the source tree)\n"
     "    --scene S.json   a scene to time; repeat for several\n"
     "    --frames N       timed frames per scene after one warm-up frame (default 5)\n"
     "    --size WxH       overrides image.width and image.height of every scene\n"
     "    --device D       device index or name substring (see `dtvr devices`)\n"
     "    --vector-width N pixels per work-item of the slice kernels (1, 4, 8, 16)\n"
+    "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
     "    --json OUT       also write the results as JSON\n";
 
 struct Args {
@@ -55,6 +56,7 @@ struct Args {
   int width = 0, height = 0;  // 0: the scene's own size
   std::string device;
   int vector_width = 0;  // 0: the renderer's default for the device
+  bool skip_empty = true;
   std::string json_out;
 };
 
@@ -77,6 +79,9 @@ Args parse_args(int argc, char** argv) {
       a.device = value;
     } else if (name == "--vector-width") {
       a.vector_width = parse_int(name, value, 1, 16);
+    } else if (name == "--skip-empty") {
+      if (value != "on" && value != "off") throw Error("--skip-empty: expected on or off");
+      a.skip_empty = value == "on";
     } else if (name == "--json") {
       a.json_out = value;
     } else {
@@ -120,6 +125,7 @@ json bench_scene(const std::string& path, const Args& args) {
   RenderOptions options;
   options.distributed.devices = args.device;
   options.distributed.brick.vector_width = args.vector_width;
+  options.distributed.brick.skip_empty = args.skip_empty;
   render(scene, volume, options);  // warm-up: program build and PoCL's per-local-size compiles
 
   std::vector<double> frame_ms, dev_ms;

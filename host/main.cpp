@@ -52,6 +52,7 @@ const char* const kUsage =
     "    --local-size X,Y             work-group size of the slice kernels, in pixels\n"
     "    --vector-width N             pixels per work-item: 4, 8, 16 (explicit vectors) or 1\n"
     "                                 (scalar); default 16 on CPU devices, 1 elsewhere\n"
+    "    --skip-empty on|off          empty-space skipping by 8^3 cells (default on; exact)\n"
     "    --compositing S              pipeline (the paper's, default), direct or binary-swap\n"
     "    --display-rank on|off        rank 0 renders no brick, only shows (needs >= 2 ranks)\n"
     "    --device-memory-mb M         cap on brick voxels resident per device (streams bricks)\n"
@@ -68,7 +69,7 @@ std::map<std::string, std::string> parse_options(int argc, char** argv, int firs
   static const std::vector<std::string> known = {
       "--scene", "--out", "--method", "--device", "--bricks", "--slice-spacing",
       "--light-resolution", "--early-termination", "--tf-table-size", "--size",
-      "--reference-step", "--local-size", "--vector-width", "--stats", "--compositing", "--display-rank",
+      "--reference-step", "--local-size", "--vector-width", "--skip-empty", "--stats", "--compositing", "--display-rank",
       "--device-memory-mb", "--calibrate", "--frames", "--json"};
   std::map<std::string, std::string> out;
   for (int i = first; i < argc; ++i) {
@@ -187,6 +188,8 @@ Job load_job(std::map<std::string, std::string>& o, Session& session) {
     }
     if (o.count("--vector-width"))
       options.distributed.brick.vector_width = parse_int("--vector-width", o["--vector-width"], 1, 16);
+    if (o.count("--skip-empty"))
+      options.distributed.brick.skip_empty = parse_switch("--skip-empty", o["--skip-empty"]);
     if (o.count("--compositing"))
       options.distributed.strategy = dtvr::parse_composite_strategy(o["--compositing"]);
     if (o.count("--display-rank"))
