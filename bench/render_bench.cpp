@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "accuracy_bench.h"
 #include "atomic_file.h"
 #include "cl_runtime.h"
 #include "error.h"
@@ -48,7 +49,10 @@ const char* const kUsage =
     "    --device D       device index or name substring (see `dtvr devices`)\n"
     "    --vector-width N pixels per work-item of the slice kernels (1, 4, 8, 16)\n"
     "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
-    "    --json OUT       also write the results as JSON\n";
+    "    --json OUT       also write the results as JSON\n"
+    "  dtvr-bench accuracy [--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]\n"
+    "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
+    "      slice spacing x light resolution, early termination, TF table size and bricks\n";
 
 struct Args {
   std::vector<std::string> scenes;
@@ -232,6 +236,7 @@ int main(int argc, char** argv) {
   try {
     const std::string command = argc > 1 ? argv[1] : "";
     if (command == "render") return dtvr::run_render_bench(argc, argv);
+    if (command == "accuracy") return dtvr::run_accuracy_bench(argc, argv);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(dtvr::kUsage, stdout);
       return 0;

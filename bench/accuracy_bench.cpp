@@ -1,0 +1,164 @@
+// `dtvr-bench accuracy --scene S --json OUT`: sweeps the slicer's quality settings
+// (slice spacing x light resolution, then early termination, TF table size and bricks at
+// the middle setting) and, for each, measures frame time (median of repeats; wall and
+// device) and the error against the reference integrator of SPEC §2 (RMS, max and PSNR
+// over RGBA). The reference's own error is estimated by halving its step. Images are
+// small (default 64x64) because the reference costs O(eye steps x light steps) a pixel.
+// bench/accuracy_chart.py draws error against time (Pareto front marked), error against
+// slice spacing and error against light resolution from the JSON.
+#include "accuracy_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "error.h"
+#include "option_values.h"
+#include "reference.h"
+#include "renderer.h"
+#include "scene.h"
+#include "volume_io.h"
+
+namespace dtvr {
+namespace {
+
+using json = nlohmann::json;
+
+struct AccuracyArgs {
+  std::string scene;  // empty: the embedded default scene
+  int size = 64;
+  int repeats = 3;
+  double reference_step = 0.5;  // in units of the smallest voxel spacing
+  std::string json_out;
+};
+
+AccuracyArgs parse_accuracy_args(int argc, char** argv) {
+  AccuracyArgs a;
+  for (int i = 2; i < argc; ++i) {
+    const std::string name = argv[i];
+    if (i + 1 >= argc) throw Error(name + ": missing value");
+    const std::string value = argv[++i];
+    if (name == "--scene") a.scene = value;
+    else if (name == "--size") a.size = parse_int(name, value, 8, 1024);
+    else if (name == "--repeats") a.repeats = parse_int(name, value, 1, 100);
+    else if (name == "--reference-step") a.reference_step = parse_double(name, value);
+    else if (name == "--json") a.json_out = value;
+    else throw Error(name + ": unknown option");
+  }
+  return a;
+}
+
+double psnr(double rms) { return rms > 0 ? 20.0 * std::log10(1.0 / rms) : 999.0; }
+
+struct Point {
+  double spacing;  // in units of the smallest voxel spacing
+  int light_resolution;
+  bool early_termination;
+  int tf_table_size;
+  glm::ivec3 bricks;
+};
+
+json measure(const Scene& base, const Volume& volume, const Image& reference, const Point& p, int repeats,
+             double min_spacing) {
+  Scene s = base;
+  s.quality.slice_spacing = p.spacing * min_spacing;
+  s.quality.light_resolution = p.light_resolution;
+  s.quality.early_termination = p.early_termination;
+  s.quality.tf_table_size = p.tf_table_size;
+  s.distribution.bricks = p.bricks;
+  RenderOptions o;
+  o.distributed.calibrate = false;
+  std::vector<double> wall, device;
+  Image image;
+  render(s, volume, o);  // warm-up: kernel builds
+  for (int r = 0; r < repeats; ++r) {
+    RenderResult res = render(s, volume, o);
+    wall.push_back(res.stats["wall_ms"]["frame"].get<double>());
+    const json& rp = res.stats["render_pass"];
+    const json& sp = res.stats["shadow_pass"];
+    device.push_back(rp["device_ms_eye"].get<double>() + rp["device_ms_light"].get<double>() +
+                     sp["device_ms_light"].get<double>());
+    image = std::move(res.image);
+  }
+  std::sort(wall.begin(), wall.end());
+  std::sort(device.begin(), device.end());
+  const ReferenceError e = image_difference(image, reference);
+  return {{"method", "slicing"},
+          {"slice_spacing_voxels", p.spacing},
+          {"light_resolution", p.light_resolution},
+          {"early_termination", p.early_termination},
+          {"tf_table_size", p.tf_table_size},
+          {"bricks", {p.bricks.x, p.bricks.y, p.bricks.z}},
+          {"time_ms", wall[wall.size() / 2]},
+          {"device_ms", device[device.size() / 2]},
+          {"rmse", e.rms},
+          {"max_abs", e.max_abs},
+          {"psnr_db", psnr(e.rms)}};
+}
+
+}  // namespace
+
+int run_accuracy_bench(int argc, char** argv) {
+  const AccuracyArgs args = parse_accuracy_args(argc, argv);
+  Scene scene = args.scene.empty() ? default_scene() : load_scene_file(args.scene);
+  const Volume volume = load_volume(scene.volume);
+  resolve_scene(scene, volume);
+  scene.image.width = scene.image.height = args.size;
+  const double min_spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+
+  // The reference at step h and h/2: the finer is the ground truth, their difference
+  // estimates its own error (second order: about a third of that difference).
+  std::fprintf(stderr, "dtvr-bench accuracy: reference integrals (%dx%d) ...\n", args.size, args.size);
+  ReferenceOptions fine, coarse;
+  fine.eye_step = fine.light_step = args.reference_step * min_spacing;
+  coarse.eye_step = coarse.light_step = 2 * args.reference_step * min_spacing;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Image reference = render_reference(scene, volume, fine);
+  const double reference_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const Image reference_coarse = render_reference(scene, volume, coarse);
+  const double reference_self = image_difference(reference, reference_coarse).rms;
+
+  std::vector<Point> points;
+  for (double spacing : {2.0, 1.0, 0.5, 0.25})
+    for (int res : {64, 128, 256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}});
+  points.push_back({0.5, 256, true, 4096, {1, 1, 1}});
+  points.push_back({0.5, 256, false, 256, {1, 1, 1}});
+  points.push_back({0.5, 256, false, 64, {1, 1, 1}});
+  points.push_back({0.5, 256, false, 4096, {2, 2, 2}});
+
+  json rows = json::array();
+  for (const Point& p : points) {
+    std::fprintf(stderr, "  spacing %.2f, light %d, ET %d, TF %d, bricks %dx%dx%d\n", p.spacing,
+                 p.light_resolution, int(p.early_termination), p.tf_table_size, p.bricks.x, p.bricks.y,
+                 p.bricks.z);
+    rows.push_back(measure(scene, volume, reference, p, args.repeats, min_spacing));
+  }
+  json out = {{"scene", args.scene.empty() ? "(default scene)" : args.scene},
+              {"image", {args.size, args.size}},
+              {"reference", {{"eye_step", fine.eye_step}, {"light_step", fine.light_step},
+                             {"time_ms", reference_ms},
+                             {"rms_change_when_halving_step", reference_self},
+                             {"estimated_rms_error", reference_self / 3.0}}},
+              {"rows", rows}};
+  std::printf("%-8s %-6s %-3s %-5s %-6s %10s %10s %10s %8s\n", "spacing", "light", "ET", "TF", "bricks",
+              "time_ms", "rmse", "max_abs", "psnr");
+  for (const json& r : rows)
+    std::printf("%-8.2f %-6d %-3d %-5d %dx%dx%d  %10.1f %10.2e %10.2e %8.1f\n", r["slice_spacing_voxels"].get<double>(),
+                r["light_resolution"].get<int>(), int(r["early_termination"].get<bool>()),
+                r["tf_table_size"].get<int>(), r["bricks"][0].get<int>(), r["bricks"][1].get<int>(),
+                r["bricks"][2].get<int>(), r["time_ms"].get<double>(), r["rmse"].get<double>(),
+                r["max_abs"].get<double>(), r["psnr_db"].get<double>());
+  std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", fine.eye_step,
+              reference_self, reference_self / 3.0);
+  if (!args.json_out.empty()) write_text_atomically(args.json_out, out.dump(2) + "\n");
+  return 0;
+}
+
+}  // namespace dtvr
