@@ -32,6 +32,11 @@ cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n) {
   return buffer;
 }
 
+// Device bytes of a brick's voxel buffer.
+static size_t buffer_bytes(const Brick& b, VoxelType type) {
+  return size_t(b.buf_dims.x) * b.buf_dims.y * b.buf_dims.z * device_voxel_size(type);
+}
+
 BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
                              const BrickRendererOptions& options)
     : device_(device), volume_(volume), brick_(brick), options_(options) {
@@ -46,9 +51,9 @@ BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick
   eye_kernel_ = device_.kernel(file, defines, "eye_slice");
   light_kernel_ = device_.kernel(file, defines, "light_slice");
   multiply_kernel_ = device_.kernel("shadow.cl", "", "multiply_rect");
-  voxel_bytes_ = size_t(brick.buf_dims.x) * brick.buf_dims.y * brick.buf_dims.z *
-                 device_voxel_size(volume.type);
-  upload_voxels();
+  voxel_bytes_ = buffer_bytes(brick_, volume.type);
+  // The voxels go to the device on first use (upload_voxels), once the frame has fixed
+  // the ghost width and the memory cap has made room.
 }
 
 void BrickRenderer::release_voxels() {
@@ -92,8 +97,8 @@ Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) {
   return grow_box(brick.box, f.light_margin, f.volume_box);
 }
 
-Rect BrickRenderer::light_buffer_rect(const FrameSetup& f) const {
-  return light_rect(f.light, box_corners(light_box(brick_, f)));
+Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) {
+  return light_rect(f.light, box_corners(light_box(brick, f)));
 }
 
 void BrickRenderer::set_transfer_function(const TransferFunction& tf, int table_size) {
@@ -161,15 +166,16 @@ void BrickRenderer::update_visible_region() {
   }
 }
 
+void BrickRenderer::prepare(const FrameSetup& f) {
+  if (!(brick_.box == f.volume_box)) ensure_ghost(ghost_for_margin(volume_, f.light_margin));
+}
+
 void BrickRenderer::ensure_ghost(int ghost) {
   if (ghost <= ghost_) return;
-  const bool was_resident = resident_;
   brick_ = with_ghost(brick_, volume_, ghost);
   ghost_ = ghost;
-  voxel_bytes_ = size_t(brick_.buf_dims.x) * brick_.buf_dims.y * brick_.buf_dims.z *
-                 device_voxel_size(volume_.type);
-  release_voxels();
-  if (was_resident) upload_voxels();
+  voxel_bytes_ = buffer_bytes(brick_, volume_.type);
+  release_voxels();  // the pass that asked for the wider ghost uploads the new buffer
   if (has_tf_) {  // the cells tile the buffer, which just grew
     compute_cells();
     update_visible_region();
@@ -331,12 +337,12 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
                                PassStats& stats) {
   Framelet out;
   out.rect = framelet_rect(f);
-  const Rect lrect = light_buffer_rect(f);
+  const Rect lrect = light_buffer_rect(brick_, f);
   const size_t n = size_t(out.rect.w) * out.rect.h, nl = size_t(lrect.w) * lrect.h;
   out.r.assign(n, 0.0f);
   out.g = out.b = out.a = out.r;
   if (n == 0 || nl == 0) return out;
-  if (!(brick_.box == f.volume_box)) ensure_ghost(ghost_for_margin(volume_, f.light_margin));
+  prepare(f);
   upload_voxels();
   cl::CommandQueue& q = device_.queue();
   try {

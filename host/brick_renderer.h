@@ -65,12 +65,16 @@ class BrickRenderer {
   void set_transfer_function(const TransferFunction& tf, int table_size);
   const Box& visible_region() const { return visible_; }
 
-  // Device memory of the brick's voxels: resident from construction; release() frees
-  // it and the next pass uploads it again, so a device can stream more bricks than fit.
+  // Device memory of the brick's voxels: uploaded by the first pass that needs them;
+  // release() frees it and the next pass uploads it again, so a device can stream more
+  // bricks than fit.
   size_t voxel_bytes() const { return voxel_bytes_; }
   bool resident() const { return resident_; }
   void release_voxels();
   void upload_voxels();
+  // Fits the buffer to what `frame` needs (the ghost layer its pass-2 light sweep
+  // reads), so that voxel_bytes() is what the passes will upload. render() does it too.
+  void prepare(const FrameSetup& frame);
 
   const Brick& brick() const { return brick_; }
   // The region this brick's pass-2 light sweep covers: its box grown by the frame's
@@ -79,7 +83,7 @@ class BrickRenderer {
   // The rectangles this brick's buffers cover for a frame (the light buffer: the light
   // box's footprint).
   Rect framelet_rect(const FrameSetup& frame) const;
-  Rect light_buffer_rect(const FrameSetup& frame) const;
+  static Rect light_buffer_rect(const Brick& brick, const FrameSetup& frame);
 
   // Pass 1: the transmittance through this brick alone over its own footprint, or over
   // `region` of it; with `exclude`, leaving out the samples inside that closed box (what
@@ -97,7 +101,7 @@ class BrickRenderer {
   // on `light_region`.
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
              PassStats& stats);
-  // Re-uploads the voxels with a wider ghost layer when `ghost` exceeds the current one.
+  // Widens the ghost layer (dropping the device copy) when `ghost` exceeds the current one.
   void ensure_ghost(int ghost);
 
   ClDevice& device_;

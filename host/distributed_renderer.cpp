@@ -168,11 +168,6 @@ DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volu
     ClDevice& device = *local_->devices[w.local_device];
     local_->renderers[int(b)] = std::make_unique<BrickRenderer>(device, volume, bricks_[b], options.brick);
     local_->device_bricks[w.local_device].push_back(int(b));
-    local_->resident_lru[w.local_device].push_back(int(b));
-    if (options.device_memory_cap > 0) {  // stream: keep only what the cap allows
-      local_->renderers[int(b)]->release_voxels();
-      local_->resident_lru[w.local_device].pop_back();
-    }
     if (options.compose_on_device)
       local_->backends[int(b)] = std::make_unique<ClComposeBackend>(device);
     else
@@ -211,7 +206,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   std::vector<Box> light_box(n);
   for (int b = 0; b < n; ++b) {
     light_box[b] = BrickRenderer::light_box(bricks_[b], frame);
-    lrect[b] = light_rect(frame.light, box_corners(light_box[b]));
+    lrect[b] = BrickRenderer::light_buffer_rect(bricks_[b], frame);
   }
   std::vector<std::vector<int>> upstream(n), downstream(n);
   // Brick a sends its map to brick b when some light ray passes through a and then into
@@ -258,6 +253,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     r.upload_voxels();
     lru.push_back(b);
   };
+  for (auto& [id, r] : L.renderers) r->prepare(frame);  // buffer sizes before make_room
   const int ndev = int(L.devices.size());
   std::vector<PassStats> shadow_stats(ndev), render_stats(ndev);
   const uint64_t bytes0 = L.network->remote_bytes_sent();
