@@ -11,6 +11,7 @@
 
 #include "error.h"
 #include "partition.h"
+#include "wire_format.h"
 
 namespace dtvr {
 
@@ -55,6 +56,7 @@ struct Group {
   int n, rank, position, root;
   int width, height;
   std::vector<int> rank_at;  // rank_at[visibility position]
+  WireFormat wire = WireFormat::Dense;
   int steps = 0;
 
   size_t pixels() const { return size_t(width) * size_t(height); }
@@ -65,18 +67,16 @@ struct Group {
   void send_piece(int dest, int tag, PixelRange r, const std::vector<float>* extra = nullptr) {
     std::vector<float> message = backend.read(r.begin, r.count);
     if (extra) message.insert(message.end(), extra->begin(), extra->end());
-    comm.send(dest, tag, message.data(), message.size() * sizeof(float));
+    const std::vector<uint8_t> bytes = encode_values(message.data(), message.size() / 4, 4, 0.0f, wire);
+    comm.send(dest, tag, bytes.data(), bytes.size());
   }
   // The next message from `src` as `floats` floats; a size mismatch means the peers
   // disagree on the partition, which must not pass silently.
   std::vector<float> recv_floats(int src, int tag, size_t floats) {
     const std::vector<uint8_t> bytes = comm.recv(src, tag);
-    if (bytes.size() != floats * sizeof(float))
-      throw Error(where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) +
-                  ") has " + std::to_string(bytes.size()) + " bytes, expected " +
-                  std::to_string(floats * sizeof(float)));
     std::vector<float> out(floats);
-    std::memcpy(out.data(), bytes.data(), bytes.size());
+    decode_values(bytes.data(), bytes.size(), out.data(), floats / 4, 4, 0.0f, wire,
+                  where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) + ")");
     return out;
   }
   // Receives a piece from `src` and composes it into the layer.
@@ -234,10 +234,11 @@ Image gather(Group& g, const std::vector<Piece>& pieces) {
 }  // namespace
 
 Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
-                int root, ComposeBackend& backend, CompositeStats* stats) {
+                int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire) {
   const auto start = std::chrono::steady_clock::now();
   const uint64_t bytes_before = comm.bytes_sent();
   Group g = exchange_header(comm, backend, layer, order, root);
+  g.wire = wire;
   backend.load_layer(layer.rgba.data(), g.pixels());
   std::vector<Piece> pieces;
   switch (strategy) {

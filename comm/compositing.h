@@ -31,6 +31,7 @@
 #include "communicator.h"
 #include "compose_backend.h"
 #include "image.h"
+#include "wire_format.h"
 
 namespace dtvr {
 
@@ -51,8 +52,11 @@ struct CompositeStats {
 // rank has nothing) and its position `order` in the front-to-back visibility order (a
 // permutation of 0..n-1 over the ranks). Returns the composite on `root`, an empty Image
 // elsewhere. Throws dtvr::Error on bad arguments (on every rank alike) or when a peer
-// fails (within the communicator's timeout). `stats` may be null.
+// fails (within the communicator's timeout). `stats` may be null. Pieces travel in
+// `wire` format (wire_format.h): Dense sends exactly the bytes above; Sparse only
+// the non-empty pixels, plus a 16-byte header and 8 bytes per run a message.
 Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
-                int root, ComposeBackend& backend, CompositeStats* stats = nullptr);
+                int root, ComposeBackend& backend, CompositeStats* stats = nullptr,
+                WireFormat wire = WireFormat::Dense);
 
 }  // namespace dtvr

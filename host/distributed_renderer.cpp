@@ -1,6 +1,7 @@
 #include "distributed_renderer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <exception>
@@ -92,28 +93,30 @@ double measure_speed(ClDevice& device) {
 
 }  // namespace
 
-std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part) {
-  std::vector<uint8_t> out(16 + size_t(part.w) * part.h * 4);
+std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format) {
+  std::vector<float> values(size_t(part.w) * part.h);
+  for (int j = 0; j < part.h; ++j)
+    std::copy_n(&plane.values[size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0)],
+                part.w, &values[size_t(j) * part.w]);
+  const std::vector<uint8_t> body = encode_values(values.data(), values.size(), 1, 1.0f, format);
+  std::vector<uint8_t> out(16 + body.size());
   const int32_t header[4] = {part.x0, part.y0, part.w, part.h};
   std::memcpy(out.data(), header, 16);
-  float* dst = reinterpret_cast<float*>(out.data() + 16);
-  for (int j = 0; j < part.h; ++j)
-    std::memcpy(dst + size_t(j) * part.w,
-                &plane.values[size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0)],
-                size_t(part.w) * 4);
+  std::copy(body.begin(), body.end(), out.begin() + 16);
   return out;
 }
 
-Plane unpack_plane(const std::vector<uint8_t>& bytes) {
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format) {
   if (bytes.size() < 16) throw Error("shadow map message too short");
   int32_t h[4];
   std::memcpy(h, bytes.data(), 16);
   Plane p;
   p.rect = Rect{h[0], h[1], h[2], h[3]};
-  if (p.rect.w < 0 || p.rect.h < 0 || bytes.size() != 16 + size_t(p.rect.w) * p.rect.h * 4)
-    throw Error("shadow map message has a bad size");
+  if (p.rect.w < 0 || p.rect.h < 0 || p.rect.w > (1 << 16) || p.rect.h > (1 << 16))
+    throw Error("shadow map message has a bad rectangle");
   p.values.resize(size_t(p.rect.w) * p.rect.h);
-  std::memcpy(p.values.data(), bytes.data() + 16, p.values.size() * 4);
+  decode_values(bytes.data() + 16, bytes.size() - 16, p.values.data(), p.values.size(), 1, 1.0f, format,
+                "shadow map message");
   return p;
 }
 
@@ -262,6 +265,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   const auto t0 = Clock::now();
   // Pass 1: shadow maps, sent to the bricks they shade (only the overlapping part).
   uint64_t shadow_bytes = 0;
+  std::atomic<uint64_t> shadow_message_bytes{0};  // every map message, local or remote
   if (n > 1)
     run_parallel(ndev, [&](int d) {
       for (int b : L.device_bricks[d]) {
@@ -273,8 +277,9 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
           // ray enters the receiver's light box: beyond that point the receiver sweeps
           // the light itself, slice by slice.
           const Plane map = r.shadow_map(frame, shadow_stats[d], &light_box[c], &lrect[c]);
-          const std::vector<uint8_t> msg = pack_plane(map, map.rect);
+          const std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
           L.network->endpoint(b).send(c, kShadowTag, msg.data(), msg.size());
+          shadow_message_bytes += msg.size();
         }
       }
     }, abort_all);
@@ -289,7 +294,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     for (int b : L.device_bricks[d]) {
       if (!visible[b]) continue;
       std::vector<Plane> incoming;
-      for (int a : upstream[b]) incoming.push_back(unpack_plane(L.network->endpoint(b).recv(a, kShadowTag)));
+      for (int a : upstream[b]) incoming.push_back(unpack_plane(L.network->endpoint(b).recv(a, kShadowTag), options_.wire));
       make_room(d, b);
       Framelet f = L.renderers[b]->render(frame, incoming, render_stats[d]);
       std::lock_guard<std::mutex> lock(framelets_mutex);
@@ -315,7 +320,8 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     }
     SubgroupCommunicator group(L.network->endpoint(b), members);
     const int group_root = int(std::find(members.begin(), members.end(), root) - members.begin());
-    Image img = composite(group, layer, position[b], options_.strategy, group_root, *L.backends[b], &cstats[i]);
+    Image img = composite(group, layer, position[b], options_.strategy, group_root, *L.backends[b], &cstats[i],
+                          options_.wire);
     if (b == root) result = std::move(img);
   }, abort_all);
   // Nothing visible at all: the image is empty (transparent).
@@ -364,6 +370,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
               {"bricks_skipped", skipped},
               {"workers", workers},
               {"compositing", composite_strategy_name(options_.strategy)},
+              {"wire", wire_format_name(options_.wire)},
               {"slices", frame.slices.count},
               {"slice_spacing", frame.slices.spacing},
               {"front_to_back", frame.slices.front_to_back},
@@ -375,7 +382,8 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
               {"shadow_pass", pass_stats_json(shadow_total)},
               {"render_pass", pass_stats_json(render_total)},
               {"bytes_sent_per_rank", per_rank},
-              {"composite_bytes_sent_here", composite_bytes}};
+              {"composite_bytes_sent_here", composite_bytes},
+              {"shadow_map_bytes_sent_here", double(shadow_message_bytes.load())}};
   }
   return result;
 }

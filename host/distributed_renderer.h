@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "brick_renderer.h"
+#include "wire_format.h"
 #include "communicator.h"
 #include "compositing.h"
 #include "image.h"
@@ -33,6 +34,9 @@ struct DistributedOptions {
   size_t device_memory_cap = 0;  // bytes of brick voxels resident on a device; 0: no cap
   bool calibrate = true;         // measure device speeds; else every device counts alike
   bool compose_on_device = true; // pass 3's per-step work as kernels on device memory
+  // Shadow maps and framelet pieces on the wire (wire_format.h): sparse is lossless and
+  // sends only what is not empty.
+  WireFormat wire = WireFormat::Sparse;
 };
 
 class DistributedRenderer {
@@ -69,8 +73,9 @@ class DistributedRenderer {
   std::unique_ptr<Local> local_;
 };
 
-// Serialisation of a float plane (rect + values) for the shadow-map messages.
-std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part);
-Plane unpack_plane(const std::vector<uint8_t>& bytes);
+// Serialisation of a transmittance plane (rect + values; 1 is "empty" for the sparse
+// formats) for the shadow-map messages. Throws dtvr::Error on a malformed message.
+std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format);
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format);
 
 }  // namespace dtvr

@@ -83,14 +83,15 @@ struct Outcome {
 using BackendFactory = std::function<std::unique_ptr<ComposeBackend>()>;
 
 Outcome run_composite(const std::vector<Image>& layers, const std::vector<int>& order,
-                      CompositeStrategy strategy, int root, const BackendFactory& make_backend) {
+                      CompositeStrategy strategy, int root, const BackendFactory& make_backend,
+                      WireFormat wire = WireFormat::Dense) {
   const int n = int(layers.size());
   Outcome out;
   out.results.resize(n);
   out.stats.resize(n);
   out.errors = run_group(n, [&](int r, Communicator& comm) {
     std::unique_ptr<ComposeBackend> backend = make_backend();
-    out.results[r] = composite(comm, layers[r], order[r], strategy, root, *backend, &out.stats[r]);
+    out.results[r] = composite(comm, layers[r], order[r], strategy, root, *backend, &out.stats[r], wire);
   });
   return out;
 }
@@ -238,4 +239,36 @@ TEST_CASE("a rank that never takes part makes the others fail within the timeout
   CHECK(errors[0] == "rank 0: no message from rank 1 (tag 896) within 1 s");
   CHECK_THAT(errors[2], Catch::Contains("rank 2: no message from rank 1"));
   CHECK(s < 3.0);
+}
+
+TEST_CASE("sparse wire formats composite the same image with bytes that follow the content", "[comm][wire]") {
+  // Each layer covers only its own 6x5 window of a 40x30 image, as a brick's framelet does.
+  const int w = 40, h = 30;
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {2, 3, 4}) {
+      std::vector<Image> layers;
+      for (int r = 0; r < n; ++r) {
+        const Image full = random_layer(w, h, 300 + r);
+        Image im(w, h);
+        for (int y = 4 + 3 * r; y < 9 + 3 * r; ++y)
+          for (int x = 5 + 7 * r; x < 11 + 7 * r; ++x)
+            for (int c = 0; c < 4; ++c) im.rgba[(size_t(y) * w + x) * 4 + c] = full.rgba[(size_t(y) * w + x) * 4 + c];
+        layers.push_back(im);
+      }
+      std::vector<int> order(n);
+      std::iota(order.rbegin(), order.rend(), 0);
+      INFO(composite_strategy_name(s) << ", n = " << n);
+      const Image expect = reference(layers, order);
+      const Outcome dense = run_composite(layers, order, s, 0, cpu_backend(), WireFormat::Dense);
+      const Outcome sparse = run_composite(layers, order, s, 0, cpu_backend(), WireFormat::Sparse);
+      const Outcome half = run_composite(layers, order, s, 0, cpu_backend(), WireFormat::Sparse16);
+      for (int r = 0; r < n; ++r) REQUIRE((dense.errors[r] + sparse.errors[r] + half.errors[r]) == "");
+      CHECK(max_difference(sparse.results[0], dense.results[0]) == 0.0f);  // lossless
+      CHECK(max_difference(sparse.results[0], expect) <= 1e-5f);
+      CHECK(max_difference(half.results[0], expect) <= 2e-3f);  // a few half roundings
+      CHECK(max_difference(half.results[0], expect) > 0.0f);
+      // n windows of 30 pixels out of 1200: the sparse messages carry a small fraction.
+      CHECK(sparse.total_bytes() < dense.total_bytes() / 4);
+      CHECK(half.total_bytes() < sparse.total_bytes());
+    }
 }

@@ -173,3 +173,40 @@ TEST_CASE("bricks the transfer function hides are skipped in every pass", "[devi
   CHECK(r.stats["bricks_skipped"].get<int>() == 4);
   for (float v : r.image.rgba) REQUIRE(v == 0.0f);
 }
+
+TEST_CASE("bricks: sparse wire formats send what is visible; sparse is lossless", "[device][distribution][wire]") {
+  // Blobs in the -x half only: the +x bricks' framelets and maps are mostly empty.
+  Volume volume = make_procedural("blobs", {24, 20, 16});
+  volume.min_max(volume.range_lo, volume.range_hi);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 10; i < 24; ++i) {
+        const float zero = 0.0f;
+        std::memcpy(&volume.bytes[((size_t(k) * 20 + j) * 24 + i) * 4], &zero, 4);
+      }
+  volume.range_lo = 0;
+  Scene s = make_case_scene(volume, distribution_cases()[0], 48, 40);
+  s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.05, 1, 1, 1, 0.0}, {1.0, 1, 0.8, 0.5, 0.3}};
+  s.distribution.bricks = {2, 2, 2};
+  auto run = [&](WireFormat w) {
+    RenderOptions o;
+    o.distributed.calibrate = false;
+    o.distributed.wire = w;
+    return render(s, volume, o);
+  };
+  const RenderResult dense = run(WireFormat::Dense), sparse = run(WireFormat::Sparse),
+                     half = run(WireFormat::Sparse16);
+  CHECK(image_difference(dense.image, sparse.image).max_abs == 0.0);
+  const double half_error = image_difference(dense.image, half.image).max_abs;
+  CHECK(half_error > 0.0);
+  CHECK(half_error <= 2e-3);  // half rounding of a few maps and pieces
+  auto bytes = [](const RenderResult& r, const char* key) { return r.stats[key].get<double>(); };
+  for (const char* key : {"composite_bytes_sent_here", "shadow_map_bytes_sent_here"}) {
+    INFO(key << ": dense " << bytes(dense, key) << ", sparse " << bytes(sparse, key) << ", half "
+              << bytes(half, key));
+    CHECK(bytes(dense, key) > 0);
+    CHECK(bytes(sparse, key) < 0.7 * bytes(dense, key));
+    CHECK(bytes(half, key) < bytes(sparse, key));
+  }
+  CHECK(sparse.stats["wire"] == "sparse");
+}
