@@ -343,7 +343,7 @@ Quality read_quality(const json& j) {
   const std::string path = "quality";
   check_object(j, path,
                {"slice_spacing", "light_resolution", "early_termination", "tf_table_size",
-                "light_midpoint"});
+                "light_midpoint", "error_target"});
   Quality q;
   if (const json* v = find(j, "slice_spacing")) {
     const bool is_auto = v->is_string() && v->get<std::string>() == "auto";
@@ -351,8 +351,15 @@ Quality read_quality(const json& j) {
       fail(child(path, "slice_spacing"), "expected a number > 0 or \"auto\"");
     q.slice_spacing = is_auto ? 0.0 : v->get<double>();  // 0: resolved by resolve_scene
   }
-  if (const json* v = find(j, "light_resolution"))
+  if (const json* v = find(j, "light_resolution")) {
     q.light_resolution = read_int(*v, child(path, "light_resolution"), 2, 8192);
+    q.light_resolution_given = true;
+  }
+  if (const json* v = find(j, "error_target")) {
+    if (!v->is_number() || !(v->get<double>() > 0) || !(v->get<double>() < 1))
+      fail(child(path, "error_target"), "expected a number in (0, 1)");
+    q.error_target = v->get<double>();
+  }
   if (const json* v = find(j, "early_termination"))
     q.early_termination = read_bool(*v, child(path, "early_termination"));
   if (const json* v = find(j, "tf_table_size"))
@@ -412,7 +419,10 @@ Scene default_scene() { return parse_scene(json::parse(kDefaultSceneJson), ""); 
 void resolve_scene(Scene& scene, const Volume& volume) {
   const double min_spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
   if (!scene.reference_distance_given) scene.transfer_function.reference_distance = min_spacing;
-  if (scene.quality.slice_spacing <= 0.0) scene.quality.slice_spacing = 0.5 * min_spacing;
+  if (scene.quality.slice_spacing <= 0.0) {
+    scene.quality.slice_spacing = 0.5 * min_spacing;
+    scene.quality.slice_spacing_auto = true;
+  }
 }
 
 }  // namespace dtvr

@@ -47,7 +47,12 @@ struct ImageDesc {
 
 struct Quality {
   double slice_spacing = 0.0;  // world units; <= 0 means "auto" (resolved by resolve_scene)
+  bool slice_spacing_auto = false;  // set by resolve_scene when it resolved "auto"
   int light_resolution = 512;
+  bool light_resolution_given = false;  // by the scene or --light-resolution
+  // RMS error against the integral of SPEC §2 to aim for; 0: none. With a target, "auto"
+  // spacing and an unspecified light resolution are chosen by host/quality_planner.h.
+  double error_target = 0.0;
   bool early_termination = true;
   int tf_table_size = 4096;  // entries of the device's transfer-function table
   // Light each sample through half of its own slab (midpoint rule) rather than with the

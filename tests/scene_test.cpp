@@ -150,6 +150,8 @@ TEST_CASE("parse_scene applies defaults for optional keys", "[scene]") {
   CHECK(s.quality.early_termination);
   CHECK(s.quality.tf_table_size == 4096);
   CHECK(s.quality.light_midpoint);
+  CHECK(s.quality.error_target == 0.0);
+  CHECK_FALSE(s.quality.light_resolution_given);
   CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
 }
 
@@ -255,6 +257,9 @@ TEST_CASE("parse_scene rejects bad input naming the key", "[scene]") {
       {[](json& j) { j["quality"]["early_termination"] = 1; }, "quality.early_termination:"},
       {[](json& j) { j["quality"]["tf_table_size"] = "4096"; }, "quality.tf_table_size:"},
       {[](json& j) { j["quality"]["light_midpoint"] = 1; }, "quality.light_midpoint:"},
+      {[](json& j) { j["quality"]["error_target"] = 0; }, "quality.error_target:"},
+      {[](json& j) { j["quality"]["error_target"] = 1.5; }, "quality.error_target:"},
+      {[](json& j) { j["quality"]["error_target"] = "1e-3"; }, "quality.error_target:"},
       {[](json& j) {
          j["distribution"]["bricks"] = {2, 0, 1};
        },
