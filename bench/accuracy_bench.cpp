@@ -102,6 +102,82 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
           {"psnr_db", psnr(e.rms)}};
 }
 
+// --- Rows of the second method, `--method lightvolume` (ray casting with a 3D light
+// volume, host/lightvolume_renderer.h): the same scene, reference and metrics; the step
+// is the slice spacing (equal sample distances along the eye ray), and the light volume's
+// texels per side stand where the slicer's light resolution does (both are texels across
+// the light's footprint). Chart filters read bricks/tf_table_size/early_termination, so
+// these rows carry them too.
+struct LightVolumePoint {
+  double spacing;  // in units of the smallest voxel spacing
+  int resolution;  // light volume texels per side
+  bool early_termination;
+};
+
+json measure_lightvolume(const Scene& base, const Volume& volume, const Image& reference,
+                         const LightVolumePoint& p, int repeats, double min_spacing) {
+  Scene s = base;
+  s.quality.slice_spacing = p.spacing * min_spacing;
+  s.quality.early_termination = p.early_termination;
+  RenderOptions o;
+  o.method = Method::LightVolume;
+  o.light_volume_resolution = p.resolution;
+  std::vector<double> wall, device;
+  RenderResult res = render(s, volume, o);  // warm-up: kernel builds
+  for (int r = 0; r < repeats; ++r) {
+    res = render(s, volume, o);
+    wall.push_back(res.stats["wall_ms"]["frame"].get<double>());
+    device.push_back(res.stats["device_ms_light_sweep"].get<double>() + res.stats["device_ms_ray_cast"].get<double>());
+  }
+  std::sort(wall.begin(), wall.end());
+  std::sort(device.begin(), device.end());
+  const ReferenceError e = image_difference(res.image, reference);
+  return {{"method", "lightvolume"},
+          {"slice_spacing_voxels", p.spacing},
+          {"light_resolution", p.resolution},
+          {"light_volume_resolution", res.stats["light_volume"]["resolution"]},
+          {"light_volume_bytes", res.stats["light_volume"]["bytes"]},
+          {"device_bytes", res.stats["device_bytes"]},
+          {"early_termination", p.early_termination},
+          {"tf_table_size", s.quality.tf_table_size},
+          {"bricks", {1, 1, 1}},
+          {"time_ms", wall[wall.size() / 2]},
+          {"device_ms", device[device.size() / 2]},
+          {"device_ms_light_sweep", res.stats["device_ms_light_sweep"]},
+          {"device_ms_ray_cast", res.stats["device_ms_ray_cast"]},
+          {"samples", res.stats["samples"]},
+          {"rmse", e.rms},
+          {"max_abs", e.max_abs},
+          {"psnr_db", psnr(e.rms)}};
+}
+
+void add_lightvolume_rows(json& rows, const Scene& scene, const Volume& volume, const Image& reference, int repeats,
+                          double min_spacing) {
+  std::vector<LightVolumePoint> points;
+  for (double spacing : {2.0, 1.0, 0.5, 0.25})
+    for (int res : {32, 64, 128, 256}) points.push_back({spacing, res, false});
+  // Finer light volumes only at fine steps, where they can pay (384: ~0.25 GB, 512: ~0.6 GB).
+  points.push_back({0.5, 384, false});
+  points.push_back({0.25, 384, false});
+  points.push_back({0.25, 512, false});
+  points.push_back({0.5, 128, true});
+  std::printf("lightvolume:\n%-8s %-6s %-3s %-14s %10s %10s %10s %10s %8s\n", "step", "res", "ET", "grid", "MiB",
+              "time_ms", "rmse", "max_abs", "psnr");
+  for (const LightVolumePoint& p : points) {
+    std::fprintf(stderr, "  lightvolume: step %.2f, light volume %d, ET %d\n", p.spacing, p.resolution,
+                 int(p.early_termination));
+    const json r = measure_lightvolume(scene, volume, reference, p, repeats, min_spacing);
+    const json& g = r["light_volume_resolution"];
+    const std::string grid = std::to_string(g[0].get<int>()) + "x" + std::to_string(g[1].get<int>()) + "x" +
+                             std::to_string(g[2].get<int>());
+    std::printf("%-8.2f %-6d %-3d %-14s %10.1f %10.1f %10.2e %10.2e %8.1f\n", p.spacing, p.resolution,
+                int(p.early_termination), grid.c_str(), r["light_volume_bytes"].get<double>() / 1048576.0,
+                r["time_ms"].get<double>(), r["rmse"].get<double>(), r["max_abs"].get<double>(),
+                r["psnr_db"].get<double>());
+    rows.push_back(r);
+  }
+}
+
 }  // namespace
 
 int run_accuracy_bench(int argc, char** argv) {
@@ -157,6 +233,7 @@ int run_accuracy_bench(int argc, char** argv) {
                 r["max_abs"].get<double>(), r["psnr_db"].get<double>());
   std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", fine.eye_step,
               reference_self, reference_self / 3.0);
+  add_lightvolume_rows(out["rows"], scene, volume, reference, args.repeats, min_spacing);
   if (!args.json_out.empty()) write_text_atomically(args.json_out, out.dump(2) + "\n");
   return 0;
 }

@@ -21,12 +21,14 @@
 #include <nlohmann/json.hpp>
 
 #include "accuracy_bench.h"
+#include "error_target_bench.h"
 #include "atomic_file.h"
 #include "cl_runtime.h"
 #include "error.h"
 #include "option_values.h"
 #include "renderer.h"
 #include "scene.h"
+#include "stability_bench.h"
 #include "volume_io.h"
 
 #ifndef DTVR_SOURCE_DIR
@@ -51,8 +53,14 @@ const char* const kUsage =
     "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
     "    --json OUT       also write the results as JSON\n"
     "  dtvr-bench accuracy [--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]\n"
+    "  dtvr-bench error-target [--scene S.json] [--size N] [--targets a,b,..] [--repeats R]\n"
+    "                    [--reference-step H] [--json OUT]\n"
+    "      quality.error_target checked: the pilot's choice per target, its error against\n"
+    "      the reference and its time, beside a spacing x light resolution grid\n"
     "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
-    "      slice spacing x light resolution, early termination, TF table size and bricks\n";
+    "      slice spacing x light resolution, early termination, TF table size and bricks\n"
+    "  dtvr-bench stability [--size N] [--case NAME ...] [--json OUT]\n"
+    "      sweeps of the cases where half-angle slicing fails (bench/stability_chart.py charts them)\n";
 
 struct Args {
   std::vector<std::string> scenes;
@@ -237,6 +245,8 @@ int main(int argc, char** argv) {
     const std::string command = argc > 1 ? argv[1] : "";
     if (command == "render") return dtvr::run_render_bench(argc, argv);
     if (command == "accuracy") return dtvr::run_accuracy_bench(argc, argv);
+    if (command == "stability") return dtvr::run_stability_bench(argc, argv);
+    if (command == "error-target") return dtvr::run_error_target_bench(argc, argv);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(dtvr::kUsage, stdout);
       return 0;

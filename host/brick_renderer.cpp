@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <limits>
 
+#include <glm/gtc/packing.hpp>
+
 #include "error.h"
+#include "tuning.h"
 
 namespace dtvr {
 
@@ -24,12 +27,30 @@ static double events_ms(const std::vector<cl::Event>& events) {
   return ms;
 }
 
-cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n) {
-  if (n > capacity || capacity == 0) {
-    capacity = std::max<size_t>(n, 1);
-    buffer = cl::Buffer(ctx, CL_MEM_READ_WRITE, capacity * 4);
+cl::Buffer& BrickRenderer::Scratch::at_least(cl::Context& ctx, size_t n, size_t element_bytes) {
+  const size_t bytes = std::max<size_t>(n * element_bytes, 4);
+  if (bytes > capacity) {
+    capacity = bytes;
+    buffer = cl::Buffer(ctx, CL_MEM_READ_WRITE, capacity);
   }
   return buffer;
+}
+
+// The eye and light buffers as float or half (kernels/buffer_storage.h).
+void BrickRenderer::fill_plane(cl::Buffer& b, float value, size_t n) {
+  if (half_buffers_) device_.queue().enqueueFillBuffer(b, cl_ushort(glm::packHalf1x16(value)), 0, n * 2);
+  else device_.queue().enqueueFillBuffer(b, value, 0, n * 4);
+}
+
+void BrickRenderer::read_plane(cl::Buffer& b, size_t n, float* out) {
+  if (n == 0) return;
+  if (!half_buffers_) {
+    device_.queue().enqueueReadBuffer(b, CL_TRUE, 0, n * 4, out);
+    return;
+  }
+  std::vector<uint16_t> h(n);
+  device_.queue().enqueueReadBuffer(b, CL_TRUE, 0, n * 2, h.data());
+  for (size_t i = 0; i < n; ++i) out[i] = glm::unpackHalf1x16(h[i]);
 }
 
 // Device bytes of a brick's voxel buffer.
@@ -40,17 +61,24 @@ static size_t buffer_bytes(const Brick& b, VoxelType type) {
 BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick& brick,
                              const BrickRendererOptions& options)
     : device_(device), volume_(volume), brick_(brick), options_(options) {
-  vector_width_ = options.vector_width > 0 ? options.vector_width
-                                            : (device.info().type == "CPU" ? 16 : 1);
+  // Settings the user left at 0 (auto) come from the device's tuning (host/tuning.h);
+  // the file is not read when every setting is given.
+  const bool all_given = options.vector_width > 0 && options.local_x > 0 && options.local_y > 0;
+  const KernelTuning tuned = all_given ? KernelTuning{} : tuning_for(device.info());
+  vector_width_ = options.vector_width > 0 ? options.vector_width : tuned.vector_width;
+  if (options_.local_x <= 0) options_.local_x = tuned.local_x;
+  if (options_.local_y <= 0) options_.local_y = tuned.local_y;
   if (vector_width_ != 1 && vector_width_ != 4 && vector_width_ != 8 && vector_width_ != 16)
     throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width_));
   std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
                         " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
   const std::string file = vector_width_ == 1 ? "slice.cl" : "slice_vec.cl";
   if (vector_width_ > 1) defines += " -DVW=" + std::to_string(vector_width_);
-  eye_kernel_ = device_.kernel(file, defines, "eye_slice");
-  light_kernel_ = device_.kernel(file, defines, "light_slice");
-  multiply_kernel_ = device_.kernel("shadow.cl", "", "multiply_rect");
+  half_buffers_ = options.half_buffers;
+  const std::string storage = half_buffers_ ? " -DBUFFER_HALF=1" : "";
+  eye_kernel_ = device_.kernel(file, defines + storage, "eye_slice");
+  light_kernel_ = device_.kernel(file, defines + storage, "light_slice");
+  multiply_kernel_ = device_.kernel("shadow.cl", storage, "multiply_rect");
   voxel_bytes_ = buffer_bytes(brick_, volume.type);
   // The voxels go to the device on first use (upload_voxels), once the frame has fixed
   // the ghost width and the memory cap has made room.
@@ -87,9 +115,13 @@ void BrickRenderer::set_transfer_table(const TransferTable& t) {
   tf_size_ = int(t.sigma.size());
 }
 
+Box BrickRenderer::visible_part() const { return intersect_boxes(brick_.box, visible_); }
+
 Rect BrickRenderer::framelet_rect(const FrameSetup& f) const {
+  const Box part = visible_part();
+  if (box_empty(part)) return Rect{};
   return screen_rect(f.scene->camera, f.camera, f.scene->image.width, f.scene->image.height,
-                     box_corners(brick_.box));
+                     box_corners(part));
 }
 
 Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) {
@@ -141,7 +173,13 @@ void BrickRenderer::update_visible_region() {
   // In voxel-centre coordinates u, a sample reads voxels floor(u) and floor(u) + 1, so
   // the cell of buffer voxels [8c, 8c + 8) covers u in [8c - 1, 8c + 7) (the first and
   // last cells reach out to everything clamped onto them).
-  glm::dvec3 ulo(1e300), uhi(-1e300);
+  // Back to world coordinates: p = (u + 0.5) * s - n * s / 2 (SPEC §1).
+  auto to_world = [&](int a, double u) {
+    const double s = volume_.spacing[a], half = volume_.dims[a] * s / 2;
+    return u <= -1e299 ? -1e300 : u >= 1e299 ? 1e300 : (u + 0.5) * s - half;
+  };
+  visible_cells_.clear();
+  visible_ = Box{glm::dvec3(1e300), glm::dvec3(-1e300)};
   for (int cz = 0; cz < cells_.z; ++cz)
     for (int cy = 0; cy < cells_.y; ++cy)
       for (int cx = 0; cx < cells_.x; ++cx) {
@@ -151,19 +189,17 @@ void BrickRenderer::update_visible_region() {
                                     volume_.to_tf_coordinate(cell_max_[id])) <= 0.0)
           continue;
         const glm::ivec3 c(cx, cy, cz);
+        Box cell;
         for (int a = 0; a < 3; ++a) {
           const double lo = c[a] == 0 ? -1e300 : brick_.buf_origin[a] + c[a] * kCell - 1.0;
           const double hi = c[a] == cells_[a] - 1 ? 1e300 : brick_.buf_origin[a] + c[a] * kCell + kCell - 1.0;
-          ulo[a] = std::min(ulo[a], lo);
-          uhi[a] = std::max(uhi[a], hi);
+          cell.lo[a] = to_world(a, lo);
+          cell.hi[a] = to_world(a, hi);
+          visible_.lo[a] = std::min(visible_.lo[a], cell.lo[a]);
+          visible_.hi[a] = std::max(visible_.hi[a], cell.hi[a]);
         }
+        visible_cells_.push_back(cell);
       }
-  // Back to world coordinates: p = (u + 0.5) * s - n * s / 2 (SPEC §1).
-  for (int a = 0; a < 3; ++a) {
-    const double s = volume_.spacing[a], half = volume_.dims[a] * s / 2;
-    visible_.lo[a] = ulo[a] <= -1e299 ? -1e300 : (ulo[a] + 0.5) * s - half;
-    visible_.hi[a] = uhi[a] >= 1e299 ? 1e300 : (uhi[a] + 0.5) * s - half;
-  }
 }
 
 void BrickRenderer::prepare(const FrameSetup& f) {
@@ -252,15 +288,44 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
     k0 = std::min(k0, e0);
     k1 = e1;
   }
+  // Per slice, the union of the rectangles of the visible cells the plane meets: what
+  // the launch must cover, tighter than the visible region's polygon where the content
+  // is sparse (the polygon bounds it too, below).
+  std::vector<Rect> cell_eye, cell_light;
+  if (has_tf_ && k1 >= k0) {
+    cell_eye.assign(size_t(k1 - k0 + 1), Rect{});
+    cell_light = cell_eye;
+    for (const Box& cell : visible_cells_) {
+      int a, b;
+      const Box e = intersect_boxes(cell, eye_region);
+      if (eye_pass && !box_empty(e)) {
+        slice_range(f.slices, e, a, b);
+        a = std::max(a, k0), b = std::min(b, k1);
+        if (a <= b) {
+          const Rect r = screen_rect(f.scene->camera, f.camera, f.scene->image.width, f.scene->image.height,
+                                     box_corners(e));
+          for (int k = a; k <= b; ++k) cell_eye[k - k0] = unite(cell_eye[k - k0], r);
+        }
+      }
+      const Box l = intersect_boxes(cell, light_part);
+      if (box_empty(l)) continue;
+      slice_range(f.slices, l, a, b);
+      a = std::max(a, k0), b = std::min(b, k1);
+      if (a > b) continue;
+      const Rect r = light_rect(f.light, box_corners(l));
+      for (int k = a; k <= b; ++k) cell_light[k - k0] = unite(cell_light[k - k0], r);
+    }
+  }
   std::vector<cl::Event> eye_events, light_events;
   for (int k = k0; k <= k1; ++k) {
     const float position = float(f.slices.position(k));
     ++stats.slices;
     if (eye_pass && k >= e0) {
       const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), eye_region);
-      const Rect r = polygon.empty() ? Rect{}
-                                     : intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
-                                                             f.scene->image.height, polygon), frame);
+      Rect r = polygon.empty() ? Rect{}
+                               : intersect(screen_rect(f.scene->camera, f.camera, f.scene->image.width,
+                                                       f.scene->image.height, polygon), frame);
+      if (!cell_eye.empty()) r = intersect(r, cell_eye[k - k0]);
       if (!r.empty()) {
         eye_kernel_.setArg(1, position);
         launch(q, eye_kernel_, lanes(r, frame.x0, vw), 0, frame.y0, lx, ly, eye_events);
@@ -270,7 +335,8 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
     if (eye_pass && k == k1) break;
     const std::vector<glm::dvec3> polygon = slice_polygon(f.slices.normal, f.slices.position(k), light_part);
     if (polygon.empty()) continue;
-    const Rect lr = intersect(light_rect(f.light, polygon), lrect);
+    Rect lr = intersect(light_rect(f.light, polygon), lrect);
+    if (!cell_light.empty()) lr = intersect(lr, cell_light[k - k0]);
     if (!lr.empty()) {
       light_kernel_.setArg(1, position);
       launch(q, light_kernel_, lanes(lr, lrect.x0, vw), 0, lrect.y0, lx, ly, light_events);
@@ -301,7 +367,9 @@ void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts) {
 Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box* exclude,
                                 const Rect* region) {
   Plane map;
-  map.rect = light_rect(f.light, box_corners(brick_.box));
+  // Only the texels the brick's visible part can attenuate: the rest stay 1.
+  const Box part = visible_part();
+  map.rect = box_empty(part) ? Rect{} : light_rect(f.light, box_corners(part));
   if (region) map.rect = intersect(map.rect, *region);
   const size_t n = size_t(map.rect.w) * map.rect.h;
   map.values.assign(n, 1.0f);
@@ -310,9 +378,9 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
   cl::CommandQueue& q = device_.queue();
   try {
     cl::Context& ctx = device_.context();
-    cl::Buffer& light = light_.at_least(ctx, n);
+    cl::Buffer& light = light_.at_least(ctx, n, plane_bytes());
     cl::Buffer& counts = light_counts_.at_least(ctx, n);
-    q.enqueueFillBuffer(light, 1.0f, 0, n * 4);
+    fill_plane(light, 1.0f, n);
     if (options_.count_samples) q.enqueueFillBuffer(counts, cl_int(0), 0, n * 4);
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) {
@@ -324,7 +392,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     }
     set_light_args(light, counts);
     sweep(f, P, false, brick_.box, stats);
-    q.enqueueReadBuffer(light, CL_TRUE, 0, n * 4, map.values.data());
+    read_plane(light, n, map.values.data());
     if (options_.count_samples) stats.light_samples += sum_counts(q, counts, n);
   } catch (const cl::Error& e) {
     throw Error("shadow pass of brick " + std::to_string(brick_.id) + " failed on " +
@@ -347,13 +415,14 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
   cl::CommandQueue& q = device_.queue();
   try {
     cl::Context& ctx = device_.context();
-    cl::Buffer& light = light_.at_least(ctx, nl);
+    const size_t pb = plane_bytes();
+    cl::Buffer& light = light_.at_least(ctx, nl, pb);
     cl::Buffer& light_counts = light_counts_.at_least(ctx, nl);
     cl::Buffer& eye_counts = eye_counts_.at_least(ctx, n);
-    cl::Buffer* eye[4] = {&eye_r_.at_least(ctx, n), &eye_g_.at_least(ctx, n),
-                          &eye_b_.at_least(ctx, n), &eye_a_.at_least(ctx, n)};
-    q.enqueueFillBuffer(light, 1.0f, 0, nl * 4);
-    for (cl::Buffer* b : eye) q.enqueueFillBuffer(*b, 0.0f, 0, n * 4);
+    cl::Buffer* eye[4] = {&eye_r_.at_least(ctx, n, pb), &eye_g_.at_least(ctx, n, pb),
+                          &eye_b_.at_least(ctx, n, pb), &eye_a_.at_least(ctx, n, pb)};
+    fill_plane(light, 1.0f, nl);
+    for (cl::Buffer* b : eye) fill_plane(*b, 0.0f, n);
     if (options_.count_samples) {
       q.enqueueFillBuffer(light_counts, cl_int(0), 0, nl * 4);
       q.enqueueFillBuffer(eye_counts, cl_int(0), 0, n * 4);
@@ -377,7 +446,8 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
       multiply_kernel_.setArg(5, r.w);
       multiply_kernel_.setArg(6, r.h);
       std::vector<cl::Event> ev;
-      launch(q, multiply_kernel_, Rect{0, 0, r.w, r.h}, 0, 0, options_.local_x, options_.local_y, ev);
+      // One-row groups stream whole rows: 3-4x the slice kernels' 16x8 (dtvr-micro).
+      launch(q, multiply_kernel_, Rect{0, 0, r.w, r.h}, 0, 0, 128, 1, ev);
       ev.back().wait();
       stats.other_ms += events_ms(ev);
     }
@@ -399,10 +469,10 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     eye_kernel_.setArg(12, eye_counts);
     set_light_args(light, light_counts);
     sweep(f, P, true, region, stats);
-    q.enqueueReadBuffer(*eye[0], CL_FALSE, 0, n * 4, out.r.data());
-    q.enqueueReadBuffer(*eye[1], CL_FALSE, 0, n * 4, out.g.data());
-    q.enqueueReadBuffer(*eye[2], CL_FALSE, 0, n * 4, out.b.data());
-    q.enqueueReadBuffer(*eye[3], CL_TRUE, 0, n * 4, out.a.data());
+    read_plane(*eye[0], n, out.r.data());
+    read_plane(*eye[1], n, out.g.data());
+    read_plane(*eye[2], n, out.b.data());
+    read_plane(*eye[3], n, out.a.data());
     if (options_.count_samples) {
       stats.eye_samples += sum_counts(q, eye_counts, n);
       stats.light_samples += sum_counts(q, light_counts, nl);

@@ -42,14 +42,18 @@ struct BrickRendererOptions {
   bool count_samples = false;
   // Work-group size of the slice kernels. Fixed rather than left to the runtime: PoCL
   // compiles the kernel anew for every local size it picks (60-250 ms each), and
-  // per-slice launches of varying extent would make it pick many.
-  int local_x = 16, local_y = 8;
+  // per-slice launches of varying extent would make it pick many. In pixels; 0 = auto:
+  // the device's tuning (host/tuning.h; without an entry 16 x 8).
+  int local_x = 0, local_y = 0;
   // Pixels (texels) per work-item: 4, 8 or 16 run kernels/slice_vec.cl with explicit
   // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
-  // want); 0 picks 16 on CPU devices and 1 elsewhere.
+  // want); 0 = auto: the device's tuning, without an entry 16 on CPU devices, else 1.
   int vector_width = 0;
   // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0).
   bool skip_empty = true;
+  // Eye and light buffers stored as IEEE half instead of float (kernels/buffer_storage.h):
+  // half the buffer memory and traffic, at the error bench/README.md measures.
+  bool half_buffers = false;
 };
 
 class BrickRenderer {
@@ -64,6 +68,10 @@ class BrickRenderer {
   // image and the light are exactly the same.
   void set_transfer_function(const TransferFunction& tf, int table_size);
   const Box& visible_region() const { return visible_; }
+  // The part of the brick's box where the TF can show anything (the whole box without
+  // skipping): framelets and shadow maps cover only its footprint, so their size and
+  // the bytes sent follow the content.
+  Box visible_part() const;
 
   // Device memory of the brick's voxels: uploaded by the first pass that needs them;
   // release() frees it and the next pass uploads it again, so a device can stream more
@@ -80,8 +88,8 @@ class BrickRenderer {
   // The region this brick's pass-2 light sweep covers: its box grown by the frame's
   // light margin when it has neighbours (clipped to the volume), else its box.
   static Box light_box(const Brick& brick, const FrameSetup& frame);
-  // The rectangles this brick's buffers cover for a frame (the light buffer: the light
-  // box's footprint).
+  // The rectangles this brick's buffers cover for a frame (the framelet: the visible
+  // part's footprint; the light buffer: the light box's footprint).
   Rect framelet_rect(const FrameSetup& frame) const;
   static Rect light_buffer_rect(const Brick& brick, const FrameSetup& frame);
 
@@ -118,18 +126,23 @@ class BrickRenderer {
   TransferFunction tf_;
   bool has_tf_ = false;
   Box visible_{glm::dvec3(-1e300), glm::dvec3(1e300)};
+  std::vector<Box> visible_cells_;  // world boxes of the cells the TF does not hide
   bool resident_ = false;
   BrickRendererOptions options_;
   cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;
   cl::Buffer voxels_;
   cl::Buffer tf_sigma_, tf_r_, tf_g_, tf_b_;
   int tf_size_ = 0;
-  // A device buffer of 4-byte elements that grows on demand (contents not kept).
+  // A device buffer that grows on demand (contents not kept); capacity in bytes.
   struct Scratch {
     cl::Buffer buffer;
     size_t capacity = 0;
-    cl::Buffer& at_least(cl::Context& ctx, size_t n);
+    cl::Buffer& at_least(cl::Context& ctx, size_t n, size_t element_bytes = 4);
   };
+  bool half_buffers_ = false;
+  size_t plane_bytes() const { return half_buffers_ ? 2 : 4; }  // per eye/light value
+  void fill_plane(cl::Buffer& b, float value, size_t n);
+  void read_plane(cl::Buffer& b, size_t n, float* out);
   Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_, params_;
   int vector_width_ = 1;
 };

@@ -349,9 +349,15 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
     }
     const uint64_t bytes = L.network->remote_bytes_sent() - bytes0;
     // Bytes sent by every rank, gathered on all ranks (small messages, not counted).
-    const auto all_bytes = allgather_values<double>(ranks_, {double(bytes), double(shadow_bytes)}, kStatsTag);
+    const uint64_t samples = shadow_total.light_samples + render_total.eye_samples + render_total.light_samples;
+    const auto all_bytes =
+        allgather_values<double>(ranks_, {double(bytes), double(shadow_bytes), double(samples)}, kStatsTag);
     nlohmann::json per_rank = nlohmann::json::array(), workers = nlohmann::json::array();
-    for (const auto& v : all_bytes) per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}});
+    double all_samples = 0;
+    for (const auto& v : all_bytes) {
+      per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}, {"samples", v[2]}});
+      all_samples += v[2];
+    }
     for (size_t w = 0; w < workers_.size(); ++w) {
       int count = 0;
       for (int b = 0; b < n; ++b) count += worker_of_brick_[b] == int(w);
@@ -376,7 +382,8 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
               {"front_to_back", frame.slices.front_to_back},
               {"light_resolution", scene.quality.light_resolution},
               {"samples_counted", options_.brick.count_samples},
-              {"samples", shadow_total.light_samples + render_total.eye_samples + render_total.light_samples},
+              {"samples", samples},              // this rank's
+              {"samples_all_ranks", all_samples},
               {"wall_ms", {{"shadow_pass", ms_between(t0, t1)}, {"render_pass", ms_between(t1, t2)},
                            {"composite_pass", ms_between(t2, t3)}, {"frame", ms_between(t0, t3)}}},
               {"shadow_pass", pass_stats_json(shadow_total)},

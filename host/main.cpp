@@ -23,6 +23,7 @@
 #include "error.h"
 #include "image.h"
 #include "renderer.h"
+#include "quality_planner.h"
 #include "scene.h"
 #include "volume_io.h"
 
@@ -38,13 +39,20 @@ const char* const kUsage =
     "usage:\n"
     "  dtvr render [--scene S.json] [--out IMAGE.exr|IMAGE.png] [options]\n"
     "      (no --scene: the embedded default scene; no --out: dtvr.png)\n"
-    "    --method slicing|reference   half-angle slicing on OpenCL (default) or the CPU\n"
-    "                                 reference integrator of SPEC section 2\n"
+    "    --method slicing|lightvolume|reference\n"
+    "                                 half-angle slicing on OpenCL (default), ray casting\n"
+    "                                 with a 3D light volume on one OpenCL device (one\n"
+    "                                 process; step = slice spacing), or the CPU reference\n"
+    "                                 integrator of SPEC section 2\n"
+    "    --light-volume-resolution N  lightvolume: texels per side of the light volume\n"
+    "                                 (default: one per voxel, at most the light resolution)\n"
     "    --device D                   device index or name substring (see `dtvr devices`);\n"
     "                                 a comma-separated list uses several devices\n"
     "    --bricks X,Y,Z               overrides distribution.bricks\n"
     "    --slice-spacing S|auto       overrides quality.slice_spacing\n"
     "    --light-resolution N         overrides quality.light_resolution\n"
+    "    --error-target E             overrides quality.error_target: RMS error to aim for;\n"
+    "                                 picks auto spacing and light resolution from a pilot\n"
     "    --early-termination on|off   overrides quality.early_termination\n"
     "    --tf-table-size N            overrides quality.tf_table_size\n"
     "    --size WxH                   overrides image.width and image.height\n"
@@ -53,7 +61,10 @@ const char* const kUsage =
     "    --vector-width N             pixels per work-item: 4, 8, 16 (explicit vectors) or 1\n"
     "                                 (scalar); default 16 on CPU devices, 1 elsewhere\n"
     "    --skip-empty on|off          empty-space skipping by 8^3 cells (default on; exact)\n"
+    "    --buffer-precision P         eye and light buffers as float32 (default) or float16\n"
     "    --compositing S              pipeline (the paper's, default), direct or binary-swap\n"
+    "    --wire F                     shadow maps and framelets on the wire: sparse (default;\n"
+    "                                 lossless, only non-empty pixels), dense or sparse16 (half)\n"
     "    --display-rank on|off        rank 0 renders no brick, only shows (needs >= 2 ranks)\n"
     "    --device-memory-mb M         cap on brick voxels resident per device (streams bricks)\n"
     "    --calibrate on|off           map bricks by measured device speed (default on)\n"
@@ -68,8 +79,8 @@ const char* const kUsage =
 std::map<std::string, std::string> parse_options(int argc, char** argv, int first) {
   static const std::vector<std::string> known = {
       "--scene", "--out", "--method", "--device", "--bricks", "--slice-spacing",
-      "--light-resolution", "--early-termination", "--tf-table-size", "--size",
-      "--reference-step", "--local-size", "--vector-width", "--skip-empty", "--stats", "--compositing", "--display-rank",
+      "--light-resolution", "--error-target", "--early-termination", "--tf-table-size", "--size",
+      "--reference-step", "--light-volume-resolution", "--local-size", "--vector-width", "--skip-empty", "--buffer-precision", "--stats", "--compositing", "--wire", "--display-rank",
       "--device-memory-mb", "--calibrate", "--frames", "--json"};
   std::map<std::string, std::string> out;
   for (int i = first; i < argc; ++i) {
@@ -101,8 +112,15 @@ void apply_overrides(dtvr::Scene& scene, std::map<std::string, std::string>& o) 
     if (v != "auto" && scene.quality.slice_spacing <= 0)
       throw Error("--slice-spacing: expected a positive number or auto");
   }
-  if (o.count("--light-resolution"))
+  if (o.count("--light-resolution")) {
     scene.quality.light_resolution = parse_int("--light-resolution", o["--light-resolution"], 2, 8192);
+    scene.quality.light_resolution_given = true;
+  }
+  if (o.count("--error-target")) {
+    scene.quality.error_target = parse_double("--error-target", o["--error-target"]);
+    if (!(scene.quality.error_target > 0 && scene.quality.error_target < 1))
+      throw Error("--error-target: expected a number in (0, 1)");
+  }
   if (o.count("--early-termination")) {
     const std::string& v = o["--early-termination"];
     if (v != "on" && v != "off") throw Error("--early-termination: expected on or off");
@@ -181,6 +199,9 @@ Job load_job(std::map<std::string, std::string>& o, Session& session) {
     if (o.count("--reference-step"))
       options.reference_eye_step = options.reference_light_step =
           parse_double("--reference-step", o["--reference-step"]);
+    if (o.count("--light-volume-resolution"))
+      options.light_volume_resolution =
+          parse_int("--light-volume-resolution", o["--light-volume-resolution"], 2, 16384);
     if (o.count("--local-size")) {
       auto l = parse_int_list("--local-size", o["--local-size"], 2, ',', 1, 1024);
       options.distributed.brick.local_x = l[0];
@@ -192,6 +213,12 @@ Job load_job(std::map<std::string, std::string>& o, Session& session) {
       options.distributed.brick.skip_empty = parse_switch("--skip-empty", o["--skip-empty"]);
     if (o.count("--compositing"))
       options.distributed.strategy = dtvr::parse_composite_strategy(o["--compositing"]);
+    if (o.count("--buffer-precision")) {
+      const std::string& p = o["--buffer-precision"];
+      if (p != "float32" && p != "float16") throw Error("--buffer-precision: expected float32 or float16");
+      options.distributed.brick.half_buffers = p == "float16";
+    }
+    if (o.count("--wire")) options.distributed.wire = dtvr::parse_wire_format(o["--wire"]);
     if (o.count("--display-rank"))
       options.distributed.display_rank = parse_switch("--display-rank", o["--display-rank"]);
     if (o.count("--device-memory-mb"))
@@ -202,6 +229,8 @@ Job load_job(std::map<std::string, std::string>& o, Session& session) {
     options.ranks = session.ranks.get();
     if (options.method == dtvr::Method::Reference && session.ranks && session.ranks->size() > 1)
       throw Error("--method reference runs on one rank only");
+    if (options.method == dtvr::Method::LightVolume && session.ranks && session.ranks->size() > 1)
+      throw Error("--method lightvolume runs in one process only");
     job.volume = dtvr::load_volume(job.scene.volume);
     dtvr::resolve_scene(job.scene, job.volume);
   } catch (const Error& e) {
@@ -209,6 +238,16 @@ Job load_job(std::map<std::string, std::string>& o, Session& session) {
   }
   agree_on_setup(session, error);
   return job;
+}
+
+// quality.error_target: settings from a pilot render (host/quality_planner.h).
+void plan_quality(Job& job, const Session& session, nlohmann::json& plan) {
+  if (!(job.scene.quality.error_target > 0)) return;
+  dtvr::apply_error_target(job.scene, job.volume, job.options, &plan);
+  if (session.rank == 0 && plan.contains("target_met") && !plan["target_met"].get<bool>())
+    std::fprintf(stderr, "dtvr: warning: quality.error_target %g is out of reach; rendering at the most "
+                 "accurate settings tried (predicted RMS %.3g)\n", job.scene.quality.error_target,
+                 plan["predicted_rms"].get<double>());
 }
 
 void check_image_path(const std::string& out) {
@@ -226,7 +265,10 @@ int run_render(int argc, char** argv, Session& session) {
   if (o.count("--stats")) check_output_folder(o["--stats"]);
   Job job = load_job(o, session);
   session.rendering = true;
+  nlohmann::json plan;
+  plan_quality(job, session, plan);
   dtvr::RenderResult result = dtvr::render(job.scene, job.volume, job.options);
+  if (!plan.is_null()) result.stats["quality_plan"] = plan;
   if (session.rank != 0) return 0;
   dtvr::write_image(result.image, job.scene.image.background, out);
   if (o.count("--stats")) {
@@ -252,6 +294,8 @@ int run_orbit(int argc, char** argv, Session& session) {
   Job job = load_job(o, session);
   if (job.options.method != dtvr::Method::Slicing) throw Error("orbit: only --method slicing");
   session.rendering = true;
+  nlohmann::json plan;
+  plan_quality(job, session, plan);
   dtvr::DistributedRenderer renderer(job.options.ranks, job.volume, job.scene.distribution.bricks,
                                      job.options.distributed);
   renderer.render(job.scene, nullptr);  // warm-up: kernel builds, first uploads

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "error.h"
+#include "lightvolume_renderer.h"
 #include "reference.h"
 
 namespace dtvr {
@@ -12,7 +13,8 @@ namespace dtvr {
 Method parse_method(const std::string& name) {
   if (name == "slicing") return Method::Slicing;
   if (name == "reference") return Method::Reference;
-  throw Error("--method: expected slicing or reference, got \"" + name + "\"");
+  if (name == "lightvolume") return Method::LightVolume;
+  throw Error("--method: expected slicing, lightvolume or reference, got \"" + name + "\"");
 }
 
 std::vector<int> eye_order(const std::vector<Brick>& bricks, const FrameSetup& f) {
@@ -56,6 +58,27 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
   if (opt.method == Method::Slicing) {
     const auto t0 = std::chrono::steady_clock::now();
     DistributedRenderer renderer(opt.ranks, volume, scene.distribution.bricks, opt.distributed);
+    const double setup_ms = ms_since(t0);
+    RenderResult result;
+    result.image = renderer.render(scene, &result.stats);
+    result.stats["wall_ms"]["setup"] = setup_ms;
+    return result;
+  }
+  if (opt.method == Method::LightVolume) {
+    // One device in one process: the light volume spans the whole volume, so there is
+    // nothing to distribute; several ranks are refused rather than rendering N copies.
+    if (opt.ranks && opt.ranks->size() > 1)
+      throw Error("--method lightvolume runs in one process only (got " + std::to_string(opt.ranks->size()) +
+                  " MPI ranks)");
+    const auto t0 = std::chrono::steady_clock::now();
+    LightVolumeOptions lo;
+    lo.devices = opt.distributed.devices;
+    lo.resolution = opt.light_volume_resolution;
+    if (opt.distributed.brick.local_x > 0 && opt.distributed.brick.local_y > 0) {  // --local-size
+      lo.local_x = opt.distributed.brick.local_x;
+      lo.local_y = opt.distributed.brick.local_y;
+    }
+    LightVolumeRenderer renderer(volume, lo);
     const double setup_ms = ms_since(t0);
     RenderResult result;
     result.image = renderer.render(scene, &result.stats);

@@ -109,6 +109,17 @@ LightGrid make_light_grid(const glm::dvec3& light_dir, const Box& volume_box, in
   return g;
 }
 
+Rect unite(const Rect& a, const Rect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  Rect r;
+  r.x0 = std::min(a.x0, b.x0);
+  r.y0 = std::min(a.y0, b.y0);
+  r.w = std::max(a.x0 + a.w, b.x0 + b.w) - r.x0;
+  r.h = std::max(a.y0 + a.h, b.y0 + b.h) - r.y0;
+  return r;
+}
+
 Rect intersect(const Rect& a, const Rect& b) {
   Rect r;
   r.x0 = std::max(a.x0, b.x0);

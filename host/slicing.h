@@ -64,6 +64,7 @@ struct Rect {
   bool empty() const { return w <= 0 || h <= 0; }
 };
 Rect intersect(const Rect& a, const Rect& b);
+Rect unite(const Rect& a, const Rect& b);  // the bounding rectangle; empty ones count for nothing
 
 // Pixels whose centres can see the points (their bounding rectangle, grown by one pixel,
 // clipped to the image). Perspective points at or behind the eye plane give the image.

@@ -7,6 +7,7 @@
  */
 #ifndef DTVR_SAMPLING_H
 #define DTVR_SAMPLING_H
+#include "buffer_storage.h"
 #include "dtvr_shared.h"
 
 /* Does world point (x, y, z) belong to this brick? Faces on the volume's max side are
@@ -92,7 +93,7 @@ inline float tf_lookup(__global const float* table, int i, float w) {
 
 /* Bilinear transmittance from the light buffer at world point (x, y, z). Texel indices are
  * clamped to this brick's light rectangle, which covers every texel its samples touch. */
-inline float light_lookup(const FrameParams* P, __global const float* light, float x, float y,
+inline float light_lookup(const FrameParams* P, __global const BUF_T* light, float x, float y,
                           float z) {
   const float lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
   const float lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
@@ -102,8 +103,8 @@ inline float light_lookup(const FrameParams* P, __global const float* light, flo
   const float au = fu - flu, av = fv - flv;
   const int i0 = clamp((int)flu, 0, P->lrect_w - 1), i1 = clamp((int)flu + 1, 0, P->lrect_w - 1);
   const int j0 = clamp((int)flv, 0, P->lrect_h - 1), j1 = clamp((int)flv + 1, 0, P->lrect_h - 1);
-  const float t0 = mix(light[j0 * P->lrect_w + i0], light[j0 * P->lrect_w + i1], au);
-  const float t1 = mix(light[j1 * P->lrect_w + i0], light[j1 * P->lrect_w + i1], au);
+  const float t0 = mix(BUF_LOAD(light, j0 * P->lrect_w + i0), BUF_LOAD(light, j0 * P->lrect_w + i1), au);
+  const float t1 = mix(BUF_LOAD(light, j1 * P->lrect_w + i0), BUF_LOAD(light, j1 * P->lrect_w + i1), au);
   return mix(t0, t1, av);
 }
 

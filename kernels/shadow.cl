@@ -4,9 +4,14 @@
  *   multiply_rect: light[(y0 + j) * light_w + x0 + i] *= map[j * w + i] for the w x h
  *                  sub-rectangle at (x0, y0) of the brick's light rectangle.
  */
-__kernel void multiply_rect(__global float* light, int light_w, __global const float* map,
+#include "buffer_storage.h"
+
+/* The light buffer is stored as BUF_T (BUFFER_HALF, see buffer_storage.h); maps arrive
+ * as float. */
+__kernel void multiply_rect(__global BUF_T* light, int light_w, __global const float* map,
                             int x0, int y0, int w, int h) {
   const int i = get_global_id(0), j = get_global_id(1);
   if (i >= w || j >= h) return;
-  light[(y0 + j) * light_w + x0 + i] *= map[j * w + i];
+  const int t = (y0 + j) * light_w + x0 + i;
+  BUF_STORE(light, t, BUF_LOAD(light, t) * map[j * w + i]);
 }

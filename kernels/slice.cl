@@ -17,7 +17,8 @@
  * perspective view is consistent even where rays cross the planes in opposite directions.
  *
  * Defines: VOXEL_T (uchar, ushort, float); COUNT_SAMPLES (0/1) adds one to a per-pixel
- * (per-texel) counter for every sample taken, for --stats.
+ * (per-texel) counter for every sample taken, for --stats; BUFFER_HALF (0/1) stores the
+ * eye and light buffers as half (buffer_storage.h).
  */
 #include "sampling.h"
 
@@ -28,8 +29,8 @@
 __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
                         __global const float* tf_g, __global const float* tf_b,
-                        __global const float* light, __global float* eye_r,
-                        __global float* eye_g, __global float* eye_b, __global float* eye_a,
+                        __global const BUF_T* light, __global BUF_T* eye_r,
+                        __global BUF_T* eye_g, __global BUF_T* eye_b, __global BUF_T* eye_a,
                         __global int* counts) {
   const int lx = get_global_id(0), ly = get_global_id(1);
   if (lx >= P.frame_w || ly >= P.frame_h) return;
@@ -65,7 +66,7 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
 
   const int idx = ly * P.frame_w + lx;
   const int front_to_back = dn > 0.0f;
-  const float acc_a = eye_a[idx];
+  const float acc_a = BUF_LOAD(eye_a, idx);
   if (front_to_back && acc_a > P.eye_termination) return;
 
   int ti;
@@ -74,7 +75,7 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
   const float sigma = tf_lookup(tf_sigma, ti, tw);
   /* The sample stands for the ray length between neighbouring planes (SPEC §2's
    * opacity correction, written with the extinction coefficient). */
-  const float alpha = 1.0f - exp(-sigma * P.slice_spacing / fabs(dn));
+  const float alpha = -expm1(-sigma * P.slice_spacing / fabs(dn));  /* not 1 - exp: see slice_vec.cl */
 #if COUNT_SAMPLES
   counts[idx] += 1;
 #endif
@@ -87,28 +88,29 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
   const float cr = alpha * tf_lookup(tf_r, ti, tw) * P.light_color[0] * lit;
   const float cg = alpha * tf_lookup(tf_g, ti, tw) * P.light_color[1] * lit;
   const float cb = alpha * tf_lookup(tf_b, ti, tw) * P.light_color[2] * lit;
+  const float acc_r = BUF_LOAD(eye_r, idx), acc_g = BUF_LOAD(eye_g, idx), acc_b = BUF_LOAD(eye_b, idx);
   if (front_to_back) {
     const float rest = 1.0f - acc_a;
-    eye_r[idx] += rest * cr;
-    eye_g[idx] += rest * cg;
-    eye_b[idx] += rest * cb;
-    eye_a[idx] = acc_a + rest * alpha;
+    BUF_STORE(eye_r, idx, acc_r + rest * cr);
+    BUF_STORE(eye_g, idx, acc_g + rest * cg);
+    BUF_STORE(eye_b, idx, acc_b + rest * cb);
+    BUF_STORE(eye_a, idx, acc_a + rest * alpha);
   } else {
     const float keep = 1.0f - alpha;
-    eye_r[idx] = cr + keep * eye_r[idx];
-    eye_g[idx] = cg + keep * eye_g[idx];
-    eye_b[idx] = cb + keep * eye_b[idx];
-    eye_a[idx] = alpha + keep * acc_a;
+    BUF_STORE(eye_r, idx, cr + keep * acc_r);
+    BUF_STORE(eye_g, idx, cg + keep * acc_g);
+    BUF_STORE(eye_b, idx, cb + keep * acc_b);
+    BUF_STORE(eye_a, idx, alpha + keep * acc_a);
   }
 }
 
 __kernel void light_slice(FrameParams P, float position, __global const VOXEL_T* vol,
-                          __global const float* tf_sigma, __global float* light,
+                          __global const float* tf_sigma, __global BUF_T* light,
                           __global int* counts) {
   const int li = get_global_id(0), lj = get_global_id(1);
   if (li >= P.lrect_w || lj >= P.lrect_h) return;
   const int idx = lj * P.lrect_w + li;
-  const float trans = light[idx];
+  const float trans = BUF_LOAD(light, idx);
   if (trans < P.light_termination) return;
 
   /* The light ray through this texel's centre, and where it meets the slice's plane. */
@@ -133,5 +135,5 @@ __kernel void light_slice(FrameParams P, float position, __global const VOXEL_T*
 #if COUNT_SAMPLES
   counts[idx] += 1;
 #endif
-  light[idx] = trans * exp(-tf_lookup(tf_sigma, ti, tw) * P.light_step);
+  BUF_STORE(light, idx, trans * exp(-tf_lookup(tf_sigma, ti, tw) * P.light_step));
 }

@@ -8,8 +8,9 @@
  * accumulators bit-identical, and every lane's addresses are clamped into its buffers.
  *
  * Same arguments and buffer layouts as slice.cl; the launch's x range counts groups of
- * VW pixels (texels). Defines: VOXEL_T, COUNT_SAMPLES, VW.
+ * VW pixels (texels). Defines: VOXEL_T, COUNT_SAMPLES, VW, BUFFER_HALF.
  */
+#include "buffer_storage.h"
 #include "dtvr_shared.h"
 
 #ifndef COUNT_SAMPLES
@@ -26,6 +27,13 @@
 #define VLOAD CAT(vload, VW)
 #define VSTORE CAT(vstore, VW)
 #define CONVERT_FV CAT(convert_float, VW)
+#if BUFFER_HALF
+#define VLOAD_BUF CAT(vload_half, VW)
+#define VSTORE_BUF CAT(vstore_half, VW)
+#else
+#define VLOAD_BUF VLOAD
+#define VSTORE_BUF VSTORE
+#endif
 
 /* LANES(F) applies F(component suffix, lane index) to every lane. */
 #if VW == 4
@@ -53,6 +61,12 @@ static inline FV gather_f(__global const float* ptr, IV idx) {
 static inline FV gather_v(__global const VOXEL_T* ptr, IV idx) {
   FV out;
   LANES(GATHER_LANE)
+  return out;
+}
+#define GATHER_BUF_LANE(c, n) out.s##c = BUF_LOAD(ptr, idx.s##c);
+static inline FV gather_b(__global const BUF_T* ptr, IV idx) {
+  FV out;
+  LANES(GATHER_BUF_LANE)
   return out;
 }
 
@@ -107,7 +121,7 @@ static inline FV tf_lookup_v(__global const float* table, IV i, FV w) {
   return mix(gather_f(table, i), gather_f(table, i + 1), w);
 }
 
-static inline FV light_lookup_v(__constant const FrameParams* P, __global const float* light, FV x, FV y,
+static inline FV light_lookup_v(__constant const FrameParams* P, __global const BUF_T* light, FV x, FV y,
                                 FV z) {
   const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
   const FV lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
@@ -115,23 +129,23 @@ static inline FV light_lookup_v(__constant const FrameParams* P, __global const 
   const FV fv = (lv - P->light_v0) / P->light_dv - 0.5f - (float)P->lrect_y0;
   AXIS_V(fu, 0, P->lrect_w, i0, i1, au)
   AXIS_V(fv, 0, P->lrect_h, j0, j1, av)
-  const FV t0 = mix(gather_f(light, j0 * P->lrect_w + i0), gather_f(light, j0 * P->lrect_w + i1), au);
-  const FV t1 = mix(gather_f(light, j1 * P->lrect_w + i0), gather_f(light, j1 * P->lrect_w + i1), au);
+  const FV t0 = mix(gather_b(light, j0 * P->lrect_w + i0), gather_b(light, j0 * P->lrect_w + i1), au);
+  const FV t1 = mix(gather_b(light, j1 * P->lrect_w + i0), gather_b(light, j1 * P->lrect_w + i1), au);
   return mix(t0, t1, av);
 }
 
-/* Loads and stores of VW consecutive floats of a row that may end inside the group. */
-#define LOAD_LANE(c, n) if (n < count) out.s##c = p[n];
-static inline FV load_row(__global const float* p, int count) {
-  if (count >= VW) return VLOAD(0, p);
+/* Loads and stores of VW consecutive buffer values of a row that may end inside the group. */
+#define LOAD_LANE(c, n) if (n < count) out.s##c = BUF_LOAD(p, n);
+static inline FV load_row(__global const BUF_T* p, int count) {
+  if (count >= VW) return VLOAD_BUF(0, p);
   FV out = (FV)(0.0f);
   LANES(LOAD_LANE)
   return out;
 }
-#define STORE_LANE(c, n) if (n < count) p[n] = v.s##c;
-static inline void store_row(__global float* p, int count, FV v) {
+#define STORE_LANE(c, n) if (n < count) BUF_STORE(p, n, v.s##c);
+static inline void store_row(__global BUF_T* p, int count, FV v) {
   if (count >= VW) {
-    VSTORE(v, 0, p);
+    VSTORE_BUF(v, 0, p);
     return;
   }
   LANES(STORE_LANE)
@@ -142,8 +156,8 @@ static inline void add_row(__global int* p, int count, IV add) { LANES(ADD_LANE)
 __kernel void eye_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
                         __global const float* tf_g, __global const float* tf_b,
-                        __global const float* light, __global float* eye_r,
-                        __global float* eye_g, __global float* eye_b, __global float* eye_a,
+                        __global const BUF_T* light, __global BUF_T* eye_r,
+                        __global BUF_T* eye_g, __global BUF_T* eye_b, __global BUF_T* eye_a,
                         __global int* counts) {
   const int lx0 = get_global_id(0) * VW, ly = get_global_id(1);
   if (lx0 >= P->frame_w || ly >= P->frame_h) return;
@@ -188,7 +202,9 @@ __kernel void eye_slice(__constant const FrameParams* P, float position, __globa
 
   TF_POSITION_V(P, sample_volume_v(P, vol, x, y, z), ti, tw)
   const FV sigma = tf_lookup_v(tf_sigma, ti, tw);
-  const FV alpha = select((FV)(0.0f), 1.0f - exp(-sigma * P->slice_spacing / adn), active);
+  /* -expm1, not 1 - exp: for sigma h near 1e-5 float exp lands within ulps of 1 and fine
+   * slicing of a thin medium then loses its opacity (tests/stability_cases_test.cpp). */
+  const FV alpha = select((FV)(0.0f), -expm1(-sigma * P->slice_spacing / adn), active);
 #if COUNT_SAMPLES
   add_row(counts + idx, count, -active);
 #endif
@@ -217,7 +233,7 @@ static inline void clip_slab_v(FV o, float d, float lo, float hi, FV* tmin, FV* 
 }
 
 __kernel void light_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
-                          __global const float* tf_sigma, __global float* light,
+                          __global const float* tf_sigma, __global BUF_T* light,
                           __global int* counts) {
   const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
   if (li0 >= P->lrect_w || lj >= P->lrect_h) return;

@@ -1,7 +1,7 @@
 # One Catch2 executable for unit and device tests; every TEST_CASE becomes a CTest test.
 file(GLOB DTVR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(dtvr_tests test_main.cpp ${DTVR_TEST_SOURCES})
-target_link_libraries(dtvr_tests PRIVATE dtvr_core Catch2::Catch2)
+target_link_libraries(dtvr_tests PRIVATE dtvr_core dtvr_micro Catch2::Catch2)
 target_compile_definitions(dtvr_tests PRIVATE
   DTVR_BINARY="$<TARGET_FILE:dtvr>"
   DTVR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

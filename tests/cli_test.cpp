@@ -454,6 +454,8 @@ std::vector<BadInput> bad_inputs() {
       {"--device out of range", scene_file(base), {"--device", "99"}, {"--device"}},
       {"--device matches nothing", scene_file(base), {"--device", "no-such-device"}, {"--device"}},
       {"--method bogus", scene_file(base), {"--method", "bogus"}, {"--method"}},
+      {"--error-target out of range", scene_file(base), {"--error-target", "2"}, {"--error-target"}},
+      {"--wire bogus", scene_file(base), {"--wire", "zip"}, {"wire format"}},
       {"DTVR_KERNEL_DIR missing", scene_file(base), {}, {"DTVR_KERNEL_DIR"},
        "DTVR_KERNEL_DIR=/nonexistent/dtvr_kernels"},
   };
@@ -607,4 +609,20 @@ TEST_CASE("dtvr render --method reference uses the CPU integrator", "[cli]") {
   const json s = json::parse(read_file_text(dir.file("s.json")), nullptr, false);
   REQUIRE(!s.is_discarded());
   CHECK(s.value("method", "") == "reference");
+}
+
+TEST_CASE("dtvr render --error-target reports the settings the pilot chose", "[cli][planner]") {
+  ScratchDir dir;
+  const RunResult r = run_dtvr({"render", "--size", "48x48", "--error-target", "0.02", "--stats", "s.json"},
+                               dir.path().string());
+  INFO(describe(r));
+  REQUIRE(r.exit_code == 0);
+  const json s = json::parse(read_file_text(dir.file("s.json")));
+  REQUIRE(s.contains("quality_plan"));
+  const json& plan = s["quality_plan"];
+  CHECK(plan["target_met"].get<bool>());
+  CHECK(plan["predicted_rms"].get<double>() <= 0.02);
+  // The frame was rendered with what the plan says.
+  CHECK(s["slice_spacing"].get<double>() == Approx(plan["slice_spacing"].get<double>()));
+  CHECK(s["light_resolution"].get<int>() == plan["light_resolution"].get<int>());
 }

@@ -161,3 +161,30 @@ TEST_CASE("slicer: empty-space skipping gives the same image with fewer samples"
     }
   }
 }
+
+// 16-bit buffers (BrickRendererOptions::half_buffers): every kernel path stores halves,
+// so the image moves by about the half rounding of the accumulators (2^-11 relative per
+// store, accumulated over the slices), not more, and the error against the integral
+// stays near float32's at the default spacing.
+TEST_CASE("slicer: half-precision buffers stay within their rounding of float32", "[device][precision]") {
+  const Volume volume = blob_volume(20);
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.1;
+  for (const ViewLight& vl : view_light_cases()) {
+    Scene s = make_case_scene(volume, vl, 37, 29);
+    s.distribution.bricks = {2, 1, 1};  // shadow maps and their multiply into half buffers
+    const Image ref = render_reference(s, volume, ro);
+    for (int width : {1, 16}) {
+      RenderOptions full, half;
+      full.distributed.brick.vector_width = half.distributed.brick.vector_width = width;
+      full.distributed.calibrate = half.distributed.calibrate = false;
+      half.distributed.brick.half_buffers = true;
+      const Image a = render(s, volume, full).image, b = render(s, volume, half).image;
+      const double change = image_difference(a, b).max_abs;
+      INFO(vl.name << ", vector width " << width << ": half vs float32 max " << change);
+      CHECK(change > 0.0);   // it really stores halves
+      CHECK(change <= 5e-3);  // measured up to ~1e-3
+      CHECK(image_difference(b, ref).rms <= 1.5 * image_difference(a, ref).rms + 5e-4);
+    }
+  }
+}

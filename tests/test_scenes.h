@@ -2,6 +2,7 @@
 // and view/light configurations that cover every octant and the known failure cases of
 // half-angle slicing (the 90-degree switch, backlight, a perspective eye near the volume).
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
+#include "test_volumes.h"
 
 namespace dtvr::testing {
 
@@ -93,6 +95,113 @@ inline Image render_slicing(Scene s, const Volume& volume, double spacing, int l
   RenderOptions o;
   o.distributed.devices = device;
   return render(s, volume, o).image;
+}
+
+// --- The cases where half-angle slicing is known to fail (tests/stability_cases_test.cpp
+// asserts bounds on them, `dtvr-bench stability` sweeps them) ---
+
+// The view of the 90-degree switch test (tests/stability_test.cpp) and the direction the
+// light turns towards.
+inline glm::dvec3 stability_view() { return {0.3, 1.0, -0.2}; }
+inline glm::dvec3 stability_turn() { return {0.2, 0.0, 1.0}; }
+
+inline Volume stability_blobs(int n) {
+  Volume v = make_procedural("blobs", {n, n, n});
+  v.min_max(v.range_lo, v.range_hi);
+  return v;
+}
+
+// light.direction at `deg` from the view direction: 0 puts the light behind the volume,
+// facing the eye (the light travels against the view, p = -d), 180 behind the viewer
+// (p = d), 90 is the back-to-front / front-to-back switch.
+inline Scene light_angle_scene(const Volume& volume, double deg, int size) {
+  return make_scene(volume, stability_view(), at_angle(stability_view(), stability_turn(), deg), size, size);
+}
+
+// A thin plate across z (thin_slab_volume) seen orthographically at `deg` from its
+// normal, lit from above; the view is zoomed onto the plate's projected band so that
+// the rays that graze it fill the image.
+inline Scene grazing_slab_scene(const Volume& slab, int thickness, double deg, int size) {
+  const double t = deg * M_PI / 180.0, phi = 20.0 * M_PI / 180.0;
+  const glm::dvec3 d(std::sin(t) * std::cos(phi), std::sin(t) * std::sin(phi), -std::cos(t));
+  Scene s = make_scene(slab, d, glm::dvec3(0.3, -0.2, 1.0), size, size);
+  const glm::dvec3 up = glm::normalize(glm::dvec3(0, 0, 1) - d.z * d);  // the camera's up
+  const glm::dvec3 e = slab.extent();
+  s.camera.height = 1.05 * (std::abs(up.x) * e.x + std::abs(up.y) * e.y + std::abs(up.z) * thickness);
+  s.light.ambient = 0.2;
+  return s;
+}
+
+// Opacity 1 (SPEC §2 clamps it to 1 - 1e-6) above TF value 0.45, ramping up from 0.25:
+// with reference_distance 1 voxel a sample 0.5 voxel apart has alpha 0.999; smaller
+// reference distances push sigma up to where exp(-sigma * step) underflows.
+inline void set_near_opaque_tf(Scene& s, double reference_distance) {
+  s.transfer_function.points = {{0.0, 1.0, 0.9, 0.7, 0.0}, {0.25, 1.0, 0.9, 0.7, 0.0},
+                                {0.45, 1.0, 0.6, 0.3, 1.0}, {1.0, 0.9, 0.9, 1.0, 1.0}};
+  s.transfer_function.reference_distance = reference_distance;
+}
+
+// The default TF's shape with opacity scaled to at most `a_max` per voxel.
+inline void set_near_transparent_tf(Scene& s, double a_max) {
+  s.transfer_function.points = {{0.0, 0.2, 0.4, 1.0, 0.0}, {0.3, 1.0, 0.6, 0.3, 0.25 * a_max},
+                                {1.0, 1.0, 1.0, 0.9, a_max}};
+}
+
+// Opacity `a` in a triangle of full width `width` around TF value `center`, 0 elsewhere.
+inline void set_spike_tf(Scene& s, double center, double width, double a) {
+  s.transfer_function.points = {{0.0, 1.0, 1.0, 1.0, 0.0},
+                                {center - 0.5 * width, 1.0, 1.0, 1.0, 0.0},
+                                {center, 1.0, 0.8, 0.5, a},
+                                {center + 0.5 * width, 1.0, 1.0, 1.0, 0.0},
+                                {1.0, 1.0, 1.0, 1.0, 0.0}};
+}
+
+// Perspective eye on the view axis `gap` box diagonals outside the box surface, fov `fov`.
+inline void make_close_eye(Scene& s, const Volume& volume, double gap, double fov) {
+  const glm::dvec3 f = glm::normalize(s.camera.target - s.camera.eye), half = 0.5 * volume.extent();
+  double to_surface = 1e300;  // from the centre along -f to the box surface
+  for (int a = 0; a < 3; ++a)
+    if (f[a] != 0.0) to_surface = std::min(to_surface, half[a] / std::abs(f[a]));
+  make_perspective(s, to_surface + gap * glm::length(volume.extent()), fov);
+}
+
+// Perspective eye inside the box at `offset` from its centre, looking along the view.
+inline void make_inside_eye(Scene& s, const glm::dvec3& offset, double fov) {
+  const glm::dvec3 f = glm::normalize(s.camera.target - s.camera.eye);
+  s.camera.projection = Projection::Perspective;
+  s.camera.eye = offset;
+  s.camera.target = offset + f;
+  s.camera.fov_y_deg = fov;
+}
+
+inline bool all_finite(const Image& image) {
+  for (float v : image.rgba)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+// RMS difference over RGBA relative to the RMS of `reference` (for dim images, whose
+// absolute errors say little).
+inline double relative_rms(const Image& image, const Image& reference) {
+  double ref2 = 0.0;
+  for (float v : reference.rgba) ref2 += double(v) * v;
+  const double ref_rms = std::sqrt(ref2 / double(std::max<size_t>(1, reference.rgba.size())));
+  return image_difference(image, reference).rms / std::max(ref_rms, 1e-300);
+}
+
+// Mean square of the 5-point discrete Laplacian over interior pixels and RGBA: the
+// image's energy at the highest frequencies, where slice-aliasing stripes show.
+inline double high_frequency_energy(const Image& im) {
+  double sum = 0.0;
+  size_t n = 0;
+  for (int y = 1; y + 1 < im.height; ++y)
+    for (int x = 1; x + 1 < im.width; ++x)
+      for (int c = 0; c < 4; ++c, ++n) {
+        const double l = 4.0 * im.pixel(x, y)[c] - im.pixel(x - 1, y)[c] - im.pixel(x + 1, y)[c] -
+                         im.pixel(x, y - 1)[c] - im.pixel(x, y + 1)[c];
+        sum += l * l;
+      }
+  return n ? sum / double(n) : 0.0;
 }
 
 }  // namespace dtvr::testing

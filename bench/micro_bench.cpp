@@ -1,0 +1,300 @@
+// dtvr-micro — microbenchmarks of every dtvr kernel against the device's measured peak
+// and a native C++ baseline, and the tuning sweep of the slice kernels (issue #5).
+//   dtvr-micro [run] [--full] [--device D] [--json OUT] [--vector-width N] [--local-size X,Y]
+//   dtvr-micro tune [--device D] [--tuning-file PATH] [--json OUT]
+// Cases run through Google Benchmark with manual timing (OpenCL profiling events; wall
+// time for the native baseline), so --benchmark_filter=REGEX and the other --benchmark_*
+// flags work. Reported figures are medians of the timed runs.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
+
+#include "atomic_file.h"
+#include "cl_runtime.h"
+#include "error.h"
+#include "micro_cases.h"
+#include "micro_overhead.h"
+#include "micro_tune.h"
+#include "native_baseline.h"
+#include "option_values.h"
+#include "tuning.h"
+
+namespace dtvr {
+namespace {
+
+using nlohmann::json;
+
+const char* const kUsage =
+    "usage:\n"
+    "  dtvr-micro [run] [--full] [--device D] [--json OUT] [--vector-width N] [--local-size X,Y]\n"
+    "             [--overhead-frames N] [--benchmark_filter=REGEX ...]\n"
+    "      every kernel at the quick sizes (--full: the size sweep), the device's peak, the\n"
+    "      native baseline beside the slice kernels, the launch overhead of a 512^2 frame\n"
+    "    --vector-width N, --local-size X,Y  slice kernels' pixels per work-item (1, 4, 8, 16)\n"
+    "                     and work-group in pixels (default: the device's tuning)\n"
+    "    --overhead-frames N  timed frames of the launch-overhead measurement (default 3; 0: skip)\n"
+    "  dtvr-micro tune [--device D] [--tuning-file PATH] [--json OUT]\n"
+    "      sweeps the slice kernels' launch settings and stores the best for the device in\n"
+    "      PATH (default: $DTVR_TUNING_FILE, else ~/.cache/dtvr/tuning.json)\n";
+
+struct Args {
+  bool tune = false;
+  MicroOptions micro;
+  int vector_width = 0, local_x = 0, local_y = 0;  // 0: from the tuning
+  int overhead_frames = 3;
+  std::string device, json_out, tuning_file;
+  std::vector<std::string> benchmark_flags;
+};
+
+Args parse_args(int argc, char** argv) {
+  Args a;
+  int i = 1;
+  if (i < argc && std::string(argv[i]) == "tune") {
+    a.tune = true;
+    ++i;
+  } else if (i < argc && std::string(argv[i]) == "run") {
+    ++i;
+  }
+  for (; i < argc; ++i) {
+    const std::string name = argv[i];
+    if (name.rfind("--benchmark_", 0) == 0) {
+      a.benchmark_flags.push_back(name);
+      continue;
+    }
+    if (name == "--help" || name == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    }
+    if (name == "--full" || name == "--quick") {
+      a.micro.full = name == "--full";
+      continue;
+    }
+    const bool known = name == "--device" || name == "--json" || (a.tune && name == "--tuning-file") ||
+                       (!a.tune && (name == "--vector-width" || name == "--local-size" ||
+                                    name == "--overhead-frames"));
+    if (!known) throw Error("unknown option " + name + " (see dtvr-micro --help)");
+    if (i + 1 >= argc) throw Error(name + ": missing value (see dtvr-micro --help)");
+    const std::string value = argv[++i];
+    if (name == "--device") {
+      a.device = value;
+    } else if (name == "--json") {
+      a.json_out = value;
+    } else if (name == "--tuning-file") {
+      a.tuning_file = value;
+    } else if (name == "--vector-width") {
+      a.vector_width = parse_int(name, value, 1, 16);
+    } else if (name == "--local-size") {
+      const std::vector<int> l = parse_int_list(name, value, 2, ',', 1, 4096);
+      a.local_x = l[0];
+      a.local_y = l[1];
+    } else {
+      a.overhead_frames = parse_int(name, value, 0, 100);
+    }
+  }
+  return a;
+}
+
+std::string utc_now() {
+  char buf[32];
+  const std::time_t t = std::time(nullptr);
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+// The machine is shared: the load when the run ends says how noisy it was.
+double load_average() {
+  double l[1] = {0};
+  return getloadavg(l, 1) == 1 ? l[0] : -1;
+}
+
+json machine_json(const DeviceInfo& d) {
+  const char* threads = std::getenv("POCL_MAX_PTHREAD_COUNT");
+  return {{"device", d.name},          {"driver", d.driver},         {"platform", d.platform_name},
+          {"opencl", d.version},       {"type", d.type},             {"compute_units", d.compute_units},
+          {"nproc", sysconf(_SC_NPROCESSORS_ONLN)}, {"native_threads", native_threads()},
+          {"POCL_MAX_PTHREAD_COUNT", threads ? threads : ""}, {"date", utc_now()},
+          {"load_average_1min", load_average()}};
+}
+
+void register_cases(const std::vector<std::shared_ptr<MicroCase>>& cases) {
+  for (const auto& c : cases) {
+    benchmark::RegisterBenchmark(c->name.c_str(), [c](benchmark::State& st) {
+      c->prepare(*c);
+      for (auto _ : st) {
+        const double s = c->run();
+        st.SetIterationTime(s);
+        c->seconds.push_back(s);
+      }
+      if (c->items > 0) st.counters[c->unit + "/s"] = benchmark::Counter(c->items, benchmark::Counter::kIsIterationInvariantRate);
+      if (c->bytes > 0) st.SetBytesProcessed(int64_t(c->bytes) * st.iterations());
+      if (c->release) c->release();
+    })
+        ->UseManualTime()
+        ->Iterations(c->iterations)
+        ->Repetitions(1)
+        ->Unit(benchmark::kMillisecond);
+  }
+}
+
+json summarize(const std::vector<std::shared_ptr<MicroCase>>& cases, const DeviceInfo& device, double& peak_gbs,
+               double& peak_gflops) {
+  std::map<std::string, double> rate_of;
+  peak_gbs = peak_gflops = 0;
+  for (const auto& c : cases) {
+    const double s = c->median_s();
+    if (s <= 0) continue;
+    rate_of[c->name] = c->items / s;
+    if (c->group == "peak" && c->unit == "bytes") peak_gbs = std::max(peak_gbs, c->bytes / s * 1e-9);
+    if (c->group == "peak" && c->unit == "flops") peak_gflops = std::max(peak_gflops, c->flops / s * 1e-9);
+  }
+  json rows = json::array();
+  std::printf("\n%-44s %9s %9s %12s %9s %9s %7s %9s %7s %7s\n", "case (median of runs)", "ms", "min ms",
+              "items/s", "GB/s", "GFLOP/s", "AI", "bound", "%peak", "xnative");
+  for (const auto& c : cases) {
+    const double s = c->median_s();
+    if (s <= 0) continue;
+    const double gbs = c->bytes / s * 1e-9, gflops = c->flops / s * 1e-9;
+    const double ai = c->bytes > 0 ? c->flops / c->bytes : 0;
+    // Roofline: the bound is whichever roof is lower at this arithmetic intensity.
+    const bool flops_bound = c->bytes <= 0 || (c->flops > 0 && ai * peak_gbs > peak_gflops);
+    double fraction = flops_bound ? (peak_gflops > 0 ? gflops / peak_gflops : 0)
+                                  : (peak_gbs > 0 ? gbs / peak_gbs : 0);
+    json r = {{"name", c->name},      {"group", c->group}, {"unit", c->unit},  {"items", c->items},
+              {"bytes", c->bytes},    {"flops", c->flops}, {"runs", c->seconds.size()},
+              {"median_ms", s * 1e3}, {"min_ms", c->min_s() * 1e3}, {"items_per_s", c->items / s}, {"gb_per_s", gbs},
+              {"gflop_per_s", gflops}, {"arithmetic_intensity", ai},
+              {"bound", flops_bound ? "flops" : "bandwidth"}, {"fraction_of_peak", fraction},
+              {"seconds", c->seconds}, {"device", device.name}, {"driver", device.driver}};
+    double ratio = 0;
+    if (!c->native_case.empty() && rate_of.count(c->native_case)) {
+      ratio = rate_of[c->name] / rate_of[c->native_case];
+      r["native_ratio"] = ratio;
+      for (const auto& other : cases)  // the same from the fastest runs (less noise, no median)
+        if (other->name == c->native_case && c->min_s() > 0) r["native_ratio_of_min"] = other->min_s() / c->min_s();
+    }
+    rows.push_back(r);
+    char ratio_text[16] = "";
+    if (ratio > 0) std::snprintf(ratio_text, sizeof ratio_text, "%.2f", ratio);
+    std::printf("%-44s %9.3f %9.3f %12.4g %9.2f %9.2f %7.3f %9s %6.1f%% %7s\n", c->name.c_str(), s * 1e3,
+                c->min_s() * 1e3, c->items / s, gbs, gflops, ai, flops_bound ? "flops" : "bandwidth", 100 * fraction, ratio_text);
+  }
+  std::printf("measured peak: %.1f GB/s (best copy/triad), %.1f GFLOP/s (best FMA chain)\n", peak_gbs, peak_gflops);
+  return rows;
+}
+
+// The issue's targets, from this run's rows and overhead measurement.
+json check_targets(const json& rows, const json& overhead) {
+  json t = json::array();
+  auto add = [&](const std::string& what, double value, double goal, bool below) {
+    const bool met = below ? value < goal : value >= goal;
+    t.push_back({{"target", what}, {"value", value}, {"goal", goal}, {"met", met}});
+    std::printf("  %-58s %8.3f %s %5.2f  %s\n", what.c_str(), value, below ? "< " : ">=", goal,
+                met ? "met" : "MISSED");
+  };
+  std::printf("\ntargets:\n");
+  for (const json& r : rows) {
+    const std::string name = r["name"];
+    if (r.contains("native_ratio") && name.find("/img512/vol128/") != std::string::npos)
+      add(name + " vs native", r["native_ratio"].get<double>(), 0.5, false);
+    if (r["group"] == "composite" || r["group"] == "shadow")
+      add(name + " of peak GB/s", r["fraction_of_peak"].get<double>(), 0.5, false);
+  }
+  if (!overhead.is_null()) {
+    add("launch overhead: (frame - kernels) / frame", overhead["host_fraction"].get<double>(), 0.1, true);
+    add("launch overhead: empty launches / frame", overhead["empty_launch_fraction"].get<double>(), 0.1, true);
+  }
+  return t;
+}
+
+int run(int argc, char** argv) {
+  const Args a = parse_args(argc, argv);
+  // OpenMP threads that spin at the native baseline's barriers lose whole scheduler
+  // quanta on a loaded machine (measured 3-4x slower at load 5 on 2 cores); passive
+  // waiting unless the user chose otherwise. Set before OpenMP starts its threads.
+  setenv("OMP_WAIT_POLICY", "passive", 0);
+  ClDevice device(select_device(a.device));
+  const DeviceInfo& info = device.info();
+  std::printf("device: %s (%s, driver %s, %u compute units); native baseline: %d threads\n", info.name.c_str(),
+              info.type.c_str(), info.driver.c_str(), info.compute_units, native_threads());
+  if (a.tune) {
+    const std::string path = a.tuning_file.empty() ? tuning_file_path() : a.tuning_file;
+    json out = run_tune(device, path);
+    out["machine"] = machine_json(info);
+    if (!a.json_out.empty()) write_text_atomically(a.json_out, out.dump(2) + "\n");
+    return 0;
+  }
+
+  MicroOptions o = a.micro;
+  o.tuning = tuning_for(info);
+  if (a.vector_width) o.tuning.vector_width = a.vector_width;
+  if (a.local_x) {
+    o.tuning.local_x = a.local_x;
+    o.tuning.local_y = a.local_y;
+  }
+  check_tuning(o.tuning, "dtvr-micro");
+  std::vector<std::shared_ptr<MicroCase>> cases;
+  add_peak_cases(device, o, cases);
+  add_slice_cases(device, o, cases);
+  add_buffer_cases(device, o, cases);
+
+  std::vector<std::string> flags = {argv[0]};
+  for (const std::string& f : a.benchmark_flags) flags.push_back(f);
+  std::vector<char*> bargv;
+  for (std::string& f : flags) bargv.push_back(f.data());
+  int bargc = int(bargv.size());
+  benchmark::Initialize(&bargc, bargv.data());
+  register_cases(cases);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  double peak_gbs = 0, peak_gflops = 0;
+  const json rows = summarize(cases, info, peak_gbs, peak_gflops);
+  json overhead;
+  if (a.overhead_frames > 0) {
+    overhead = measure_launch_overhead(device, 512, a.overhead_frames);
+    std::printf("\nlaunch overhead, default scene 512^2: frame %.1f ms, kernels %.1f ms, %d launches, empty launch "
+                "%.2f us\n",
+                overhead["frame_ms"].get<double>(), overhead["kernel_ms"].get<double>(),
+                overhead["launches"].get<int>(), overhead["empty_launch_us"].get<double>());
+  }
+  const json targets = check_targets(rows, overhead);
+  if (!a.json_out.empty()) {
+    const json out = {{"machine", machine_json(info)},
+                      {"set", o.full ? "full" : "quick"},
+                      {"tuning", {{"vector_width", o.tuning.vector_width}, {"local_x", o.tuning.local_x},
+                                  {"local_y", o.tuning.local_y}}},
+                      {"peak", {{"gb_per_s", peak_gbs}, {"gflop_per_s", peak_gflops}}},
+                      {"flops_per_sample", {{"eye_slice", kEyeSampleFlops}, {"light_slice", kLightSampleFlops}}},
+                      {"rows", rows},
+                      {"launch_overhead", overhead},
+                      {"targets", targets}};
+    write_text_atomically(a.json_out, out.dump(1) + "\n");
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace dtvr
+
+int main(int argc, char** argv) {
+  try {
+    return dtvr::run(argc, argv);
+  } catch (const dtvr::Error& e) {
+    std::cerr << "dtvr-micro: error: " << e.what() << "\n";
+  } catch (const cl::Error& e) {
+    std::cerr << "dtvr-micro: error: " << dtvr::cl_error_text(e) << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "dtvr-micro: error: " << e.what() << "\n";
+  }
+  return 1;
+}

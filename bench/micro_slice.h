@@ -1,0 +1,83 @@
+// One per-slice kernel case of dtvr-micro: the embedded default scene (head phantom,
+// default camera and light) at a chosen image size, volume size and voxel type, as one
+// brick, with the device buffers of kernels/slice.cl and their host twins for the native
+// baseline. The timed work is the middle slice of the frame: eye_slice over the pixels its
+// polygon projects to, light_slice over the texels, as BrickRenderer::sweep launches them.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cl_runtime.h"
+#include "frame_setup.h"
+#include "native_baseline.h"
+#include "scene.h"
+#include "transfer_function.h"
+#include "tuning.h"
+#include "volume.h"
+
+namespace dtvr {
+
+struct SliceCaseSpec {
+  int image = 512;   // image width = height = light resolution
+  int volume = 128;  // voxels per side (the world box stays that of the 128^3 default)
+  VoxelType type = VoxelType::UInt8;  // UInt8, UInt16 or Float32
+  std::string label() const;  // "img512/vol128/uint8"
+};
+
+// The head phantom at `spec` as `spec.type` (uint16 and float32 hold the same 0..255 values).
+Volume slice_case_volume(const SliceCaseSpec& spec);
+
+class SliceFixture {
+ public:
+  SliceFixture(ClDevice& device, const SliceCaseSpec& spec);
+  const SliceCaseSpec& spec() const { return spec_; }
+  const FrameParams& params() const { return params_; }
+  float position(int k) const { return float(frame_.slices.position(k)); }
+  int slice_count() const { return frame_.slices.count; }
+  int middle_slice() const { return frame_.slices.count / 2; }
+  // Pixels (framelet coordinates) and texels (light-rectangle coordinates) of slice k.
+  Rect eye_rect(int k) const;
+  Rect light_rect_of(int k) const;
+
+  // One launch of the kernel on slice k from the pristine buffers (eye planes of zeros,
+  // light of ones; restored before each launch, untimed). Returns the device time in s.
+  double run_eye(int k, const KernelTuning& t);
+  double run_light(int k, const KernelTuning& t);
+  // Samples the kernels take on slice k (counted on the device with COUNT_SAMPLES=1).
+  uint64_t eye_samples(int k, const KernelTuning& t);
+  uint64_t light_samples(int k, const KernelTuning& t);
+  // The same work natively (native_baseline.h) from the same pristine buffers; s from
+  // the first thread starting to the last finishing.
+  double run_native_eye(int k, int threads = 0);  // threads 0: all
+  double run_native_light(int k, int threads = 0);
+  // Results of the last run, read back: eye planes (R, G, B, A) and light buffer.
+  std::vector<float> device_eye(int plane);
+  std::vector<float> device_light();
+  const std::vector<float>& native_eye(int plane) const { return host_eye_[plane]; }
+  const std::vector<float>& native_light() const { return host_light_; }
+  size_t voxel_bytes() const { return voxels_.size() - kPadding; }
+
+ private:
+  static constexpr size_t kPadding = 4;  // native_baseline.h: narrow voxels read as words
+  cl::Kernel kernel(const char* name, const KernelTuning& t, bool count);
+  double launch(cl::Kernel& k, const Rect& r, const KernelTuning& t);
+  void restore();
+  // The host twins reset as restore() resets the device buffers.
+  NativeSliceBuffers pristine_host_buffers(int threads);
+
+  ClDevice& device_;
+  SliceCaseSpec spec_;
+  Scene scene_;
+  Volume volume_;
+  FrameSetup frame_;
+  Box box_;
+  FrameParams params_{};
+  TransferTable table_;
+  std::vector<uint8_t> voxels_;
+  cl::Buffer d_params_, d_voxels_, d_sigma_, d_r_, d_g_, d_b_, d_light_, d_eye_[4], d_counts_;
+  cl::Buffer d_zero_, d_ones_;
+  std::vector<float> host_eye_[4], host_light_;
+};
+
+}  // namespace dtvr
