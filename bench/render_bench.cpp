@@ -43,7 +43,8 @@ using nlohmann::json;
 const char* const kUsage =
     "usage:\n"
     "  dtvr-bench render [--scene S.json ...] [--frames N] [--size WxH] [--device D]\n"
-    "                    [--vector-width N] [--skip-empty on|off] [--json OUT]\n"
+    "                    [--vector-width N] [--skip-empty on|off]\n"
+    "                    [--buffer-precision float32|float16] [--json OUT]\n"
     "      (no --scene: the embedded default scene and scenes/engine.json of the source tree)\n"
     "    --scene S.json   a scene to time; repeat for several\n"
     "    --frames N       timed frames per scene after one warm-up frame (default 5)\n"
@@ -51,6 +52,7 @@ const char* const kUsage =
     "    --device D       device index or name substring (see `dtvr devices`)\n"
     "    --vector-width N pixels per work-item of the slice kernels (1, 4, 8, 16)\n"
     "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
+    "    --buffer-precision P  eye and light buffers as float32 (default) or float16\n"
     "    --json OUT       also write the results as JSON\n"
     "  dtvr-bench accuracy [--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]\n"
     "  dtvr-bench error-target [--scene S.json] [--size N] [--targets a,b,..] [--repeats R]\n"
@@ -69,6 +71,7 @@ struct Args {
   std::string device;
   int vector_width = 0;  // 0: the renderer's default for the device
   bool skip_empty = true;
+  bool half_buffers = false;
   std::string json_out;
 };
 
@@ -94,6 +97,9 @@ Args parse_args(int argc, char** argv) {
     } else if (name == "--skip-empty") {
       if (value != "on" && value != "off") throw Error("--skip-empty: expected on or off");
       a.skip_empty = value == "on";
+    } else if (name == "--buffer-precision") {
+      if (value != "float32" && value != "float16") throw Error("--buffer-precision: expected float32 or float16");
+      a.half_buffers = value == "float16";
     } else if (name == "--json") {
       a.json_out = value;
     } else {
@@ -138,6 +144,7 @@ json bench_scene(const std::string& path, const Args& args) {
   options.distributed.devices = args.device;
   options.distributed.brick.vector_width = args.vector_width;
   options.distributed.brick.skip_empty = args.skip_empty;
+  options.distributed.brick.half_buffers = args.half_buffers;
   render(scene, volume, options);  // warm-up: program build and PoCL's per-local-size compiles
 
   std::vector<double> frame_ms, dev_ms;
@@ -175,6 +182,8 @@ json bench_scene(const std::string& path, const Args& args) {
   r["eye_samples"] = eye_samples;
   r["samples_per_s"] = med > 0 ? double(samples) / (med * 1e-3) : 0.0;
   r["device"] = last["device"];
+  r["options"] = {{"vector_width", args.vector_width}, {"skip_empty", args.skip_empty},
+                  {"half_buffers", args.half_buffers}};
   return r;
 }
 

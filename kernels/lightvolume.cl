@@ -20,7 +20,7 @@
  *                into n = ceil(length / step) equal segments (as the reference does),
  *                each sampled at its midpoint (trilinear, SPEC §1; TF table as the slicer),
  *                lit by a trilinear lookup of the light volume at that point, composited
- *                front to back with the segment's exact transmittance exp(-sigma h), and
+ *                front to back with the segment's exact opacity -expm1(-sigma h), and
  *                stopped once the opacity exceeds eye_termination.
  *
  * Light early termination as in the slicer: a light ray whose transmittance fell below
@@ -161,14 +161,16 @@ __kernel void cast_rays(FrameParams P, float step, float w0, float dw, int nw,
       const float sigma = tf_lookup(tf_sigma, ti, tw);
       ++samples;
       if (sigma <= 0.0f) continue;
-      const float seg_t = exp(-sigma * h);
+      /* -expm1, not 1 - exp: for sigma h near 1e-5 float exp lands within ulps of 1 (as
+       * in the slice kernels). */
+      const float alpha = -expm1(-sigma * h);
       const float through = lv_lookup(&P, w0, dw, nw, lv, x3, y3, z3);
       const float lit = P.ambient + (1.0f - P.ambient) * through;
-      const float w = T * (1.0f - seg_t) * lit;
+      const float w = T * alpha * lit;
       cr += w * tf_lookup(tf_r, ti, tw) * P.light_color[0];
       cg += w * tf_lookup(tf_g, ti, tw) * P.light_color[1];
       cb += w * tf_lookup(tf_b, ti, tw) * P.light_color[2];
-      T *= seg_t;
+      T *= 1.0f - alpha;
       if (1.0f - T > P.eye_termination) break;
     }
   }

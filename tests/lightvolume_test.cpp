@@ -109,7 +109,7 @@ TEST_CASE("lightvolume: homogeneous box matches the closed form and converges", 
   CHECK(lit.max_error(render_lightvolume(lit.scene, lit.volume, 0.7, 8)) < 1e-5);
 }
 
-TEST_CASE("lightvolume: converges to the reference integral (orthographic and perspective; light front, side, back)",
+TEST_CASE("lightvolume: converges to the reference integral for orthographic and perspective eyes and front side and back light",
           "[lightvolume][convergence]") {
   const Volume volume = blob_volume(20);
   ReferenceOptions ro;
