@@ -62,6 +62,7 @@ struct Point {
   bool early_termination;
   int tf_table_size;
   glm::ivec3 bricks;
+  bool half_buffers = false;  // 16-bit eye and light buffers (its rows: method "slicing-float16")
 };
 
 json measure(const Scene& base, const Volume& volume, const Image& reference, const Point& p, int repeats,
@@ -74,6 +75,7 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
   s.distribution.bricks = p.bricks;
   RenderOptions o;
   o.distributed.calibrate = false;
+  o.distributed.brick.half_buffers = p.half_buffers;
   std::vector<double> wall, device;
   Image image;
   render(s, volume, o);  // warm-up: kernel builds
@@ -89,7 +91,8 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
   std::sort(wall.begin(), wall.end());
   std::sort(device.begin(), device.end());
   const ReferenceError e = image_difference(image, reference);
-  return {{"method", "slicing"},
+  return {{"method", p.half_buffers ? "slicing-float16" : "slicing"},
+          {"buffer_precision", p.half_buffers ? "float16" : "float32"},
           {"slice_spacing_voxels", p.spacing},
           {"light_resolution", p.light_resolution},
           {"early_termination", p.early_termination},
@@ -208,12 +211,14 @@ int run_accuracy_bench(int argc, char** argv) {
   points.push_back({0.5, 256, false, 256, {1, 1, 1}});
   points.push_back({0.5, 256, false, 64, {1, 1, 1}});
   points.push_back({0.5, 256, false, 4096, {2, 2, 2}});
+  for (double spacing : {1.0, 0.5, 0.25})
+    for (int res : {256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}, true});
 
   json rows = json::array();
   for (const Point& p : points) {
-    std::fprintf(stderr, "  spacing %.2f, light %d, ET %d, TF %d, bricks %dx%dx%d\n", p.spacing,
+    std::fprintf(stderr, "  spacing %.2f, light %d, ET %d, TF %d, bricks %dx%dx%d%s\n", p.spacing,
                  p.light_resolution, int(p.early_termination), p.tf_table_size, p.bricks.x, p.bricks.y,
-                 p.bricks.z);
+                 p.bricks.z, p.half_buffers ? ", float16 buffers" : "");
     rows.push_back(measure(scene, volume, reference, p, args.repeats, min_spacing));
   }
   json out = {{"scene", args.scene.empty() ? "(default scene)" : args.scene},

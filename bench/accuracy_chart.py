@@ -3,7 +3,8 @@
 error against time with the Pareto front over all methods marked, error against slice
 spacing / ray step (the convergence order) and error against light resolution (the
 slicer's light buffer, or the light volume's texels per side). Colours are scenes,
-markers are methods (o: half-angle slicing, ^: ray casting with a 3D light volume).
+markers are methods (o: half-angle slicing, s: the same with 16-bit buffers, ^: ray casting
+with a 3D light volume).
 
 Usage: /usr/bin/python3 bench/accuracy_chart.py bench/results/accuracy_*.json
        (writes bench/results/accuracy.png)
@@ -16,8 +17,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-MARKERS = {"slicing": "o", "lightvolume": "^"}
-STYLES = {"slicing": "-", "lightvolume": "--"}
+MARKERS = {"slicing": "o", "lightvolume": "^", "slicing-float16": "s"}
+STYLES = {"slicing": "-", "lightvolume": "--", "slicing-float16": ":"}
 
 
 def pareto(rows):

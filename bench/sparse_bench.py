@@ -8,7 +8,9 @@
 
 Both render the same image: skipping leaves out only samples of opacity 0 and the
 sparse format is lossless. The script checks that (the two .exr files must be byte
-for byte the same) rather than assuming it. Per scene and variant, under mpirun with
+for byte the same) rather than assuming it. Beside them, the wire encodings at the
+default skipping: dense, sparse (= after) and sparse16, whose error against sparse is
+measured with `dtvr-bench compare`. Per scene and variant, under mpirun with
 --ranks ranks (one brick each, 2x2x1 for 4): median frame time of an orbit, bytes sent
 per rank per frame, and, from one frame rendered with --stats, samples taken, bricks
 skipped and the bytes of shadow maps and compositing. Writes bench/results/sparse.json,
@@ -26,7 +28,9 @@ import subprocess
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-VARIANTS = {"before": ["--skip-empty", "off", "--wire", "dense"], "after": []}
+VARIANTS = {"before": ["--skip-empty", "off", "--wire", "dense"], "after": [],
+            # The encodings compared at the same (default) skipping:
+            "dense": ["--wire", "dense"], "sparse16": ["--wire", "sparse16"]}
 
 
 def mpirun(ranks, args, dtvr):
@@ -37,9 +41,16 @@ def mpirun(ranks, args, dtvr):
     subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
 
 
+def compare(a_exr, b_exr, bench):
+    out = subprocess.run([bench, "compare", a_exr, b_exr], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
 def measure(scene, variant, a, tmp):
     bricks = {1: "1,1,1", 2: "2,1,1", 3: "3,1,1", 4: "2,2,1", 8: "2,2,2"}.get(a.ranks, f"{a.ranks},1,1")
-    common = ["--scene", scene, "--size", f"{a.size}x{a.size}", "--bricks", bricks] + VARIANTS[variant]
+    # --calibrate off: one brick a rank in every run (a noisy speed measurement could give
+    # one rank two bricks and change the bytes per rank between variants).
+    common = ["--scene", scene, "--size", f"{a.size}x{a.size}", "--bricks", bricks, "--calibrate", "off"] + VARIANTS[variant]
     orbit = os.path.join(tmp, f"{variant}_orbit.json")
     mpirun(a.ranks, ["orbit", "--frames", str(a.frames), "--json", orbit] + common, a.dtvr)
     image = os.path.join(tmp, f"{variant}.exr")
@@ -67,6 +78,7 @@ def chart(rows, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     scenes = sorted({r["scene"] for r in rows}, key=[r["scene"] for r in rows].index)
+    rows = [r for r in rows if r["variant"] in ("before", "after")]
     get = lambda s, v, k: next(r[k] for r in rows if r["scene"] == s and r["variant"] == v)
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     for ax, key, label in zip(axes, ["frame_ms_median", "samples", "bytes_sent_per_rank_per_frame"],
@@ -92,6 +104,7 @@ def main():
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--scenes", default="scenes/frog.json,scenes/bonsai.json,scenes/engine.json,scenes/tooth.json")
     ap.add_argument("--dtvr", default=os.path.join(ROOT, "build", "dtvr"))
+    ap.add_argument("--bench", default=os.path.join(ROOT, "build", "bench", "dtvr-bench"))
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     a = ap.parse_args()
     rows = []
@@ -100,10 +113,17 @@ def main():
         with tempfile.TemporaryDirectory() as tmp:
             pair = [measure(path, v, a, tmp) for v in ("before", "after")]
             same = filecmp.cmp(pair[0]["image"], pair[1]["image"], shallow=False)
-        for r in pair:
+            wires = [measure(path, v, a, tmp) for v in ("dense", "sparse16")]
+            wires[0]["error_against_after"] = compare(wires[0]["image"], pair[1]["image"], a.bench)
+            wires[1]["error_against_after"] = compare(wires[1]["image"], pair[1]["image"], a.bench)
+        for r in pair + wires:
             r["same_image_as_before"] = same
             del r["image"]
             rows.append(r)
+        for w in wires:
+            e = w["error_against_after"]
+            print(f"  wire {w['variant']}: bytes/rank/frame {w['bytes_sent_per_rank_per_frame'] / 1e6:.2f} MB, "
+                  f"frame {w['frame_ms_median']:.0f} ms, against sparse: rms {e['rms']:.2g} max {e['max_abs']:.2g}")
         b, f = pair
         print(f"{b['scene']}: frame {b['frame_ms_median']:.0f} -> {f['frame_ms_median']:.0f} ms, "
               f"samples {b['samples'] / 1e6:.1f} -> {f['samples'] / 1e6:.1f} M, bytes/rank/frame "
@@ -115,7 +135,8 @@ def main():
     with open(os.path.join(a.out, "sparse.json"), "w") as f:
         json.dump(rows, f, indent=2)
     with open(os.path.join(a.out, "sparse.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        w = csv.DictWriter(f, fieldnames=keys, restval="")
         w.writeheader()
         w.writerows(rows)
     chart(rows, os.path.join(a.out, "sparse.png"))

@@ -3,7 +3,8 @@
 // backlit) and compositing strategy rendered by the ranks together must match, on rank
 // 0, the single-brick image rendered by rank 0 alone within 1e-4 per channel (dtvr's
 // bricks have no light seam, see tests/distribution_test.cpp). Also: rank 0 as a display
-// rank without bricks, and bricks streamed through a device memory cap. Every rank exits
+// rank without bricks, bricks streamed through a device memory cap, and dense as well as
+// sparse messages (comm/wire_format.h). Every rank exits
 // non-zero when any check failed anywhere.
 #include <cstdio>
 #include <memory>
@@ -36,11 +37,14 @@ int main(int argc, char** argv) {
         CompositeStrategy strategy;
         bool display_rank;
         size_t memory_cap;
+        WireFormat wire;
       };
+      // The strategies with sparse messages (the default), and once with dense ones.
       std::vector<Variant> variants;
-      for (CompositeStrategy s : all_composite_strategies()) variants.push_back({s, false, 0});
-      if (n >= 2) variants.push_back({CompositeStrategy::ParallelPipeline, true, 0});
-      variants.push_back({CompositeStrategy::DirectSend, false, 4096});
+      for (CompositeStrategy s : all_composite_strategies()) variants.push_back({s, false, 0, WireFormat::Sparse});
+      variants.push_back({CompositeStrategy::ParallelPipeline, false, 0, WireFormat::Dense});
+      if (n >= 2) variants.push_back({CompositeStrategy::ParallelPipeline, true, 0, WireFormat::Sparse});
+      variants.push_back({CompositeStrategy::DirectSend, false, 4096, WireFormat::Sparse});
 
       for (const ViewLight& vl : cases) {
         Scene scene = make_case_scene(volume, vl, 40, 36);
@@ -54,6 +58,7 @@ int main(int argc, char** argv) {
             o.strategy = v.strategy;
             o.display_rank = v.display_rank;
             o.device_memory_cap = v.memory_cap;
+            o.wire = v.wire;
             DistributedRenderer renderer(ranks.get(), volume, split, o);
             const Image img = renderer.render(scene, nullptr);
             if (me != 0) continue;
@@ -61,9 +66,10 @@ int main(int argc, char** argv) {
             const double diff = img.width == single.width ? image_difference(img, single).max_abs : 1.0;
             if (!(diff <= 1e-4)) {
               ++failures;
-              std::printf("FAILED: %d ranks, %s, split %dx%dx%d, %s%s%s: max difference %g\n", n,
+              std::printf("FAILED: %d ranks, %s, split %dx%dx%d, %s, %s wire%s%s: max difference %g\n", n,
                           vl.name.c_str(), split.x, split.y, split.z, composite_strategy_name(v.strategy),
-                          v.display_rank ? ", display rank" : "", v.memory_cap ? ", memory cap" : "", diff);
+                          wire_format_name(v.wire), v.display_rank ? ", display rank" : "",
+                          v.memory_cap ? ", memory cap" : "", diff);
             }
           }
       }

@@ -195,3 +195,16 @@ TEST_CASE("bricks go to workers by speed: a device twice as fast gets twice the 
   CHECK_THROWS_AS(assign_by_speed(cost, {}), Error);
   CHECK_THROWS_AS(assign_by_speed(cost, {1.0, 0.0}), Error);
 }
+
+TEST_CASE("rectangles unite to their bounding rectangle; empty ones count for nothing", "[slicing]") {
+  const Rect a{2, 3, 4, 5}, b{10, 1, 2, 2}, empty{50, 50, 0, 3};
+  const Rect u = unite(a, b);
+  CHECK(u.x0 == 2);
+  CHECK(u.y0 == 1);
+  CHECK(u.w == 10);  // x 2..12
+  CHECK(u.h == 7);   // y 1..8
+  const Rect ua = unite(a, empty), ub = unite(empty, a);
+  CHECK((ua.x0 == a.x0 && ua.y0 == a.y0 && ua.w == a.w && ua.h == a.h));
+  CHECK((ub.x0 == a.x0 && ub.y0 == a.y0 && ub.w == a.w && ub.h == a.h));
+  CHECK(unite(empty, Rect{}).empty());
+}
