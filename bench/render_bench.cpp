@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "accuracy_bench.h"
+#include "compare_images.h"
 #include "error_target_bench.h"
 #include "atomic_file.h"
 #include "cl_runtime.h"
@@ -43,7 +44,7 @@ using nlohmann::json;
 const char* const kUsage =
     "usage:\n"
     "  dtvr-bench render [--scene S.json ...] [--frames N] [--size WxH] [--device D]\n"
-    "                    [--vector-width N] [--skip-empty on|off]\n"
+    "                    [--vector-width N] [--skip-empty on|off] [--preintegrated on|off]\n"
     "                    [--buffer-precision float32|float16] [--json OUT]\n"
     "      (no --scene: the embedded default scene and scenes/engine.json of the source tree)\n"
     "    --scene S.json   a scene to time; repeat for several\n"
@@ -52,15 +53,19 @@ const char* const kUsage =
     "    --device D       device index or name substring (see `dtvr devices`)\n"
     "    --vector-width N pixels per work-item of the slice kernels (1, 4, 8, 16)\n"
     "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
+    "    --preintegrated S  overrides quality.preintegrated of every scene (on or off)\n"
     "    --buffer-precision P  eye and light buffers as float32 (default) or float16\n"
     "    --json OUT       also write the results as JSON\n"
     "  dtvr-bench accuracy [--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]\n"
+    "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
+    "      slice spacing x light resolution, early termination, TF table size, bricks and\n"
+    "      16-bit buffers, and of --method lightvolume's step x light volume resolution\n"
     "  dtvr-bench error-target [--scene S.json] [--size N] [--targets a,b,..] [--repeats R]\n"
     "                    [--reference-step H] [--json OUT]\n"
     "      quality.error_target checked: the pilot's choice per target, its error against\n"
     "      the reference and its time, beside a spacing x light resolution grid\n"
-    "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
-    "      slice spacing x light resolution, early termination, TF table size and bricks\n"
+    "  dtvr-bench compare A.exr B.exr\n"
+    "      RMS and maximum difference over RGBA of two images, as JSON\n"
     "  dtvr-bench stability [--size N] [--case NAME ...] [--json OUT]\n"
     "      sweeps of the cases where half-angle slicing fails (bench/stability_chart.py charts them)\n";
 
@@ -72,6 +77,7 @@ struct Args {
   int vector_width = 0;  // 0: the renderer's default for the device
   bool skip_empty = true;
   bool half_buffers = false;
+  int preintegrated = -1;  // -1: the scene's quality.preintegrated, else 0 / 1
   std::string json_out;
 };
 
@@ -97,6 +103,9 @@ Args parse_args(int argc, char** argv) {
     } else if (name == "--skip-empty") {
       if (value != "on" && value != "off") throw Error("--skip-empty: expected on or off");
       a.skip_empty = value == "on";
+    } else if (name == "--preintegrated") {
+      if (value != "on" && value != "off") throw Error("--preintegrated: expected on or off");
+      a.preintegrated = value == "on";
     } else if (name == "--buffer-precision") {
       if (value != "float32" && value != "float16") throw Error("--buffer-precision: expected float32 or float16");
       a.half_buffers = value == "float16";
@@ -137,6 +146,7 @@ json bench_scene(const std::string& path, const Args& args) {
     scene.image.width = args.width;
     scene.image.height = args.height;
   }
+  if (args.preintegrated >= 0) scene.quality.preintegrated = args.preintegrated == 1;
   const Volume volume = load_volume(scene.volume);
   resolve_scene(scene, volume);
 
@@ -183,7 +193,7 @@ json bench_scene(const std::string& path, const Args& args) {
   r["samples_per_s"] = med > 0 ? double(samples) / (med * 1e-3) : 0.0;
   r["device"] = last["device"];
   r["options"] = {{"vector_width", args.vector_width}, {"skip_empty", args.skip_empty},
-                  {"half_buffers", args.half_buffers}};
+                  {"half_buffers", args.half_buffers}, {"preintegrated", scene.quality.preintegrated}};
   return r;
 }
 
@@ -256,6 +266,7 @@ int main(int argc, char** argv) {
     if (command == "accuracy") return dtvr::run_accuracy_bench(argc, argv);
     if (command == "stability") return dtvr::run_stability_bench(argc, argv);
     if (command == "error-target") return dtvr::run_error_target_bench(argc, argv);
+    if (command == "compare") return dtvr::run_compare_images(argc, argv);
     if (command == "--help" || command == "-h" || command == "help") {
       std::fputs(dtvr::kUsage, stdout);
       return 0;

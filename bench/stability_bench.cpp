@@ -8,9 +8,10 @@
 //   opaque      near-opaque TF x spacing: error, early termination on/off, NaN/inf
 //   transparent near-transparent TF, very fine slicing, front to back and back to front:
 //               float32 accumulation against the double reference
-//   spike       narrow TF spike x spacing: error and frame time, and the error of
-//               pre-integrated classification at the same sample positions (emulated in
-//               double on the host, eye rays only) for the pre-integration decision
+//   spike       narrow TF spike x spacing: error and frame time, post-classified and with
+//               quality.preintegrated (the slicer's kernels), lit and unlit; beside them
+//               the host emulation of pre-integration (double, eye rays only) that led to
+//               adding it, to show what its float tables lose against exact integration
 //   bricks      16x1x1 and other splits, with and without empty bricks: difference to
 //               the single-brick image
 //   close       perspective eye 1 .. 0.1 diagonals from the box and inside it x spacing
@@ -255,15 +256,23 @@ void sweep_spike(json& rows, int size) {
     Scene unlit = s;  // for the pre-integration comparison (eye rays only)
     unlit.light.ambient = 1.0;
     const Image ref_unlit = reference(unlit, volume, 0.005, 0.005);
+    Scene pre = s, pre_unlit = unlit;
+    pre.quality.preintegrated = pre_unlit.quality.preintegrated = true;
     for (double spacing : {2.0, 1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125}) {
       const Timed t = slice(s, volume, spacing, 256, false, 3);
+      const Timed tp = slice(pre, volume, spacing, 256, false, 3);
       json f = error_fields(t.image, ref);
       f["spike_width"] = width;
       f["shell_voxels"] = width * 16.0;
       f["slice_spacing"] = spacing;
       f["time_ms"] = t.ms;
       f["rel_rmse_unlit"] = relative_rms(slice(unlit, volume, spacing, 256).image, ref_unlit);
-      f["rel_rmse_unlit_preintegrated"] = relative_rms(preintegrated_eye_image(unlit, volume, spacing), ref_unlit);
+      f["rmse_preintegrated"] = image_difference(tp.image, ref).rms;
+      f["rel_rmse_preintegrated"] = relative_rms(tp.image, ref);
+      f["time_ms_preintegrated"] = tp.ms;
+      f["rel_rmse_unlit_preintegrated"] = relative_rms(slice(pre_unlit, volume, spacing, 256).image, ref_unlit);
+      f["rel_rmse_unlit_preintegrated_emulated"] =
+          relative_rms(preintegrated_eye_image(unlit, volume, spacing), ref_unlit);
       rows.push_back(row("spike", f));
     }
   }

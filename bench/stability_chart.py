@@ -105,21 +105,34 @@ def spike_panels(ax_sp, ax_t, rows):
         rs = sorted(rs, key=lambda r: r["slice_spacing"])
         shell = rs[0]["shell_voxels"]
         x = [r["slice_spacing"] for r in rs]
-        line, = ax_sp.loglog(x, [r["rel_rmse"] for r in rs], "o-", ms=3, label=f"shell {shell:g} vox: slicer, lit")
-        ax_sp.loglog(x, [r["rel_rmse_unlit"] for r in rs], "s--", ms=3, color=line.get_color(),
-                     label=f"shell {shell:g} vox: slicer, unlit")
-        ax_sp.loglog(x, [r["rel_rmse_unlit_preintegrated"] for r in rs], "^:", ms=4, color=line.get_color(),
-                     label=f"shell {shell:g} vox: pre-integrated, unlit")
-        ax_sp.axvline(shell, color=line.get_color(), ls=":", lw=0.8)
-        ax_t.loglog([r["time_ms"] for r in rs], [r["rel_rmse"] for r in rs], "o-", ms=3, label=f"shell {shell:g} vox")
+        line, = ax_sp.loglog(x, [r["rel_rmse"] for r in rs], "o-", ms=3, label=f"shell {shell:g} vox: post-classified, lit")
+        c = line.get_color()
+        ax_sp.loglog(x, [r["rel_rmse_unlit"] for r in rs], "s--", ms=3, color=c,
+                     label=f"shell {shell:g} vox: post-classified, unlit")
+        if "rel_rmse_preintegrated" in rs[0]:  # the slicer with quality.preintegrated
+            ax_sp.loglog(x, [r["rel_rmse_preintegrated"] for r in rs], "D-", ms=3, color=c, alpha=0.6,
+                         label=f"shell {shell:g} vox: pre-integrated, lit")
+            ax_sp.loglog(x, [r["rel_rmse_unlit_preintegrated"] for r in rs], "^:", ms=4, color=c,
+                         label=f"shell {shell:g} vox: pre-integrated, unlit")
+            ax_sp.loglog(x, [r["rel_rmse_unlit_preintegrated_emulated"] for r in rs], "x", ms=5, color=c,
+                         label=f"shell {shell:g} vox: host emulation, unlit")
+        else:  # results from before the slicer had it: the host emulation only
+            ax_sp.loglog(x, [r["rel_rmse_unlit_preintegrated"] for r in rs], "^:", ms=4, color=c,
+                         label=f"shell {shell:g} vox: pre-integrated (emulated), unlit")
+        ax_sp.axvline(shell, color=c, ls=":", lw=0.8)
+        ax_t.loglog([r["time_ms"] for r in rs], [r["rel_rmse"] for r in rs], "o-", ms=3, color=c,
+                    label=f"shell {shell:g} vox: post-classified")
+        if "time_ms_preintegrated" in rs[0]:
+            ax_t.loglog([r["time_ms_preintegrated"] for r in rs], [r["rel_rmse_preintegrated"] for r in rs], "D--",
+                        ms=3, color=c, label=f"shell {shell:g} vox: pre-integrated")
     ax_sp.set_xlabel("slice spacing (voxels)")
     ax_sp.set_ylabel("relative RMS error")
     ax_sp.set_title("narrow TF spike: aliasing")
-    ax_sp.legend(fontsize=5.5)
+    ax_sp.legend(fontsize=5)
     ax_t.set_xlabel("frame time (ms, median of 3)")
-    ax_t.set_ylabel("relative RMS error")
-    ax_t.set_title("spike: error against time (post-classified)")
-    ax_t.legend(fontsize=7)
+    ax_t.set_ylabel("relative RMS error (lit)")
+    ax_t.set_title("spike: error against time")
+    ax_t.legend(fontsize=6)
 
 
 def bricks_panel(ax, rows):

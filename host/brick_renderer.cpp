@@ -21,6 +21,10 @@ void PassStats::add(const PassStats& o) {
   light_work_items += o.light_work_items;
 }
 
+// Pre-integration's "no previous sample" in the previous-sample planes (any negative
+// value; TF coordinates are in [0, 1], see kernels/sampling.h).
+constexpr float kNoPrevious = -1.0f;
+
 static double events_ms(const std::vector<cl::Event>& events) {
   double ms = 0;
   for (const cl::Event& e : events) ms += event_span_ms(e, e);
@@ -76,12 +80,41 @@ BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick
   if (vector_width_ > 1) defines += " -DVW=" + std::to_string(vector_width_);
   half_buffers_ = options.half_buffers;
   const std::string storage = half_buffers_ ? " -DBUFFER_HALF=1" : "";
-  eye_kernel_ = device_.kernel(file, defines + storage, "eye_slice");
-  light_kernel_ = device_.kernel(file, defines + storage, "light_slice");
+  kernel_file_ = file;
+  kernel_defines_ = defines + storage;
+  build_kernels();
   multiply_kernel_ = device_.kernel("shadow.cl", storage, "multiply_rect");
   voxel_bytes_ = buffer_bytes(brick_, volume.type);
   // The voxels go to the device on first use (upload_voxels), once the frame has fixed
   // the ghost width and the memory cap has made room.
+}
+
+// The slice kernels of the mode in force (the device caches each build).
+void BrickRenderer::build_kernels() {
+  const std::string mode = preintegrated_ ? " -DPREINTEGRATED=1" : "";
+  eye_kernel_ = device_.kernel(kernel_file_, kernel_defines_ + mode, "eye_slice");
+  light_kernel_ = device_.kernel(kernel_file_, kernel_defines_ + mode, "light_slice");
+}
+
+void BrickRenderer::use_preintegration(bool on) {
+  if (on == preintegrated_) return;
+  preintegrated_ = on;
+  build_kernels();
+  if (on && !cumulative_uploaded_ && tf_size_ >= 2) upload_cumulative_table();
+  update_skipping();
+}
+
+static cl::Buffer upload_floats(cl::Context& ctx, const std::vector<float>& v) {
+  return cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4, const_cast<float*>(v.data()));
+}
+
+void BrickRenderer::upload_cumulative_table() {
+  const TransferTable c = make_cumulative_table(table_);
+  cum_sigma_ = upload_floats(device_.context(), c.sigma);
+  cum_r_ = upload_floats(device_.context(), c.r);
+  cum_g_ = upload_floats(device_.context(), c.g);
+  cum_b_ = upload_floats(device_.context(), c.b);
+  cumulative_uploaded_ = true;
 }
 
 void BrickRenderer::release_voxels() {
@@ -104,15 +137,14 @@ void BrickRenderer::upload_voxels() {
 }
 
 void BrickRenderer::set_transfer_table(const TransferTable& t) {
-  auto upload = [&](const std::vector<float>& v) {
-    return cl::Buffer(device_.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
-                      const_cast<float*>(v.data()));
-  };
-  tf_sigma_ = upload(t.sigma);
-  tf_r_ = upload(t.r);
-  tf_g_ = upload(t.g);
-  tf_b_ = upload(t.b);
+  tf_sigma_ = upload_floats(device_.context(), t.sigma);
+  tf_r_ = upload_floats(device_.context(), t.r);
+  tf_g_ = upload_floats(device_.context(), t.g);
+  tf_b_ = upload_floats(device_.context(), t.b);
   tf_size_ = int(t.sigma.size());
+  table_ = t;
+  cumulative_uploaded_ = false;
+  if (preintegrated_) upload_cumulative_table();
 }
 
 Box BrickRenderer::visible_part() const { return intersect_boxes(brick_.box, visible_); }
@@ -135,9 +167,18 @@ Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) {
 
 void BrickRenderer::set_transfer_function(const TransferFunction& tf, int table_size) {
   set_transfer_table(make_transfer_table(tf, table_size));
-  if (!options_.skip_empty) return;
   tf_ = tf;
   has_tf_ = true;
+  update_skipping();
+}
+
+void BrickRenderer::update_skipping() {
+  skipping_ = has_tf_ && options_.skip_empty && !preintegrated_;
+  if (!skipping_) {  // every sample of the brick is swept
+    visible_ = Box{glm::dvec3(-1e300), glm::dvec3(1e300)};
+    visible_cells_.clear();
+    return;
+  }
   if (cells_.x == 0) compute_cells();
   update_visible_region();
 }
@@ -202,8 +243,30 @@ void BrickRenderer::update_visible_region() {
       }
 }
 
+// The longest segment between neighbouring planes along the light ray and along the eye
+// rays through the image's corners, edge midpoints and centre (perspective rays vary; a
+// ray beyond these that reaches past the ghost layer falls back to a point sample).
+static double segment_reach(const FrameSetup& f) {
+  const FrameParams& P = f.params;
+  const glm::dvec3 n(P.slice_normal[0], P.slice_normal[1], P.slice_normal[2]);
+  const glm::dvec3 fwd(P.fwd[0], P.fwd[1], P.fwd[2]), right(P.right[0], P.right[1], P.right[2]),
+      up(P.up[0], P.up[1], P.up[2]);
+  double reach = std::abs(double(P.light_step));
+  for (double px : {-1.0, 0.0, 1.0})
+    for (double py : {-1.0, 0.0, 1.0}) {
+      const glm::dvec3 d = P.perspective ? glm::normalize(fwd + px * P.tan_x * right + py * P.tan_y * up) : fwd;
+      reach = std::max(reach, P.slice_spacing / std::max(std::abs(glm::dot(d, n)), 1e-3));
+    }
+  return reach;
+}
+
 void BrickRenderer::prepare(const FrameSetup& f) {
-  if (!(brick_.box == f.volume_box)) ensure_ghost(ghost_for_margin(volume_, f.light_margin));
+  use_preintegration(f.scene->quality.preintegrated);
+  if (brick_.box == f.volume_box) return;
+  // Pre-integration: a ray's first sample in the brick takes its previous plane's
+  // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out.
+  const double reach = preintegrated_ ? segment_reach(f) : 0.0;
+  ensure_ghost(ghost_for_margin(volume_, f.light_margin + reach));
 }
 
 void BrickRenderer::ensure_ghost(int ghost) {
@@ -212,10 +275,8 @@ void BrickRenderer::ensure_ghost(int ghost) {
   ghost_ = ghost;
   voxel_bytes_ = buffer_bytes(brick_, volume_.type);
   release_voxels();  // the pass that asked for the wider ghost uploads the new buffer
-  if (has_tf_) {  // the cells tile the buffer, which just grew
-    compute_cells();
-    update_visible_region();
-  }
+  cells_ = glm::ivec3(0);  // the cells tile the buffer, which just grew
+  update_skipping();
 }
 
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
@@ -292,7 +353,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   // the launch must cover, tighter than the visible region's polygon where the content
   // is sparse (the polygon bounds it too, below).
   std::vector<Rect> cell_eye, cell_light;
-  if (has_tf_ && k1 >= k0) {
+  if (skipping_ && k1 >= k0) {
     cell_eye.assign(size_t(k1 - k0 + 1), Rect{});
     cell_light = cell_eye;
     for (const Box& cell : visible_cells_) {
@@ -357,15 +418,20 @@ static uint64_t sum_counts(cl::CommandQueue& q, cl::Buffer& b, size_t n) {
   return s;
 }
 
-void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts) {
+void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts, cl::Buffer& light_prev) {
   light_kernel_.setArg(2, voxels_);
   light_kernel_.setArg(3, tf_sigma_);
   light_kernel_.setArg(4, light);
   light_kernel_.setArg(5, counts);
+  if (preintegrated_) {
+    light_kernel_.setArg(6, light_prev);
+    light_kernel_.setArg(7, cum_sigma_);
+  }
 }
 
 Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box* exclude,
                                 const Rect* region) {
+  use_preintegration(f.scene->quality.preintegrated);
   Plane map;
   // Only the texels the brick's visible part can attenuate: the rest stay 1.
   const Box part = visible_part();
@@ -380,7 +446,9 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     cl::Context& ctx = device_.context();
     cl::Buffer& light = light_.at_least(ctx, n, plane_bytes());
     cl::Buffer& counts = light_counts_.at_least(ctx, n);
+    cl::Buffer& light_prev = light_prev_.at_least(ctx, preintegrated_ ? n : 1, plane_bytes());
     fill_plane(light, 1.0f, n);
+    if (preintegrated_) fill_plane(light_prev, kNoPrevious, n);
     if (options_.count_samples) q.enqueueFillBuffer(counts, cl_int(0), 0, n * 4);
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) {
@@ -390,7 +458,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
         P.excl_hi[a] = float(exclude->hi[a]);
       }
     }
-    set_light_args(light, counts);
+    set_light_args(light, counts, light_prev);
     sweep(f, P, false, brick_.box, stats);
     read_plane(light, n, map.values.data());
     if (options_.count_samples) stats.light_samples += sum_counts(q, counts, n);
@@ -403,6 +471,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
 
 Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& incoming,
                                PassStats& stats) {
+  use_preintegration(f.scene->quality.preintegrated);
   Framelet out;
   out.rect = framelet_rect(f);
   const Rect lrect = light_buffer_rect(brick_, f);
@@ -421,8 +490,14 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     cl::Buffer& eye_counts = eye_counts_.at_least(ctx, n);
     cl::Buffer* eye[4] = {&eye_r_.at_least(ctx, n, pb), &eye_g_.at_least(ctx, n, pb),
                           &eye_b_.at_least(ctx, n, pb), &eye_a_.at_least(ctx, n, pb)};
+    cl::Buffer& light_prev = light_prev_.at_least(ctx, preintegrated_ ? nl : 1, pb);
+    cl::Buffer& eye_prev = eye_prev_.at_least(ctx, preintegrated_ ? n : 1, pb);
     fill_plane(light, 1.0f, nl);
     for (cl::Buffer* b : eye) fill_plane(*b, 0.0f, n);
+    if (preintegrated_) {
+      fill_plane(light_prev, kNoPrevious, nl);
+      fill_plane(eye_prev, kNoPrevious, n);
+    }
     if (options_.count_samples) {
       q.enqueueFillBuffer(light_counts, cl_int(0), 0, nl * 4);
       q.enqueueFillBuffer(eye_counts, cl_int(0), 0, n * 4);
@@ -467,7 +542,14 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     eye_kernel_.setArg(7, light);
     for (int c = 0; c < 4; ++c) eye_kernel_.setArg(8 + c, *eye[c]);
     eye_kernel_.setArg(12, eye_counts);
-    set_light_args(light, light_counts);
+    if (preintegrated_) {
+      eye_kernel_.setArg(13, eye_prev);
+      eye_kernel_.setArg(14, cum_sigma_);
+      eye_kernel_.setArg(15, cum_r_);
+      eye_kernel_.setArg(16, cum_g_);
+      eye_kernel_.setArg(17, cum_b_);
+    }
+    set_light_args(light, light_counts, light_prev);
     sweep(f, P, true, region, stats);
     read_plane(*eye[0], n, out.r.data());
     read_plane(*eye[1], n, out.g.data());

@@ -6,6 +6,15 @@
 // The two passes of the paper's §4 for one brick:
 //   shadow_map(): pass 1, the brick's own transparency map, swept from full transmittance;
 //   render():     pass 2, the framelet, starting from the product of the received maps.
+//
+// With the scene's quality.preintegrated the passes run the kernels built with
+// -DPREINTEGRATED=1 (pre-integrated classification of the segment between neighbouring
+// planes; kernels/sampling.h): each buffer gets one more plane, the previous sample's TF
+// coordinate per pixel (texel), reset to "none" at the start of every pass, so a ray's
+// first sample in a brick is classified as a point (README, "narrow opacity spike").
+// Cell-wise empty-space skipping is then off: a pixel it leaves out for some slices
+// would keep a stale previous sample (whole bricks the TF hides are still skipped: every
+// segment inside them stays within a hidden value range).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -50,6 +59,7 @@ struct BrickRendererOptions {
   // want); 0 = auto: the device's tuning, without an entry 16 on CPU devices, else 1.
   int vector_width = 0;
   // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0).
+  // Not with pre-integrated classification (see above).
   bool skip_empty = true;
   // Eye and light buffers stored as IEEE half instead of float (kernels/buffer_storage.h):
   // half the buffer memory and traffic, at the error bench/README.md measures.
@@ -104,7 +114,12 @@ class BrickRenderer {
 
  private:
   FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
-  void set_light_args(cl::Buffer& light, cl::Buffer& counts);
+  void set_light_args(cl::Buffer& light, cl::Buffer& counts, cl::Buffer& light_prev);
+  // Switches the kernels, the running-integral tables and the skipping to the frame's
+  // quality.preintegrated (no work when it does not change).
+  void use_preintegration(bool on);
+  void build_kernels();
+  void upload_cumulative_table();
   // Queues the slices: the eye kernel on this brick's box (eye_pass), the light kernel
   // on `light_region`.
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
@@ -120,11 +135,13 @@ class BrickRenderer {
   // Empty-space skipping (set_transfer_function).
   void compute_cells();
   void update_visible_region();
+  void update_skipping();  // skipping_ and the visible region for the current mode
   static constexpr int kCell = 8;
   glm::ivec3 cells_{0};
   std::vector<float> cell_min_, cell_max_;
   TransferFunction tf_;
-  bool has_tf_ = false;
+  bool has_tf_ = false;    // set_transfer_function was called
+  bool skipping_ = false;  // cell-wise skipping in force (has_tf_, skip_empty, not pre-integrated)
   Box visible_{glm::dvec3(-1e300), glm::dvec3(1e300)};
   std::vector<Box> visible_cells_;  // world boxes of the cells the TF does not hide
   bool resident_ = false;
@@ -133,6 +150,13 @@ class BrickRenderer {
   cl::Buffer voxels_;
   cl::Buffer tf_sigma_, tf_r_, tf_g_, tf_b_;
   int tf_size_ = 0;
+  // Pre-integrated classification: the mode in force, the host copy of the table its
+  // running integrals come from, and their device copies (sigma, then sigma-weighted r, g, b).
+  bool preintegrated_ = false;
+  TransferTable table_;
+  cl::Buffer cum_sigma_, cum_r_, cum_g_, cum_b_;
+  bool cumulative_uploaded_ = false;
+  std::string kernel_file_, kernel_defines_;
   // A device buffer that grows on demand (contents not kept); capacity in bytes.
   struct Scratch {
     cl::Buffer buffer;
@@ -144,6 +168,7 @@ class BrickRenderer {
   void fill_plane(cl::Buffer& b, float value, size_t n);
   void read_plane(cl::Buffer& b, size_t n, float* out);
   Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_, params_;
+  Scratch eye_prev_, light_prev_;  // pre-integration: previous sample's TF coordinate
   int vector_width_ = 1;
 };
 

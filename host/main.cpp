@@ -55,9 +55,11 @@ const char* const kUsage =
     "                                 picks auto spacing and light resolution from a pilot\n"
     "    --early-termination on|off   overrides quality.early_termination\n"
     "    --tf-table-size N            overrides quality.tf_table_size\n"
+    "    --preintegrated on|off       overrides quality.preintegrated\n"
     "    --size WxH                   overrides image.width and image.height\n"
     "    --reference-step H           reference integrator step along eye and light rays\n"
-    "    --local-size X,Y             work-group size of the slice kernels, in pixels\n"
+    "    --local-size X,Y             work-group size of the slice kernels, in pixels (default:\n"
+    "                                 the device's tuning file, else 16,8; see dtvr-micro tune)\n"
     "    --vector-width N             pixels per work-item: 4, 8, 16 (explicit vectors) or 1\n"
     "                                 (scalar); default 16 on CPU devices, 1 elsewhere\n"
     "    --skip-empty on|off          empty-space skipping by 8^3 cells (default on; exact)\n"
@@ -79,7 +81,7 @@ const char* const kUsage =
 std::map<std::string, std::string> parse_options(int argc, char** argv, int first) {
   static const std::vector<std::string> known = {
       "--scene", "--out", "--method", "--device", "--bricks", "--slice-spacing",
-      "--light-resolution", "--error-target", "--early-termination", "--tf-table-size", "--size",
+      "--light-resolution", "--error-target", "--early-termination", "--tf-table-size", "--preintegrated", "--size",
       "--reference-step", "--light-volume-resolution", "--local-size", "--vector-width", "--skip-empty", "--buffer-precision", "--stats", "--compositing", "--wire", "--display-rank",
       "--device-memory-mb", "--calibrate", "--frames", "--json"};
   std::map<std::string, std::string> out;
@@ -128,6 +130,11 @@ void apply_overrides(dtvr::Scene& scene, std::map<std::string, std::string>& o) 
   }
   if (o.count("--tf-table-size"))
     scene.quality.tf_table_size = parse_int("--tf-table-size", o["--tf-table-size"], 2, 65536);
+  if (o.count("--preintegrated")) {
+    const std::string& v = o["--preintegrated"];
+    if (v != "on" && v != "off") throw Error("--preintegrated: expected on or off");
+    scene.quality.preintegrated = v == "on";
+  }
   if (o.count("--size")) {
     auto wh = parse_int_list("--size", o["--size"], 2, 'x', 1, 16384);
     scene.image.width = wh[0];

@@ -343,7 +343,7 @@ Quality read_quality(const json& j) {
   const std::string path = "quality";
   check_object(j, path,
                {"slice_spacing", "light_resolution", "early_termination", "tf_table_size",
-                "light_midpoint", "error_target"});
+                "light_midpoint", "error_target", "preintegrated"});
   Quality q;
   if (const json* v = find(j, "slice_spacing")) {
     const bool is_auto = v->is_string() && v->get<std::string>() == "auto";
@@ -366,6 +366,8 @@ Quality read_quality(const json& j) {
     q.tf_table_size = read_int(*v, child(path, "tf_table_size"), 2, 65536);
   if (const json* v = find(j, "light_midpoint"))
     q.light_midpoint = read_bool(*v, child(path, "light_midpoint"));
+  if (const json* v = find(j, "preintegrated"))
+    q.preintegrated = read_bool(*v, child(path, "preintegrated"));
   return q;
 }
 

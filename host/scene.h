@@ -58,6 +58,10 @@ struct Quality {
   // Light each sample through half of its own slab (midpoint rule) rather than with the
   // light of the previous slice: removes the one-slice lag of SPEC §2 at first order.
   bool light_midpoint = true;
+  // Pre-integrated classification in the slicer: each sample classifies the ray segment
+  // from the previous plane's sample through running integrals of the TF, so thin TF
+  // features between samples are not stepped over (README, "narrow opacity spike").
+  bool preintegrated = false;
 };
 
 struct Distribution {

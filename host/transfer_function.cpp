@@ -55,4 +55,31 @@ TransferTable make_transfer_table(const TransferFunction& tf, int n) {
   return t;
 }
 
+TransferTable make_cumulative_table(const TransferTable& t) {
+  const size_t n = t.sigma.size();
+  const double h = n > 1 ? 1.0 / double(n - 1) : 0.0;
+  TransferTable c;
+  c.sigma.assign(n, 0.0f);
+  c.r = c.g = c.b = c.sigma;
+  // Sums in double: float running sums would lose the small steps after a large total.
+  double s = 0, sr = 0, sg = 0, sb = 0;
+  // Exact integral over one cell of the product of two linear functions p and q:
+  // h * (2 p0 q0 + p0 q1 + p1 q0 + 2 p1 q1) / 6.
+  auto product = [h](double p0, double p1, double q0, double q1) {
+    return h * (2 * p0 * q0 + p0 * q1 + p1 * q0 + 2 * p1 * q1) / 6.0;
+  };
+  for (size_t i = 1; i < n; ++i) {
+    const double s0 = t.sigma[i - 1], s1 = t.sigma[i];
+    s += h * (s0 + s1) / 2;
+    sr += product(s0, s1, t.r[i - 1], t.r[i]);
+    sg += product(s0, s1, t.g[i - 1], t.g[i]);
+    sb += product(s0, s1, t.b[i - 1], t.b[i]);
+    c.sigma[i] = float(s);
+    c.r[i] = float(sr);
+    c.g[i] = float(sg);
+    c.b[i] = float(sb);
+  }
+  return c;
+}
+
 }  // namespace dtvr

@@ -33,4 +33,13 @@ struct TransferTable {
 };
 TransferTable make_transfer_table(const TransferFunction& tf, int n);
 
+// Pre-integrated classification (quality.preintegrated): running integrals over x of the
+// table as the kernels interpolate it (piecewise linear between entries), at the same n
+// entries: sigma[i] = integral_0^x_i sigma(x) dx, r[i] = integral_0^x_i sigma(x) r(x) dx
+// (likewise g, b). A segment whose scalar runs linearly from xf to xb over length L has
+// optical depth L * (sigma(xb) - sigma(xf)) / (xb - xf) and sigma-weighted mean colour
+// (r(xb) - r(xf)) / (sigma(xb) - sigma(xf)), whatever L is; integrating the interpolated
+// table exactly (not the TF) keeps the xb -> xf limit equal to the plain table lookup.
+TransferTable make_cumulative_table(const TransferTable& table);
+
 }  // namespace dtvr

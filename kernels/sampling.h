@@ -4,9 +4,13 @@
  * across work-items, but not float3/float4 arithmetic inside one (../shared/POCL.md).
  *
  * Expects: VOXEL_T (uchar, ushort or float), the type of the brick buffer.
+ * PREINTEGRATED (0/1) adds the pre-integrated classification helpers.
  */
 #ifndef DTVR_SAMPLING_H
 #define DTVR_SAMPLING_H
+#ifndef PREINTEGRATED
+#define PREINTEGRATED 0
+#endif
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
 
@@ -78,18 +82,125 @@ inline float sample_volume(const FrameParams* P, __global const VOXEL_T* vol, fl
   return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
 }
 
-/* TF coordinate (SPEC §1) to a fractional table position. */
-inline void tf_position(const FrameParams* P, float value, int* i, float* w) {
-  const float x = clamp((value - P->value_lo) * P->value_scale, 0.0f, 1.0f);
+/* Raw value to the TF coordinate x in [0, 1] (SPEC §1). */
+inline float tf_coordinate(const FrameParams* P, float value) {
+  return clamp((value - P->value_lo) * P->value_scale, 0.0f, 1.0f);
+}
+
+/* TF coordinate to a fractional table position. */
+inline void tf_cell(const FrameParams* P, float x, int* i, float* w) {
   const float t = x * (float)(P->tf_size - 1);
   const int it = min((int)t, P->tf_size - 2);
   *i = it;
   *w = t - (float)it;
 }
 
+/* Raw value (SPEC §1) to a fractional table position. */
+inline void tf_position(const FrameParams* P, float value, int* i, float* w) {
+  tf_cell(P, tf_coordinate(P, value), i, w);
+}
+
 inline float tf_lookup(__global const float* table, int i, float w) {
   return mix(table[i], table[i + 1], w);
 }
+
+#if PREINTEGRATED
+/* Pre-integrated classification (quality.preintegrated): a sample classifies the ray
+ * segment from the previous sample on the same ray (the previous slice plane) to itself,
+ * assuming the scalar runs linearly between the two, through the running integrals of
+ * the table (host/transfer_function.h make_cumulative_table), exact for any segment
+ * length. The previous sample's TF coordinate is kept per pixel (texel) in a buffer
+ * plane; a negative value there (the host fills -1 per framelet and light buffer) marks
+ * a ray's first sample in this brick. Its previous sample belongs to the brick before
+ * (or lies outside the volume, or behind the eye): previous_sample() takes it from the
+ * ghost voxels where the brick buffer holds it, so a split classifies every segment as
+ * the single brick does; where it cannot the sample is classified as a point.
+ *
+ * Where a ray enters the volume (its previous plane lies outside the box or behind the
+ * eye) or leaves it (its next plane lies outside), a point sample stands for half a
+ * segment on that side, as with post-classification: a segment reaching back to the
+ * previous plane would put the medium up to a segment before the box face (on average
+ * half a segment early) and the last segment would end up to a segment before the exit,
+ * a bias of the same sign on every ray (measured: twice the post-classified error on a
+ * smooth TF); the half on each side makes that error zero-mean again. */
+#define PREV_OUTSIDE (-1.0f)     /* the previous plane lies outside the volume / behind the eye */
+#define PREV_UNREACHABLE (-2.0f) /* in the volume, but beyond this brick's ghost voxels */
+
+/* Whether the segment xf..xb is classified by the plain table at its middle value: when
+ * there is no previous sample (then at xb), and when both ends lie within one table cell,
+ * where the table is linear and its middle value is the segment's exact mean (and the
+ * difference of running integrals would only add float cancellation). */
+inline int segment_is_point(const FrameParams* P, float xf, float xb) {
+  return xf < 0.0f || fabs(xb - xf) * (float)(P->tf_size - 1) < 1.0f;
+}
+
+inline float point_of_segment(float xf, float xb) { return xf < 0.0f ? xb : 0.5f * (xf + xb); }
+
+/* Whether continuous voxel coordinate u of one axis lies in the volume box, and whether
+ * a trilinear sample there reads only voxels the brick buffer holds. */
+inline int axis_in_volume(float u, int n) { return u >= -0.5f && u <= (float)n - 0.5f; }
+inline int axis_in_buffer(float u, int n, int origin, int dims) {
+  const int i = (int)floor(u);
+  return clamp(i, 0, n - 1) >= origin && clamp(i + 1, 0, n - 1) <= origin + dims - 1;
+}
+
+inline int in_volume(const FrameParams* P, float x, float y, float z) {
+  return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &&
+         axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &&
+         axis_in_volume(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2]);
+}
+
+/* The TF coordinate at the previous plane's point (x, y, z) of a ray, when the brick
+ * buffer can sample it there; else PREV_OUTSIDE or PREV_UNREACHABLE. */
+inline float previous_sample(const FrameParams* P, __global const VOXEL_T* vol, float x, float y,
+                             float z) {
+  if (!in_volume(P, x, y, z)) return PREV_OUTSIDE;
+  const int ok =
+      axis_in_buffer(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0], P->buf_origin[0], P->buf_dims[0]) &&
+      axis_in_buffer(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1], P->buf_origin[1], P->buf_dims[1]) &&
+      axis_in_buffer(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2], P->buf_origin[2], P->buf_dims[2]);
+  return ok ? tf_coordinate(P, sample_volume(P, vol, x, y, z)) : PREV_UNREACHABLE;
+}
+
+/* The sample's share of the segment behind it: half where the ray enters the volume
+ * between the planes (see above), else all of it. */
+inline float entry_share(float xf) { return xf == PREV_OUTSIDE ? 0.5f : 1.0f; }
+
+inline float cumulative_at(const FrameParams* P, __global const float* integral, float x) {
+  int i;
+  float w;
+  tf_cell(P, x, &i, &w);
+  return tf_lookup(integral, i, w);
+}
+
+/* Mean extinction over the segment: optical depth / length. */
+inline float segment_sigma(const FrameParams* P, __global const float* tf_sigma,
+                           __global const float* cum_sigma, float xf, float xb) {
+  if (segment_is_point(P, xf, xb)) {
+    int i;
+    float w;
+    tf_cell(P, point_of_segment(xf, xb), &i, &w);
+    return tf_lookup(tf_sigma, i, w);
+  }
+  return fmax((cumulative_at(P, cum_sigma, xb) - cumulative_at(P, cum_sigma, xf)) / (xb - xf), 0.0f);
+}
+
+/* Sigma-weighted mean of one colour channel over the segment (colour weighted by the
+ * extinction, not also by the attenuation inside the segment: see README). */
+inline float segment_colour(const FrameParams* P, __global const float* tf_c,
+                            __global const float* cum_sigma, __global const float* cum_c,
+                            float xf, float xb) {
+  if (segment_is_point(P, xf, xb)) {
+    int i;
+    float w;
+    tf_cell(P, point_of_segment(xf, xb), &i, &w);
+    return tf_lookup(tf_c, i, w);
+  }
+  const float ds = cumulative_at(P, cum_sigma, xb) - cumulative_at(P, cum_sigma, xf);
+  if (ds == 0.0f) return 0.0f; /* no extinction: the colour has no weight */
+  return fmax((cumulative_at(P, cum_c, xb) - cumulative_at(P, cum_c, xf)) / ds, 0.0f);
+}
+#endif
 
 /* Bilinear transmittance from the light buffer at world point (x, y, z). Texel indices are
  * clamped to this brick's light rectangle, which covers every texel its samples touch. */

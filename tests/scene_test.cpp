@@ -32,7 +32,8 @@ json full_scene() {
     "light": { "direction": [0, 3, 4], "color": [0.5, 1, 2], "ambient": 0.25 },
     "image": { "width": 320, "height": 200, "background": [0.1, 0.2, 0.3, 0.5] },
     "quality": { "slice_spacing": 0.25, "light_resolution": 256,
-                 "early_termination": false, "tf_table_size": 1024, "light_midpoint": false },
+                 "early_termination": false, "tf_table_size": 1024, "light_midpoint": false,
+                 "preintegrated": true },
     "distribution": { "bricks": [2, 3, 1] }
   })");
 }
@@ -126,6 +127,7 @@ TEST_CASE("parse_scene reads every key of a full scene", "[scene]") {
   CHECK_FALSE(s.quality.early_termination);
   CHECK(s.quality.tf_table_size == 1024);
   CHECK_FALSE(s.quality.light_midpoint);
+  CHECK(s.quality.preintegrated);
   CHECK(s.distribution.bricks == glm::ivec3(2, 3, 1));
 }
 
@@ -150,6 +152,7 @@ TEST_CASE("parse_scene applies defaults for optional keys", "[scene]") {
   CHECK(s.quality.early_termination);
   CHECK(s.quality.tf_table_size == 4096);
   CHECK(s.quality.light_midpoint);
+  CHECK_FALSE(s.quality.preintegrated);
   CHECK(s.quality.error_target == 0.0);
   CHECK_FALSE(s.quality.light_resolution_given);
   CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
@@ -257,6 +260,7 @@ TEST_CASE("parse_scene rejects bad input naming the key", "[scene]") {
       {[](json& j) { j["quality"]["early_termination"] = 1; }, "quality.early_termination:"},
       {[](json& j) { j["quality"]["tf_table_size"] = "4096"; }, "quality.tf_table_size:"},
       {[](json& j) { j["quality"]["light_midpoint"] = 1; }, "quality.light_midpoint:"},
+      {[](json& j) { j["quality"]["preintegrated"] = "on"; }, "quality.preintegrated:"},
       {[](json& j) { j["quality"]["error_target"] = 0; }, "quality.error_target:"},
       {[](json& j) { j["quality"]["error_target"] = 1.5; }, "quality.error_target:"},
       {[](json& j) { j["quality"]["error_target"] = "1e-3"; }, "quality.error_target:"},
