@@ -46,28 +46,11 @@ SliceFixture::SliceFixture(ClDevice& device, const SliceCaseSpec& spec)
   frame_ = make_frame_setup(scene_, volume_);
   const Brick brick = make_bricks(volume_, glm::ivec3(1))[0];
   box_ = brick.box;
-  // The fields BrickRenderer::brick_params fills for a brick that is the whole volume.
+  // The parameters BrickRenderer uses for a brick that is the whole volume.
   const Rect fr = screen_rect(scene_.camera, frame_.camera, spec.image, spec.image, box_corners(box_));
   const Rect lr = light_rect(frame_.light, box_corners(box_));
-  FrameParams& P = params_;
-  P = frame_.params;
-  P.frame_x0 = fr.x0;
-  P.frame_y0 = fr.y0;
-  P.frame_w = fr.w;
-  P.frame_h = fr.h;
-  P.lrect_x0 = lr.x0;
-  P.lrect_y0 = lr.y0;
-  P.lrect_w = lr.w;
-  P.lrect_h = lr.h;
-  for (int a = 0; a < 3; ++a) {
-    P.brick_lo[a] = P.light_lo[a] = float(box_.lo[a]);
-    P.brick_hi[a] = P.light_hi[a] = float(box_.hi[a]);
-    P.hi_inclusive[a] = brick.hi_inclusive[a];
-    P.buf_origin[a] = brick.buf_origin[a];
-    P.buf_dims[a] = brick.buf_dims[a];
-  }
   table_ = make_transfer_table(scene_.transfer_function, scene_.quality.tf_table_size);
-  P.tf_size = int(table_.sigma.size());
+  params_ = brick_frame_params(frame_, brick, fr, lr, int(table_.sigma.size()));
 
   voxels_ = brick_voxels(volume_, brick);
   voxels_.resize(voxels_.size() + kPadding, 0);
@@ -75,7 +58,7 @@ SliceFixture::SliceFixture(ClDevice& device, const SliceCaseSpec& spec)
   auto upload = [&](const void* data, size_t bytes) {
     return cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data));
   };
-  d_params_ = upload(&P, sizeof(P));
+  d_params_ = upload(&params_, sizeof(params_));
   d_voxels_ = upload(voxels_.data(), voxels_.size());
   d_sigma_ = upload(table_.sigma.data(), table_.sigma.size() * 4);
   d_r_ = upload(table_.r.data(), table_.r.size() * 4);

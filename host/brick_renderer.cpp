@@ -280,27 +280,8 @@ void BrickRenderer::ensure_ghost(int ghost) {
 }
 
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
-  FrameParams P = f.params;
-  P.frame_x0 = fr.x0;
-  P.frame_y0 = fr.y0;
-  P.frame_w = fr.w;
-  P.frame_h = fr.h;
-  P.lrect_x0 = lr.x0;
-  P.lrect_y0 = lr.y0;
-  P.lrect_w = lr.w;
-  P.lrect_h = lr.h;
-  for (int a = 0; a < 3; ++a) {
-    P.brick_lo[a] = float(brick_.box.lo[a]);
-    P.brick_hi[a] = float(brick_.box.hi[a]);
-    P.hi_inclusive[a] = brick_.hi_inclusive[a];
-    P.buf_origin[a] = brick_.buf_origin[a];
-    P.buf_dims[a] = brick_.buf_dims[a];
-    P.light_lo[a] = P.brick_lo[a];
-    P.light_hi[a] = P.brick_hi[a];
-  }
   if (tf_size_ < 2) throw Error("internal: transfer table not set");
-  P.tf_size = tf_size_;
-  return P;
+  return brick_frame_params(f, brick_, fr, lr, tf_size_);
 }
 
 // Launch range for `r` inside a buffer whose origin is (ox, oy), rounded up to the

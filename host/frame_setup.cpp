@@ -70,4 +70,26 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   return f;
 }
 
+FrameParams brick_frame_params(const FrameSetup& f, const Brick& b, const Rect& fr, const Rect& lr,
+                               int tf_size) {
+  FrameParams P = f.params;
+  P.frame_x0 = fr.x0;
+  P.frame_y0 = fr.y0;
+  P.frame_w = fr.w;
+  P.frame_h = fr.h;
+  P.lrect_x0 = lr.x0;
+  P.lrect_y0 = lr.y0;
+  P.lrect_w = lr.w;
+  P.lrect_h = lr.h;
+  for (int a = 0; a < 3; ++a) {
+    P.brick_lo[a] = P.light_lo[a] = float(b.box.lo[a]);
+    P.brick_hi[a] = P.light_hi[a] = float(b.box.hi[a]);
+    P.hi_inclusive[a] = b.hi_inclusive[a];
+    P.buf_origin[a] = b.buf_origin[a];
+    P.buf_dims[a] = b.buf_dims[a];
+  }
+  P.tf_size = tf_size;
+  return P;
+}
+
 }  // namespace dtvr

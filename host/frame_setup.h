@@ -1,6 +1,7 @@
 // What every brick of one frame shares: the camera, the global slice planes, the light
 // grid, and the FrameParams fields that do not depend on the brick (kernels/dtvr_shared.h).
 #pragma once
+#include "brick.h"
 #include "camera.h"
 #include "kernels/dtvr_shared.h"
 #include "scene.h"
@@ -24,5 +25,11 @@ struct FrameSetup {
 
 // The scene must be resolved (resolve_scene) against the volume.
 FrameSetup make_frame_setup(const Scene& scene, const Volume& volume);
+
+// The frame's parameters for one brick: its framelet (`frame_rect`) and light buffer
+// (`light_rect`) rectangles, its box as the sample owner and the light sweep's region,
+// its voxel buffer, and the TF table size.
+FrameParams brick_frame_params(const FrameSetup& frame, const Brick& brick, const Rect& frame_rect,
+                               const Rect& light_rect, int tf_size);
 
 }  // namespace dtvr

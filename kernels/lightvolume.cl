@@ -123,26 +123,8 @@ __kernel void cast_rays(FrameParams P, float step, float w0, float dw, int nw,
   const int x = get_global_id(0), y = get_global_id(1);
   if (x >= P.image_w || y >= P.image_h) return;
   const int pixel = y * P.image_w + x;
-  const float px = 2.0f * ((float)x + 0.5f) / (float)P.image_w - 1.0f;
-  const float py = 1.0f - 2.0f * ((float)y + 0.5f) / (float)P.image_h;
-
-  /* The eye ray of SPEC §3 (unit direction, so t is world distance). */
-  float ox = P.eye[0], oy = P.eye[1], oz = P.eye[2];
-  float dx = P.fwd[0], dy = P.fwd[1], dz = P.fwd[2];
-  const float sx = px * P.tan_x, sy = py * P.tan_y;
-  if (P.perspective) {
-    dx += sx * P.right[0] + sy * P.up[0];
-    dy += sx * P.right[1] + sy * P.up[1];
-    dz += sx * P.right[2] + sy * P.up[2];
-    const float inv = rsqrt(dx * dx + dy * dy + dz * dz);
-    dx *= inv;
-    dy *= inv;
-    dz *= inv;
-  } else {
-    ox += sx * P.right[0] + sy * P.up[0];
-    oy += sx * P.right[1] + sy * P.up[1];
-    oz += sx * P.right[2] + sy * P.up[2];
-  }
+  float ox, oy, oz, dx, dy, dz; /* the eye ray of SPEC §3 (unit direction: t is world distance) */
+  eye_ray(&P, x, y, &ox, &oy, &oz, &dx, &dy, &dz);
 
   float t0, t1;
   lv_clip_to_box(&P, ox, oy, oz, dx, dy, dz, &t0, &t1);

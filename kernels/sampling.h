@@ -14,6 +14,31 @@
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
 
+/* The eye ray of SPEC §3 through the centre of image pixel (x, y). Perspective: origin
+ * `eye`, unit direction normalize(fwd + px tan_x right + py tan_y up); orthographic:
+ * origin shifted on the view plane, direction fwd. */
+inline void eye_ray(const FrameParams* P, int x, int y, float* ox, float* oy, float* oz, float* dx,
+                    float* dy, float* dz) {
+  const float px = 2.0f * ((float)x + 0.5f) / (float)P->image_w - 1.0f;
+  const float py = 1.0f - 2.0f * ((float)y + 0.5f) / (float)P->image_h;
+  const float sx = px * P->tan_x, sy = py * P->tan_y;
+  *ox = P->eye[0], *oy = P->eye[1], *oz = P->eye[2];
+  *dx = P->fwd[0], *dy = P->fwd[1], *dz = P->fwd[2];
+  if (P->perspective) {
+    *dx += sx * P->right[0] + sy * P->up[0];
+    *dy += sx * P->right[1] + sy * P->up[1];
+    *dz += sx * P->right[2] + sy * P->up[2];
+    const float inv = rsqrt(*dx * *dx + *dy * *dy + *dz * *dz);
+    *dx *= inv;
+    *dy *= inv;
+    *dz *= inv;
+  } else {
+    *ox += sx * P->right[0] + sy * P->up[0];
+    *oy += sx * P->right[1] + sy * P->up[1];
+    *oz += sx * P->right[2] + sy * P->up[2];
+  }
+}
+
 /* Does world point (x, y, z) belong to this brick? Faces on the volume's max side are
  * inside; a face shared with a neighbour belongs to the brick above it. */
 inline int brick_owns(const FrameParams* P, float x, float y, float z) {

@@ -43,26 +43,8 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
                         ) {
   const int lx = get_global_id(0), ly = get_global_id(1);
   if (lx >= P.frame_w || ly >= P.frame_h) return;
-  const float px = 2.0f * ((float)(lx + P.frame_x0) + 0.5f) / (float)P.image_w - 1.0f;
-  const float py = 1.0f - 2.0f * ((float)(ly + P.frame_y0) + 0.5f) / (float)P.image_h;
-
-  /* The eye ray of SPEC §3. */
-  float ox = P.eye[0], oy = P.eye[1], oz = P.eye[2];
-  float dx = P.fwd[0], dy = P.fwd[1], dz = P.fwd[2];
-  const float sx = px * P.tan_x, sy = py * P.tan_y;
-  if (P.perspective) {
-    dx += sx * P.right[0] + sy * P.up[0];
-    dy += sx * P.right[1] + sy * P.up[1];
-    dz += sx * P.right[2] + sy * P.up[2];
-    const float inv = rsqrt(dx * dx + dy * dy + dz * dz);
-    dx *= inv;
-    dy *= inv;
-    dz *= inv;
-  } else {
-    ox += sx * P.right[0] + sy * P.up[0];
-    oy += sx * P.right[1] + sy * P.up[1];
-    oz += sx * P.right[2] + sy * P.up[2];
-  }
+  float ox, oy, oz, dx, dy, dz; /* the eye ray of SPEC §3 */
+  eye_ray(&P, lx + P.frame_x0, ly + P.frame_y0, &ox, &oy, &oz, &dx, &dy, &dz);
 
   /* Where the ray meets this slice's plane. */
   const float dn = dx * P.slice_normal[0] + dy * P.slice_normal[1] + dz * P.slice_normal[2];
