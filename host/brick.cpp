@@ -62,10 +62,11 @@ Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
   return b;
 }
 
-bool brick_visible(const Brick& b, const Volume& volume, const TransferFunction& tf) {
+bool brick_visible(const Brick& b, const Volume& volume, const TransferFunction& tf, int table_size) {
   // NaN voxels compare false both ways: keep such a brick.
   if (!(b.value_min <= b.value_max)) return true;
-  return tf.max_opacity(volume.to_tf_coordinate(b.value_min), volume.to_tf_coordinate(b.value_max)) > 0.0;
+  return tf.max_table_opacity(volume.to_tf_coordinate(b.value_min), volume.to_tf_coordinate(b.value_max),
+                              table_size) > 0.0;
 }
 
 int ghost_for_margin(const Volume& volume, double margin) {

@@ -25,7 +25,7 @@ struct Brick {
 
 // Whether any sample of the brick can have a non-zero opacity under `tf`.
 struct TransferFunction;
-bool brick_visible(const Brick& brick, const Volume& volume, const TransferFunction& tf);
+bool brick_visible(const Brick& brick, const Volume& volume, const TransferFunction& tf, int table_size);
 
 // Splits `dims` into counts.x * counts.y * counts.z bricks, sizes differing by at most one
 // voxel along each axis. Throws dtvr::Error when a count exceeds the voxels on its axis.

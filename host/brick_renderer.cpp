@@ -173,7 +173,7 @@ void BrickRenderer::set_transfer_function(const TransferFunction& tf, int table_
 }
 
 void BrickRenderer::update_skipping() {
-  skipping_ = has_tf_ && options_.skip_empty && !preintegrated_;
+  skipping_ = has_tf_ && options_.skip_empty;
   if (!skipping_) {  // every sample of the brick is swept
     visible_ = Box{glm::dvec3(-1e300), glm::dvec3(1e300)};
     visible_cells_.clear();
@@ -226,16 +226,16 @@ void BrickRenderer::update_visible_region() {
       for (int cx = 0; cx < cells_.x; ++cx) {
         const size_t id = (size_t(cz) * cells_.y + cy) * cells_.x + cx;
         const bool nan = !(cell_min_[id] <= cell_max_[id]);
-        if (!nan && tf_.max_opacity(volume_.to_tf_coordinate(cell_min_[id]),
-                                    volume_.to_tf_coordinate(cell_max_[id])) <= 0.0)
+        if (!nan && tf_.max_table_opacity(volume_.to_tf_coordinate(cell_min_[id]),
+                                          volume_.to_tf_coordinate(cell_max_[id]), tf_size_) <= 0.0)
           continue;
         const glm::ivec3 c(cx, cy, cz);
         Box cell;
         for (int a = 0; a < 3; ++a) {
           const double lo = c[a] == 0 ? -1e300 : brick_.buf_origin[a] + c[a] * kCell - 1.0;
           const double hi = c[a] == cells_[a] - 1 ? 1e300 : brick_.buf_origin[a] + c[a] * kCell + kCell - 1.0;
-          cell.lo[a] = to_world(a, lo);
-          cell.hi[a] = to_world(a, hi);
+          cell.lo[a] = to_world(a, lo) - skip_margin_;
+          cell.hi[a] = to_world(a, hi) + skip_margin_;
           visible_.lo[a] = std::min(visible_.lo[a], cell.lo[a]);
           visible_.hi[a] = std::max(visible_.hi[a], cell.hi[a]);
         }
@@ -260,8 +260,53 @@ static double segment_reach(const FrameSetup& f) {
   return reach;
 }
 
-void BrickRenderer::prepare(const FrameSetup& f) {
+// The longest segment of any ray of the frame, for skipping, which must be exact: along
+// the light, and along the eye rays, whose angle to the slice normal peaks at an image
+// corner when every ray crosses the planes the same way (p . n is linear over the image
+// plane, so the corners' signs decide; the rays within an angle of n form a convex cone).
+// Else, or near parallel: the volume's diagonal, as long as any segment that is not
+// point-classified can be (both its ends lie in the volume, kernels/sampling.h).
+static double longest_segment(const FrameSetup& f) {
+  const FrameParams& P = f.params;
+  const glm::dvec3 n(P.slice_normal[0], P.slice_normal[1], P.slice_normal[2]);
+  const glm::dvec3 fwd(P.fwd[0], P.fwd[1], P.fwd[2]), right(P.right[0], P.right[1], P.right[2]),
+      up(P.up[0], P.up[1], P.up[2]);
+  double longest = std::abs(double(P.light_step)), first = 0;
+  for (double px : {-1.0, 1.0})
+    for (double py : {-1.0, 1.0}) {
+      const glm::dvec3 d = glm::normalize(P.perspective ? fwd + px * P.tan_x * right + py * P.tan_y * up : fwd);
+      const double c = glm::dot(d, n);
+      if (first == 0) first = c;
+      if (std::abs(c) < 1e-3 || c * first <= 0) return std::max(longest, glm::length(f.volume_box.hi - f.volume_box.lo));
+      longest = std::max(longest, P.slice_spacing / std::abs(c));
+    }
+  return longest;
+}
+
+void BrickRenderer::use_frame_modes(const FrameSetup& f) {
   use_preintegration(f.scene->quality.preintegrated);
+  // Pre-integration: a sample classifies the segment back to the previous plane. The
+  // scalar runs continuously along the ray and takes every value between the segment's
+  // ends, so a segment with any opacity passes through a visible cell, though both its
+  // ends may lie in hidden ones (a TF spike between their values). Growing the visible
+  // cells by the frame's longest segment (the factor covers float rounding) puts both
+  // ends of every such segment inside the swept region, on planes whose launches cover
+  // the pixel (texel): its previous sample is the one the previous plane stored, as
+  // without skipping. A pixel the launches leave out for some planes keeps an older
+  // previous sample (or takes a first one from the volume), which is harmless: every
+  // segment from there to the next launch that covers it misses the visible cells (else
+  // both its ends would be covered), so the ray ran through hidden cells only, all values
+  // between that old sample and the new one are ones the TF hides, and that segment's
+  // opacity is exactly 0 either way (the running integrals do not change over a hidden
+  // range). Exact, with no work per sample (tests/preintegration_test.cpp).
+  const double margin = preintegrated_ && skipping_ ? longest_segment(f) * (1 + 1e-4) + 1e-9 : 0.0;
+  if (margin == skip_margin_) return;
+  skip_margin_ = margin;
+  if (skipping_) update_visible_region();
+}
+
+void BrickRenderer::prepare(const FrameSetup& f) {
+  use_frame_modes(f);
   if (brick_.box == f.volume_box) return;
   // Pre-integration: a ray's first sample in the brick takes its previous plane's
   // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out.
@@ -412,7 +457,7 @@ void BrickRenderer::set_light_args(cl::Buffer& light, cl::Buffer& counts, cl::Bu
 
 Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box* exclude,
                                 const Rect* region) {
-  use_preintegration(f.scene->quality.preintegrated);
+  use_frame_modes(f);
   Plane map;
   // Only the texels the brick's visible part can attenuate: the rest stay 1.
   const Box part = visible_part();
@@ -452,7 +497,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
 
 Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& incoming,
                                PassStats& stats) {
-  use_preintegration(f.scene->quality.preintegrated);
+  use_frame_modes(f);
   Framelet out;
   out.rect = framelet_rect(f);
   const Rect lrect = light_buffer_rect(brick_, f);

@@ -12,9 +12,11 @@
 // planes; kernels/sampling.h): each buffer gets one more plane, the previous sample's TF
 // coordinate per pixel (texel), reset to "none" at the start of every pass, so a ray's
 // first sample in a brick is classified as a point (README, "narrow opacity spike").
-// Cell-wise empty-space skipping is then off: a pixel it leaves out for some slices
-// would keep a stale previous sample (whole bricks the TF hides are still skipped: every
-// segment inside them stays within a hidden value range).
+// Cell-wise empty-space skipping stays exact: the visible cells grow by the frame's
+// longest segment (a segment may cross a visible cell with both ends in hidden ones), so
+// every segment with any opacity has both ends swept; the older previous sample a pixel
+// (texel) keeps where launches left it out only ends segments of opacity 0 (see
+// use_frame_modes in brick_renderer.cpp).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -58,8 +60,8 @@ struct BrickRendererOptions {
   // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
   // want); 0 = auto: the device's tuning, without an entry 16 on CPU devices, else 1.
   int vector_width = 0;
-  // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0).
-  // Not with pre-integrated classification (see above).
+  // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0;
+  // with pre-integrated classification, only segments of opacity 0, see above).
   bool skip_empty = true;
   // Eye and light buffers stored as IEEE half instead of float (kernels/buffer_storage.h):
   // half the buffer memory and traffic, at the error bench/README.md measures.
@@ -118,6 +120,8 @@ class BrickRenderer {
   // Switches the kernels, the running-integral tables and the skipping to the frame's
   // quality.preintegrated (no work when it does not change).
   void use_preintegration(bool on);
+  // use_preintegration for the frame's setting, and the skipping margin it needs.
+  void use_frame_modes(const FrameSetup& frame);
   void build_kernels();
   void upload_cumulative_table();
   // Queues the slices: the eye kernel on this brick's box (eye_pass), the light kernel
@@ -141,7 +145,10 @@ class BrickRenderer {
   std::vector<float> cell_min_, cell_max_;
   TransferFunction tf_;
   bool has_tf_ = false;    // set_transfer_function was called
-  bool skipping_ = false;  // cell-wise skipping in force (has_tf_, skip_empty, not pre-integrated)
+  bool skipping_ = false;  // cell-wise skipping in force (has_tf_, skip_empty)
+  // World distance the visible cells grow by: the frame's longest segment with
+  // pre-integration (use_frame_modes), else 0.
+  double skip_margin_ = 0;
   Box visible_{glm::dvec3(-1e300), glm::dvec3(1e300)};
   std::vector<Box> visible_cells_;  // world boxes of the cells the TF does not hide
   bool resident_ = false;

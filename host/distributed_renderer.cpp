@@ -201,7 +201,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   std::vector<char> visible(n);
   int skipped = 0;
   for (int b = 0; b < n; ++b) {
-    visible[b] = brick_visible(bricks_[b], volume_, tf);
+    visible[b] = brick_visible(bricks_[b], volume_, tf, scene.quality.tf_table_size);
     skipped += !visible[b];
   }
   // What every rank computes alike: light rectangles, who shades whom, the eye order.

@@ -19,6 +19,13 @@ glm::dvec4 TransferFunction::evaluate(double x) const {
   return glm::mix(rgba(a), rgba(b), w);
 }
 
+double TransferFunction::max_table_opacity(double x0, double x1, int table_size) const {
+  const double n = std::max(table_size, 2) - 1;
+  const double lo = std::floor(std::clamp(x0, 0.0, 1.0) * n) / n;
+  const double hi = std::ceil(std::clamp(x1, 0.0, 1.0) * n) / n;
+  return max_opacity(lo, hi);
+}
+
 double TransferFunction::max_opacity(double x0, double x1) const {
   double a = std::max(evaluate(x0).a, evaluate(x1).a);
   for (const auto& p : points)

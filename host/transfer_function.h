@@ -21,6 +21,11 @@ struct TransferFunction {
   // The largest opacity over [x0, x1] (at the ends or at points inside: the TF is
   // piecewise linear). Zero means a value range that the TF hides completely.
   double max_opacity(double x0, double x1) const;
+  // The same for what the device's table of `table_size` entries gives over [x0, x1]:
+  // the table interpolates linearly between entries i / (table_size - 1), so a value just
+  // outside the TF's support shares a table cell with one inside it and gets a little
+  // opacity. Widening the range to the enclosing entries makes "zero" exact for skipping.
+  double max_table_opacity(double x0, double x1, int table_size) const;
 };
 
 // Opacity correction of SPEC §2: alpha = 1 - (1 - a)^(distance / reference_distance).

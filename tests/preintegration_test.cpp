@@ -151,3 +151,79 @@ TEST_CASE("preintegration: brick splits render the single-brick image", "[device
     }
   }
 }
+
+namespace {
+
+// Two balls in opposite corners of a volume whose background varies but stays below what
+// the TF shows: rays that pass both are left out of the launches in between and keep a
+// previous sample older than the previous plane's (harmless, host/brick_renderer.cpp).
+Volume two_balls() {
+  return float_volume({40, 36, 32}, glm::dvec3(1.0), [](int i, int j, int k) {
+    auto bump = [&](double x, double y, double z) {
+      return std::exp(-((i - x) * (i - x) + (j - y) * (j - y) + (k - z) * (k - z)) / 20.0);
+    };
+    return 0.25 * (i + j + k) / 105.0 + 0.75 * (bump(9, 8, 7) + bump(30, 27, 24));
+  });
+}
+
+// A hard step across y from 0.1 to 0.9 in the middle of a cell (voxels 27 | 28, cell
+// 3 = u in [23, 31)): with a TF spike at 0.5 only that cell is visible, and at a spacing
+// of 8 voxels many segments cross it with both ends in hidden cells (without the visible
+// cells grown by a segment, skipping loses them: measured up to 0.6 in the image).
+Volume step_across_y() {
+  return float_volume({24, 64, 24}, glm::dvec3(1.0), [](int, int j, int) { return j < 28 ? 0.1 : 0.9; });
+}
+
+}  // namespace
+
+TEST_CASE("preintegration: empty-space skipping gives the same image with fewer work-items", "[device][preintegration]") {
+  // Skipping leaves out only segments of opacity 0, so the images agree to float rounding:
+  // the same 1e-6 as the plain path in slicer_test.cpp (measured: bit for bit), in float
+  // and half buffers.
+  struct Case {
+    const char* name;
+    Volume volume;
+    double spacing;
+    bool spike;
+  };
+  struct Config {
+    int width;
+    glm::ivec3 split;
+    bool half;
+  };
+  const Case cases[] = {{"two balls", two_balls(), 0.5, false}, {"step under a spike", step_across_y(), 8.0, true}};
+  for (const Case& c : cases) {
+    for (const ViewLight& vl : view_light_cases()) {
+      // (A close perspective eye sees the step's planes at up to 90 degrees: its rays'
+      // segments are unbounded, and skipping grows to the whole volume.)
+      if (vl.name != "headlight" && vl.name != "side light 60deg" && vl.name != "light at 91deg" &&
+          vl.name != "octant -x-y-z" && vl.name != "perspective far" &&
+          !(vl.name == "perspective close" && !c.spike))
+        continue;
+      Scene s = make_case_scene(c.volume, vl, 40, 40);
+      if (c.spike) set_spike_tf(s, 0.5, 0.1, 0.5);
+      else s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.3, 1, 1, 1, 0.0}, {1.0, 1, 0.7, 0.4, 0.2}};
+      s.quality.preintegrated = true;
+      s.quality.slice_spacing = c.spacing;
+      for (const Config& k : {Config{1, {1, 1, 1}, false}, Config{1, {2, 2, 1}, false}, Config{16, {1, 1, 1}, false},
+                              Config{16, {2, 2, 1}, false}, Config{16, {1, 1, 1}, true}}) {
+        s.distribution.bricks = k.split;
+        RenderOptions on, off;
+        on.distributed.brick.vector_width = off.distributed.brick.vector_width = k.width;
+        on.distributed.brick.half_buffers = off.distributed.brick.half_buffers = k.half;
+        off.distributed.brick.skip_empty = false;
+        const RenderResult a = render(s, c.volume, on), b = render(s, c.volume, off);
+        const double skipped = a.stats["render_pass"]["eye_work_items"].get<double>(),
+                     all = b.stats["render_pass"]["eye_work_items"].get<double>();
+        INFO(c.name << ", " << vl.name << ", vector width " << k.width << (k.half ? ", half" : "") << ", " << k.split.x
+                    << "x" << k.split.y << "x" << k.split.z << ": max difference "
+                    << image_difference(a.image, b.image).max_abs << ", eye work-items " << skipped << " of " << all);
+        CHECK(image_difference(a.image, b.image).max_abs <= 1e-6);
+        CHECK(skipped < 0.9 * all);
+        // The segments matter here: pre-integration's image is not the point-sampled one.
+        if (k.width == 16 && k.split.x == 1 && !k.half)
+          CHECK(image_difference(b.image, render_with(s, c.volume, false, c.spacing, 16)).max_abs > 1e-3);
+      }
+    }
+  }
+}

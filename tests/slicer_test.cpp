@@ -188,3 +188,25 @@ TEST_CASE("slicer: half-precision buffers stay within their rounding of float32"
     }
   }
 }
+
+// Skipping decides visibility from the TF, the kernels read its table: a value just
+// below the TF's support shares a table cell with one inside it and gets a little
+// opacity from the interpolation. Skipping must hide only what the table hides.
+TEST_CASE("slicer: skipping is exact for what the coarse TF table interpolates", "[device]") {
+  // Half the volume at 0.29, where the TF is exactly 0, in the table cell [2/7, 3/7] of
+  // an 8-entry table whose upper entry is not 0; the other half empty.
+  Volume volume = dtvr::testing::float_volume({32, 32, 32}, glm::dvec3(1.0), [](int i, int, int) {
+    return i < 16 ? 0.29 : 0.0;
+  });
+  const ViewLight vl = view_light_cases()[1];
+  Scene s = make_case_scene(volume, vl, 32, 32);
+  s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.3, 1, 1, 1, 0.0}, {1.0, 1, 1, 1, 0.8}};
+  s.quality.tf_table_size = 8;
+  RenderOptions on, off;
+  off.distributed.brick.skip_empty = false;
+  const Image a = render(s, volume, on).image, b = render(s, volume, off).image;
+  double alpha = 0;
+  for (size_t i = 3; i < b.rgba.size(); i += 4) alpha = std::max(alpha, double(b.rgba[i]));
+  CHECK(alpha > 1e-3);  // the table does show the slab
+  CHECK(image_difference(a, b).max_abs <= 1e-6);
+}
