@@ -8,6 +8,7 @@
 
 #include "brick.h"
 #include "error.h"
+#include "tuning.h"
 #include "transfer_function.h"
 
 namespace dtvr {
@@ -75,6 +76,7 @@ struct LightVolumeRenderer::Impl {
   LightVolumeOptions options;
   ClDevice device;
   cl::Kernel sweep, cast;
+  int vector_width = 1;  // of both kernels (1: lightvolume.cl, else lightvolume_vec.cl)
   cl::Buffer voxels, tf_sigma, tf_r, tf_g, tf_b;
   size_t voxel_bytes = 0;
   // The TF the tables hold (uploaded again only when it changes).
@@ -93,7 +95,7 @@ struct LightVolumeRenderer::Impl {
       return buffer;
     }
   };
-  Scratch light, light_counts, image, eye_counts;
+  Scratch light, light_counts, image, eye_counts, params;  // params: FrameParams for the vector kernels
 
   Impl(const Volume& v, const LightVolumeOptions& o)
       : volume(v), options(o), device(select_devices(o.devices).front()) {}
@@ -105,9 +107,15 @@ LightVolumeRenderer::LightVolumeRenderer(const Volume& volume, const LightVolume
   if (options.local_x < 1 || options.local_y < 1)
     throw Error("lightvolume: work-group size must be positive, got " + std::to_string(options.local_x) + "x" +
                 std::to_string(options.local_y));
+  // The vector width as the slicer picks it (host/brick_renderer.cpp): given, else tuned.
+  I.vector_width = options.vector_width > 0 ? options.vector_width : tuning_for(I.device.info()).vector_width;
+  if (I.vector_width != 1 && I.vector_width != 4 && I.vector_width != 8 && I.vector_width != 16)
+    throw Error("lightvolume: vector width must be 1, 4, 8 or 16, got " + std::to_string(I.vector_width));
   const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type);
-  I.sweep = I.device.kernel("lightvolume.cl", defines, "light_sweep");
-  I.cast = I.device.kernel("lightvolume.cl", defines, "cast_rays");
+  const std::string file = I.vector_width == 1 ? "lightvolume.cl" : "lightvolume_vec.cl";
+  const std::string lanes = I.vector_width == 1 ? "" : " -DVW=" + std::to_string(I.vector_width);
+  I.sweep = I.device.kernel(file, defines + lanes, "light_sweep");
+  I.cast = I.device.kernel(file, defines + lanes, "cast_rays");
   const Brick whole = make_bricks(volume, {1, 1, 1}).front();
   std::vector<uint8_t> voxels = brick_voxels(volume, whole);
   I.voxel_bytes = voxels.size();
@@ -203,7 +211,6 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
     const float w0 = float(grid.w0), dw = float(grid.dw), step = float(scene.quality.slice_spacing);
     const cl_int depth = grid.depth;
 
-    I.sweep.setArg(0, sizeof(FrameParams), &P);
     I.sweep.setArg(1, w0);
     I.sweep.setArg(2, dw);
     I.sweep.setArg(3, depth);
@@ -211,7 +218,16 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
     I.sweep.setArg(5, I.tf_sigma);
     I.sweep.setArg(6, lv);
     I.sweep.setArg(7, lcounts);
-    I.cast.setArg(0, sizeof(FrameParams), &P);
+    const int vw = I.vector_width;
+    if (vw == 1) {
+      I.sweep.setArg(0, sizeof(FrameParams), &P);
+      I.cast.setArg(0, sizeof(FrameParams), &P);
+    } else {  // lightvolume_vec.cl reads the parameters from a __constant buffer
+      cl::Buffer& params = I.params.at_least(ctx, sizeof(FrameParams));
+      q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
+      I.sweep.setArg(0, params);
+      I.cast.setArg(0, params);
+    }
     I.cast.setArg(1, step);
     I.cast.setArg(2, w0);
     I.cast.setArg(3, dw);
@@ -226,11 +242,14 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
     I.cast.setArg(12, ecounts);
     const int lx = I.options.local_x, ly = I.options.local_y;
     cl::Event sweep_done, cast_done;
+    // A work-item of vw lanes covers vw pixels (texels): keep the work-group's pixel width.
+    const int lanes_x = std::max(1, lx / vw);
     q.enqueueNDRangeKernel(I.sweep, cl::NullRange,
-                           cl::NDRange(round_up(g.res_u, lx), round_up(g.res_v, ly)), cl::NDRange(lx, ly),
-                           nullptr, &sweep_done);
-    q.enqueueNDRangeKernel(I.cast, cl::NullRange, cl::NDRange(round_up(W, lx), round_up(H, ly)),
-                           cl::NDRange(lx, ly), nullptr, &cast_done);
+                           cl::NDRange(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
+                           cl::NDRange(lanes_x, ly), nullptr, &sweep_done);
+    q.enqueueNDRangeKernel(I.cast, cl::NullRange,
+                           cl::NDRange(round_up((W + vw - 1) / vw, lanes_x), round_up(H, ly)),
+                           cl::NDRange(lanes_x, ly), nullptr, &cast_done);
     q.enqueueReadBuffer(out, CL_TRUE, 0, pixels * 16, image.rgba.data());
     sweep_ms = event_span_ms(sweep_done, sweep_done);
     cast_ms = event_span_ms(cast_done, cast_done);
@@ -244,6 +263,7 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
     *stats = {{"method", "lightvolume"},
               {"device", info.name},
               {"ranks", 1},
+              {"vector_width", I.vector_width},
               {"step", scene.quality.slice_spacing},
               {"light_volume", {{"resolution", {g.res_u, g.res_v, grid.depth}},
                                 {"texel", {g.du, g.dv}},

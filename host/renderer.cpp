@@ -74,6 +74,7 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
     LightVolumeOptions lo;
     lo.devices = opt.distributed.devices;
     lo.resolution = opt.light_volume_resolution;
+    lo.vector_width = opt.distributed.brick.vector_width;  // --vector-width (0: tuned)
     if (opt.distributed.brick.local_x > 0 && opt.distributed.brick.local_y > 0) {  // --local-size
       lo.local_x = opt.distributed.brick.local_x;
       lo.local_y = opt.distributed.brick.local_y;

@@ -31,6 +31,8 @@
  * FrameParams: the whole volume is the one brick (buf_origin 0, buf_dims = vol_dims),
  * brick_lo/brick_hi hold the volume box.
  * Defines: VOXEL_T (uchar, ushort, float).
+ * On CPU devices the host runs lightvolume_vec.cl instead: these kernels with VW
+ * explicit lanes per work-item (PoCL leaves these per-pixel loops scalar).
  */
 #include "sampling.h"
 

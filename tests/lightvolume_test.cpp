@@ -164,6 +164,49 @@ TEST_CASE("lightvolume: early termination stops within its thresholds and takes 
   CHECK(on.stats["light_samples"].get<double>() < 0.9 * off.stats["light_samples"].get<double>());
 }
 
+// The explicit-vector kernels (kernels/lightvolume_vec.cl, the CPU default) against the
+// scalar ones: same maths lane by lane, so the same image up to float rounding and the
+// same sample counts. 37x29 pixels and 21 light texels end every row mid-vector; the
+// opaque TF makes early termination stop eye and light lanes at different samples, so
+// finished lanes must keep their results while others march on.
+TEST_CASE("lightvolume: every vector width renders the same image", "[lightvolume][vector]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases()) {
+    if (vl.name != "side light 60deg" && vl.name != "perspective close") continue;
+    Scene s = make_case_scene(volume, vl, 37, 29);
+    s.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.2, 1, 0.8, 0.6, 0.9}, {1.0, 1, 1, 1, 0.95}};
+    s.quality.early_termination = true;
+    s.quality.slice_spacing = 0.5;
+    RenderOptions o;
+    o.method = Method::LightVolume;
+    o.light_volume_resolution = 21;
+    auto run = [&](int vw) {
+      o.distributed.brick.vector_width = vw;
+      RenderResult r = render(s, volume, o);
+      REQUIRE(r.stats["vector_width"] == vw);
+      return r;
+    };
+    const RenderResult scalar = run(1);
+    // The scene must exercise termination: some pixels opaque, some empty.
+    int opaque = 0, empty = 0;
+    for (int y = 0; y < 29; ++y)
+      for (int x = 0; x < 37; ++x) {
+        const float a = scalar.image.pixel(x, y)[3];
+        opaque += a > 0.99f;
+        empty += a == 0.0f;
+      }
+    REQUIRE(opaque > 20);
+    REQUIRE(empty > 20);
+    for (int vw : {4, 8, 16}) {
+      const RenderResult v = run(vw);
+      INFO(vl.name << ", vector width " << vw);
+      CHECK(image_difference(v.image, scalar.image).max_abs < 1e-5);
+      CHECK(v.stats["eye_samples"] == scalar.stats["eye_samples"]);
+      CHECK(v.stats["light_samples"] == scalar.stats["light_samples"]);
+    }
+  }
+}
+
 TEST_CASE("lightvolume: stats report the light volume and device memory", "[lightvolume]") {
   const Volume volume = blob_volume(20);
   const Scene s = make_case_scene(volume, view_light_cases()[1], 24, 24);
