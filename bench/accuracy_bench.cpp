@@ -18,11 +18,13 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "bench_options.h"
 #include "error.h"
 #include "option_values.h"
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
+#include "timed_render.h"
 #include "volume_io.h"
 
 namespace dtvr {
@@ -40,17 +42,14 @@ struct AccuracyArgs {
 
 AccuracyArgs parse_accuracy_args(int argc, char** argv) {
   AccuracyArgs a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string name = argv[i];
-    if (i + 1 >= argc) throw Error(name + ": missing value");
-    const std::string value = argv[++i];
+  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
     if (name == "--scene") a.scene = value;
     else if (name == "--size") a.size = parse_int(name, value, 8, 1024);
     else if (name == "--repeats") a.repeats = parse_int(name, value, 1, 100);
     else if (name == "--reference-step") a.reference_step = parse_double(name, value);
     else if (name == "--json") a.json_out = value;
     else throw Error(name + ": unknown option");
-  }
+  });
   return a;
 }
 
@@ -76,21 +75,8 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
   RenderOptions o;
   o.distributed.calibrate = false;
   o.distributed.brick.half_buffers = p.half_buffers;
-  std::vector<double> wall, device;
-  Image image;
-  render(s, volume, o);  // warm-up: kernel builds
-  for (int r = 0; r < repeats; ++r) {
-    RenderResult res = render(s, volume, o);
-    wall.push_back(res.stats["wall_ms"]["frame"].get<double>());
-    const json& rp = res.stats["render_pass"];
-    const json& sp = res.stats["shadow_pass"];
-    device.push_back(rp["device_ms_eye"].get<double>() + rp["device_ms_light"].get<double>() +
-                     sp["device_ms_light"].get<double>());
-    image = std::move(res.image);
-  }
-  std::sort(wall.begin(), wall.end());
-  std::sort(device.begin(), device.end());
-  const ReferenceError e = image_difference(image, reference);
+  const TimedFrames t = time_frames(s, volume, o, repeats);
+  const ReferenceError e = image_difference(t.last.image, reference);
   return {{"method", p.half_buffers ? "slicing-float16" : "slicing"},
           {"buffer_precision", p.half_buffers ? "float16" : "float32"},
           {"slice_spacing_voxels", p.spacing},
@@ -98,8 +84,8 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
           {"early_termination", p.early_termination},
           {"tf_table_size", p.tf_table_size},
           {"bricks", {p.bricks.x, p.bricks.y, p.bricks.z}},
-          {"time_ms", wall[wall.size() / 2]},
-          {"device_ms", device[device.size() / 2]},
+          {"time_ms", t.median_wall_ms()},
+          {"device_ms", t.median_device_ms()},
           {"rmse", e.rms},
           {"max_abs", e.max_abs},
           {"psnr_db", psnr(e.rms)}};
@@ -125,15 +111,8 @@ json measure_lightvolume(const Scene& base, const Volume& volume, const Image& r
   RenderOptions o;
   o.method = Method::LightVolume;
   o.light_volume_resolution = p.resolution;
-  std::vector<double> wall, device;
-  RenderResult res = render(s, volume, o);  // warm-up: kernel builds
-  for (int r = 0; r < repeats; ++r) {
-    res = render(s, volume, o);
-    wall.push_back(res.stats["wall_ms"]["frame"].get<double>());
-    device.push_back(res.stats["device_ms_light_sweep"].get<double>() + res.stats["device_ms_ray_cast"].get<double>());
-  }
-  std::sort(wall.begin(), wall.end());
-  std::sort(device.begin(), device.end());
+  const TimedFrames t = time_frames(s, volume, o, repeats);
+  const RenderResult& res = t.last;
   const ReferenceError e = image_difference(res.image, reference);
   return {{"method", "lightvolume"},
           {"slice_spacing_voxels", p.spacing},
@@ -144,8 +123,8 @@ json measure_lightvolume(const Scene& base, const Volume& volume, const Image& r
           {"early_termination", p.early_termination},
           {"tf_table_size", s.quality.tf_table_size},
           {"bricks", {1, 1, 1}},
-          {"time_ms", wall[wall.size() / 2]},
-          {"device_ms", device[device.size() / 2]},
+          {"time_ms", t.median_wall_ms()},
+          {"device_ms", t.median_device_ms()},
           {"device_ms_light_sweep", res.stats["device_ms_light_sweep"]},
           {"device_ms_ray_cast", res.stats["device_ms_ray_cast"]},
           {"samples", res.stats["samples"]},

@@ -15,12 +15,14 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "bench_options.h"
 #include "error.h"
 #include "option_values.h"
 #include "quality_planner.h"
 #include "reference.h"
 #include "renderer.h"
 #include "scene.h"
+#include "timed_render.h"
 #include "volume_io.h"
 
 namespace dtvr {
@@ -39,47 +41,30 @@ struct Args {
 
 Args parse_args(int argc, char** argv) {
   Args a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string name = argv[i];
-    if (i + 1 >= argc) throw Error(name + ": missing value");
-    const std::string value = argv[++i];
+  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
     if (name == "--scene") a.scene = value;
     else if (name == "--size") a.size = parse_int(name, value, 8, 1024);
     else if (name == "--repeats") a.repeats = parse_int(name, value, 1, 100);
     else if (name == "--reference-step") a.reference_step = parse_double(name, value);
     else if (name == "--json") a.json_out = value;
     else if (name == "--targets") {
-      a.targets.clear();
-      size_t start = 0;
-      while (start <= value.size()) {
-        const size_t comma = std::min(value.find(',', start), value.size());
-        const double t = parse_double(name, value.substr(start, comma - start));
+      a.targets = parse_double_list(name, value, ',');
+      for (double t : a.targets)
         if (!(t > 0 && t < 1)) throw Error(name + ": targets must lie in (0, 1)");
-        a.targets.push_back(t);
-        start = comma + 1;
-      }
     } else throw Error(name + ": unknown option");
-  }
+  });
   return a;
 }
 
-// Median frame time (after a warm-up frame) and the error of the last image.
-json measure(Scene s, const Volume& volume, const Image& reference, int repeats) {
+// Median frame time and the error of the last image.
+json measure(const Scene& s, const Volume& volume, const Image& reference, int repeats) {
   RenderOptions o;
   o.distributed.calibrate = false;
-  render(s, volume, o);
-  std::vector<double> wall;
-  Image image;
-  for (int r = 0; r < repeats; ++r) {
-    RenderResult res = render(s, volume, o);
-    wall.push_back(res.stats["wall_ms"]["frame"].get<double>());
-    image = std::move(res.image);
-  }
-  std::sort(wall.begin(), wall.end());
-  const ReferenceError e = image_difference(image, reference);
+  const TimedFrames t = time_frames(s, volume, o, repeats);
+  const ReferenceError e = image_difference(t.last.image, reference);
   return {{"slice_spacing", s.quality.slice_spacing},
           {"light_resolution", s.quality.light_resolution},
-          {"time_ms", wall[wall.size() / 2]},
+          {"time_ms", t.median_wall_ms()},
           {"rmse", e.rms},
           {"max_abs", e.max_abs}};
 }

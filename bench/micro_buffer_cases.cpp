@@ -4,19 +4,14 @@
 #include <chrono>
 #include <cmath>
 
+#include "median.h"
 #include "micro_cases.h"
 
 namespace dtvr {
 
 const double kEyeSampleFlops = 154, kLightSampleFlops = 70;
 
-double MicroCase::median_s() const {
-  if (seconds.empty()) return 0;
-  std::vector<double> v = seconds;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double MicroCase::median_s() const { return median(seconds); }
 
 double MicroCase::min_s() const {
   return seconds.empty() ? 0 : *std::min_element(seconds.begin(), seconds.end());

@@ -3,18 +3,13 @@
 #include <algorithm>
 #include <chrono>
 
+#include "median.h"
 #include "renderer.h"
 #include "scene.h"
 #include "tuning.h"
 #include "volume_io.h"
 
 namespace dtvr {
-
-static double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 nlohmann::json measure_launch_overhead(ClDevice& device, int size, int frames) {
   Scene scene = default_scene();
@@ -59,7 +54,7 @@ nlohmann::json measure_launch_overhead(ClDevice& device, int size, int frames) {
     empty_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() /
                        std::max(1, count));
   }
-  const double frame = median_of(frame_ms), kernels = median_of(kernel_ms), per = median_of(empty_us);
+  const double frame = median(frame_ms), kernels = median(kernel_ms), per = median(empty_us);
   return {{"scene", "default"},
           {"size", size},
           {"frames", frames},

@@ -3,15 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "median.h"
 #include "micro_slice.h"
 
 namespace dtvr {
-
-static double median_of(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 nlohmann::json run_tune(ClDevice& device, const std::string& path) {
   SliceFixture f(device, SliceCaseSpec{512, 128, VoxelType::UInt8});
@@ -35,7 +30,7 @@ nlohmann::json run_tune(ClDevice& device, const std::string& path) {
           eye.push_back(f.run_eye(k, t));
           light.push_back(f.run_light(k, t));
         }
-        ms += 1e3 * (median_of(eye) + median_of(light));
+        ms += 1e3 * (median(eye) + median(light));
       }
       std::printf("%-6d %3dx%-4d %12.3f\n", vw, lx, ly, ms);
       std::fflush(stdout);

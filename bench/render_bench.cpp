@@ -21,8 +21,10 @@
 #include <nlohmann/json.hpp>
 
 #include "accuracy_bench.h"
+#include "bench_options.h"
 #include "compare_images.h"
 #include "error_target_bench.h"
+#include "timed_render.h"
 #include "atomic_file.h"
 #include "cl_runtime.h"
 #include "error.h"
@@ -83,10 +85,7 @@ struct Args {
 
 Args parse_args(int argc, char** argv) {
   Args a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string name = argv[i];
-    if (i + 1 >= argc) throw Error(name + ": missing value");
-    const std::string value = argv[++i];
+  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
     if (name == "--scene") {
       a.scenes.push_back(value);
     } else if (name == "--frames") {
@@ -114,7 +113,7 @@ Args parse_args(int argc, char** argv) {
     } else {
       throw Error(name + ": unknown option (see `dtvr-bench --help`)");
     }
-  }
+  });
   if (a.scenes.empty()) {
     // "" stands for the embedded default scene; engine.json only where the tree has it,
     // so the benchmark still runs from a checkout without the shared data.
@@ -123,21 +122,6 @@ Args parse_args(int argc, char** argv) {
     if (std::filesystem::exists(engine)) a.scenes.push_back(engine);
   }
   return a;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Device time of the slice kernels over both passes (eye + light); "other" (buffer
-// initialisation and multiplies) is reported by dtvr --stats but is not per-sample work.
-double device_ms(const json& stats) {
-  double ms = 0;
-  for (const char* pass : {"shadow_pass", "render_pass"})
-    ms += stats[pass]["device_ms_eye"].get<double>() + stats[pass]["device_ms_light"].get<double>();
-  return ms;
 }
 
 json bench_scene(const std::string& path, const Args& args) {
@@ -155,15 +139,9 @@ json bench_scene(const std::string& path, const Args& args) {
   options.distributed.brick.vector_width = args.vector_width;
   options.distributed.brick.skip_empty = args.skip_empty;
   options.distributed.brick.half_buffers = args.half_buffers;
-  render(scene, volume, options);  // warm-up: program build and PoCL's per-local-size compiles
-
-  std::vector<double> frame_ms, dev_ms;
-  json last;
-  for (int i = 0; i < args.frames; ++i) {
-    last = render(scene, volume, options).stats;
-    frame_ms.push_back(last["wall_ms"]["frame"].get<double>());
-    dev_ms.push_back(device_ms(last));
-  }
+  const TimedFrames timed = time_frames(scene, volume, options, args.frames);
+  const std::vector<double>& frame_ms = timed.wall_ms;
+  const json& last = timed.last.stats;
 
   RenderOptions counting = options;
   counting.distributed.brick.count_samples = true;
@@ -171,7 +149,7 @@ json bench_scene(const std::string& path, const Args& args) {
   const uint64_t samples = counted["samples"].get<uint64_t>();
   const uint64_t eye_samples = counted["render_pass"]["eye_samples"].get<uint64_t>();
 
-  const double med = median(frame_ms);
+  const double med = timed.median_wall_ms();
   json r;
   r["scene"] = path.empty() ? std::string("(default scene)")
                             : std::filesystem::path(path).filename().string();
@@ -182,7 +160,7 @@ json bench_scene(const std::string& path, const Args& args) {
   r["frame_ms_median"] = med;
   r["frame_ms_min"] = *std::min_element(frame_ms.begin(), frame_ms.end());
   r["frame_ms_all"] = frame_ms;
-  r["device_ms_median"] = median(dev_ms);
+  r["device_ms_median"] = timed.median_device_ms();
   r["slices"] = last["slices"];
   r["slice_spacing"] = last["slice_spacing"];
   r["light_resolution"] = last["light_resolution"];

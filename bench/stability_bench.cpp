@@ -29,10 +29,12 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.h"
+#include "bench_options.h"
 #include "error.h"
 #include "option_values.h"
 #include "slicing.h"
 #include "tests/test_scenes.h"
+#include "timed_render.h"
 
 namespace dtvr {
 namespace {
@@ -50,10 +52,7 @@ struct StabilityArgs {
 
 StabilityArgs parse_stability_args(int argc, char** argv) {
   StabilityArgs a;
-  for (int i = 2; i < argc; ++i) {
-    const std::string name = argv[i];
-    if (i + 1 >= argc) throw Error(name + ": missing value");
-    const std::string value = argv[++i];
+  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
     if (name == "--size") a.size = parse_int(name, value, 8, 512);
     else if (name == "--json") a.json_out = value;
     else if (name == "--case") {
@@ -61,7 +60,7 @@ StabilityArgs parse_stability_args(int argc, char** argv) {
         throw Error("--case: unknown case \"" + value + "\" (angle, grazing, opaque, transparent, spike, bricks, close)");
       a.cases.push_back(value);
     } else throw Error(name + ": unknown option (see `dtvr-bench --help`)");
-  }
+  });
   if (a.cases.empty()) a.cases = kCases;
   return a;
 }
@@ -80,17 +79,11 @@ Timed slice(Scene s, const Volume& v, double spacing, int light_res, bool et = f
   s.quality.early_termination = et;
   RenderOptions o;
   o.distributed.calibrate = false;
+  TimedFrames f = time_frames(s, v, o, repeats);
   Timed t;
-  RenderResult r = render(s, v, o);
-  std::vector<double> ms;
-  for (int i = 0; i < repeats; ++i) {
-    r = render(s, v, o);
-    ms.push_back(r.stats["wall_ms"]["frame"].get<double>());
-  }
-  std::sort(ms.begin(), ms.end());
-  t.image = std::move(r.image);
-  t.stats = std::move(r.stats);
-  t.ms = ms.empty() ? 0.0 : ms[ms.size() / 2];
+  t.image = std::move(f.last.image);
+  t.stats = std::move(f.last.stats);
+  t.ms = f.median_wall_ms();
   return t;
 }
 

@@ -1,5 +1,6 @@
 #include "option_values.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -36,6 +37,16 @@ std::vector<int> parse_int_list(const std::string& option, const std::string& s,
   while (std::getline(ss, part, sep)) out.push_back(parse_int(option, part, lo, hi));
   if (out.size() != count)
     throw Error(option + ": expected " + std::to_string(count) + " integers, got \"" + s + "\"");
+  return out;
+}
+
+std::vector<double> parse_double_list(const std::string& option, const std::string& s, char sep) {
+  std::vector<double> out;
+  for (size_t start = 0; start <= s.size();) {
+    const size_t end = std::min(s.find(sep, start), s.size());
+    out.push_back(parse_double(option, s.substr(start, end - start)));
+    start = end + 1;
+  }
   return out;
 }
 

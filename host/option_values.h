@@ -12,5 +12,7 @@ int parse_int(const std::string& option, const std::string& s, int lo, int hi);
 // `count` integers separated by `sep` ("2,2,1", "512x512").
 std::vector<int> parse_int_list(const std::string& option, const std::string& s, size_t count,
                                 char sep, int lo, int hi);
+// Numbers separated by `sep`, as many as given ("0.03,0.01"); an empty part is an error.
+std::vector<double> parse_double_list(const std::string& option, const std::string& s, char sep);
 
 }  // namespace dtvr
