@@ -42,14 +42,7 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   put(P.slice_normal, f.slices.normal);
   P.slice_spacing = float(f.slices.spacing);
   put(P.light_dir, f.slices.light_dir);
-  put(P.light_u, f.light.u);
-  put(P.light_v, f.light.v);
-  P.light_u0 = float(f.light.u0);
-  P.light_v0 = float(f.light.v0);
-  P.light_du = float(f.light.du);
-  P.light_dv = float(f.light.dv);
-  P.light_res_u = f.light.res_u;
-  P.light_res_v = f.light.res_v;
+  set_light_grid(P, f.light);
   put(P.light_color, scene.light.color);
   P.ambient = float(scene.light.ambient);
   P.light_step = float(f.slices.light_step());
@@ -68,6 +61,19 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   P.eye_termination = scene.quality.early_termination ? 0.99f : 2.0f;
   P.light_termination = scene.quality.early_termination ? 0.01f : -1.0f;
   return f;
+}
+
+void set_light_grid(FrameParams& P, const LightGrid& g) {
+  for (int a = 0; a < 3; ++a) {
+    P.light_u[a] = float(g.u[a]);
+    P.light_v[a] = float(g.v[a]);
+  }
+  P.light_u0 = float(g.u0);
+  P.light_v0 = float(g.v0);
+  P.light_du = float(g.du);
+  P.light_dv = float(g.dv);
+  P.light_res_u = g.res_u;
+  P.light_res_v = g.res_v;
 }
 
 FrameParams brick_frame_params(const FrameSetup& f, const Brick& b, const Rect& fr, const Rect& lr,

@@ -26,6 +26,9 @@ struct FrameSetup {
 // The scene must be resolved (resolve_scene) against the volume.
 FrameSetup make_frame_setup(const Scene& scene, const Volume& volume);
 
+// Writes the light grid's fields of FrameParams (basis, origin, texel size, resolution).
+void set_light_grid(FrameParams& params, const LightGrid& grid);
+
 // The frame's parameters for one brick: its framelet (`frame_rect`) and light buffer
 // (`light_rect`) rectangles, its box as the sample owner and the light sweep's region,
 // its voxel buffer, and the TF table size.

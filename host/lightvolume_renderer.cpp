@@ -162,20 +162,13 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
   const LightGrid& g = grid.light;
   for (int a = 0; a < 3; ++a) {
     P.light_dir[a] = float(-scene.light.direction[a] / glm::length(scene.light.direction));
-    P.light_u[a] = float(g.u[a]);
-    P.light_v[a] = float(g.v[a]);
     P.brick_lo[a] = float(frame.volume_box.lo[a]);
     P.brick_hi[a] = float(frame.volume_box.hi[a]);
     P.hi_inclusive[a] = 1;
     P.buf_origin[a] = 0;
     P.buf_dims[a] = I.volume.dims[a];
   }
-  P.light_u0 = float(g.u0);
-  P.light_v0 = float(g.v0);
-  P.light_du = float(g.du);
-  P.light_dv = float(g.dv);
-  P.light_res_u = g.res_u;
-  P.light_res_v = g.res_v;
+  set_light_grid(P, g);  // the light volume's own grid
   P.lrect_x0 = P.lrect_y0 = 0;
   P.lrect_w = g.res_u;
   P.lrect_h = g.res_v;
