@@ -19,28 +19,65 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Catch2 REQUIRED)
 
+# Every target includes from the repository root only: #include "host/io/scene_file.h".
+set(DTVR_DEFINES CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
+    CL_HPP_ENABLE_EXCEPTIONS GLM_FORCE_CXX17)
+set(DTVR_WARNINGS -Wall -Wextra -Wno-ignored-attributes)
+
+# One static library a layer; each links only the layers below it, so an include that
+# points the wrong way fails to link (core <- io <- cl <- comm <- slicing <- methods <- cli):
+#   host/core     scene, volume, transfer function, camera, image, errors (no I/O)
+#   host/io       scene files, volume readers, image writers, atomic files, procedural volumes
+#   host/cl       OpenCL devices, kernel sources, per-device tuning
+#   comm/         communicators, wire formats, compositing strategies and backends
+#   host/slicing  half-angle slicing: geometry, bricks, frame set-up, brick renderer,
+#                 the distributed three-pass renderer
+#   host/methods  the light-volume ray caster, the reference integrator, the quality
+#                 planner and the method dispatch
+#   host/cli      the command line (dtvr's main, options, orbit)
+function(dtvr_layer NAME)
+  cmake_parse_arguments(L "" "" "SOURCES;LINKS" ${ARGN})
+  add_library(${NAME} STATIC ${L_SOURCES})
+  target_include_directories(${NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${NAME} PUBLIC ${DTVR_DEFINES})
+  target_compile_options(${NAME} PRIVATE ${DTVR_WARNINGS})
+  target_link_libraries(${NAME} PUBLIC ${L_LINKS})
+endfunction()
+function(dtvr_sources VAR)
+  set(files)
+  foreach(dir ${ARGN})
+    file(GLOB found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
+    list(APPEND files ${found})
+  endforeach()
+  set(${VAR} ${files} PARENT_SCOPE)
+endfunction()
+
+dtvr_sources(CORE_SOURCES host/core)
+dtvr_layer(dtvr_core SOURCES ${CORE_SOURCES} LINKS glm::glm nlohmann_json::nlohmann_json)
+dtvr_sources(IO_SOURCES host/io)
+dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG)
+
 include(EmbedKernels)
 file(GLOB DTVR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl
      ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
 dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp ${DTVR_KERNEL_FILES})
+dtvr_sources(CL_SOURCES host/cl)
+dtvr_layer(dtvr_cl SOURCES ${CL_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp
+           LINKS dtvr_io OpenCL::OpenCL)
 
-# The core library: everything but main(). One concept a file under host/ and comm/.
-file(GLOB DTVR_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/comm/*.cpp)
-list(REMOVE_ITEM DTVR_HOST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/main.cpp)
-add_library(dtvr_core STATIC ${DTVR_HOST_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp)
-target_include_directories(dtvr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                           ${CMAKE_CURRENT_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR}/comm)
-target_compile_definitions(dtvr_core PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
-                           CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS
-                           GLM_FORCE_CXX17
-                           DTVR_SOURCE_KERNEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/kernels")
-target_compile_options(dtvr_core PRIVATE -Wall -Wextra -Wno-ignored-attributes)
-target_link_libraries(dtvr_core PUBLIC OpenCL::OpenCL Threads::Threads MPI::MPI_CXX glm::glm
-                      OpenEXR::OpenEXR nlohmann_json::nlohmann_json ZLIB::ZLIB PNG::PNG)
+dtvr_sources(COMM_SOURCES comm)
+dtvr_layer(dtvr_comm SOURCES ${COMM_SOURCES} LINKS dtvr_cl MPI::MPI_CXX Threads::Threads)
+dtvr_sources(SLICING_SOURCES host/slicing)
+dtvr_layer(dtvr_slicing SOURCES ${SLICING_SOURCES} LINKS dtvr_comm)
+dtvr_sources(METHODS_SOURCES host/methods)
+dtvr_layer(dtvr_methods SOURCES ${METHODS_SOURCES} LINKS dtvr_slicing)
+dtvr_sources(CLI_SOURCES host/cli)
+list(REMOVE_ITEM CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/main.cpp)
+dtvr_layer(dtvr_cli SOURCES ${CLI_SOURCES} LINKS dtvr_methods)
 
-add_executable(dtvr host/main.cpp)
-target_link_libraries(dtvr PRIVATE dtvr_core)
+add_executable(dtvr host/cli/main.cpp)
+target_link_libraries(dtvr PRIVATE dtvr_cli)
+target_compile_options(dtvr PRIVATE ${DTVR_WARNINGS})
 
 enable_testing()
 add_subdirectory(tests)

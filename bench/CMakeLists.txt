@@ -3,7 +3,7 @@
 # scenes under scenes/; DTVR_SOURCE_DIR lets it find those without a --scene argument.
 add_executable(dtvr-bench render_bench.cpp accuracy_bench.cpp stability_bench.cpp error_target_bench.cpp
                compare_images.cpp timed_render.cpp)
-target_link_libraries(dtvr-bench PRIVATE dtvr_core)
+target_link_libraries(dtvr-bench PRIVATE dtvr_cli)
 target_compile_definitions(dtvr-bench PRIVATE DTVR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(dtvr-bench PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 
@@ -15,13 +15,12 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The native baseline's own flags: -fno-trapping-math is what lets GCC vectorize the
 # per-sample loop (../shared/POCL.md), 512-bit vectors as PoCL's 16 lanes use.
 add_library(dtvr_native_baseline STATIC native_baseline.cpp)
-target_link_libraries(dtvr_native_baseline PUBLIC dtvr_core PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(dtvr_native_baseline PUBLIC dtvr_cli PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(dtvr_native_baseline PRIVATE -O3 -march=native -mprefer-vector-width=512
                        -fno-trapping-math -fno-math-errno -Wall -Wextra -Wno-ignored-attributes)
-target_include_directories(dtvr_native_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(dtvr_micro STATIC micro_slice.cpp micro_buffer_cases.cpp micro_slice_cases.cpp
             micro_overhead.cpp micro_tune.cpp)
-target_link_libraries(dtvr_micro PUBLIC dtvr_core dtvr_native_baseline)
+target_link_libraries(dtvr_micro PUBLIC dtvr_cli dtvr_native_baseline)
 target_compile_options(dtvr_micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 add_executable(dtvr-micro micro_bench.cpp)
 target_link_libraries(dtvr-micro PRIVATE dtvr_micro benchmark::benchmark)

@@ -6,7 +6,7 @@
 // small (default 64x64) because the reference costs O(eye steps x light steps) a pixel.
 // bench/accuracy_chart.py draws error against time (Pareto front marked), error against
 // slice spacing and error against light resolution from the JSON.
-#include "accuracy_bench.h"
+#include "bench/accuracy_bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -17,15 +17,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "bench_options.h"
-#include "error.h"
-#include "option_values.h"
-#include "reference.h"
-#include "renderer.h"
-#include "scene.h"
-#include "timed_render.h"
-#include "volume_io.h"
+#include "host/io/atomic_file.h"
+#include "bench/bench_options.h"
+#include "host/core/error.h"
+#include "host/cli/option_values.h"
+#include "host/io/scene_file.h"
+#include "host/methods/reference.h"
+#include "host/methods/render.h"
+#include "host/core/scene.h"
+#include "bench/timed_render.h"
+#include "host/io/volume_io.h"
 
 namespace dtvr {
 namespace {

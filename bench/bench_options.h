@@ -3,7 +3,7 @@
 #pragma once
 #include <string>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

@@ -1,16 +1,17 @@
 // `dtvr-bench compare A.exr B.exr`: RMS and maximum absolute difference over RGBA of two
 // images of the same size (dtvr's .exr output), as one JSON line, so scripts can check
 // what a setting changed (bench/sparse_bench.py compares wire formats with it).
-#include "compare_images.h"
+#include "bench/compare_images.h"
 
 #include <cstdio>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-#include "error.h"
-#include "image.h"
-#include "reference.h"
+#include "host/core/error.h"
+#include "host/core/image.h"
+#include "host/io/image_io.h"
+#include "host/methods/reference.h"
 
 namespace dtvr {
 

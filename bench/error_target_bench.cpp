@@ -4,7 +4,7 @@
 // against the reference integrator of SPEC §2 and the frame time; beside them, the grid
 // of spacing x light resolution, so the chosen points can be placed against the
 // Pareto front (bench/accuracy_chart.py draws them).
-#include "error_target_bench.h"
+#include "bench/error_target_bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,16 +14,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "bench_options.h"
-#include "error.h"
-#include "option_values.h"
-#include "quality_planner.h"
-#include "reference.h"
-#include "renderer.h"
-#include "scene.h"
-#include "timed_render.h"
-#include "volume_io.h"
+#include "host/io/atomic_file.h"
+#include "bench/bench_options.h"
+#include "host/core/error.h"
+#include "host/cli/option_values.h"
+#include "host/io/scene_file.h"
+#include "host/methods/quality_planner.h"
+#include "host/methods/reference.h"
+#include "host/methods/render.h"
+#include "host/core/scene.h"
+#include "bench/timed_render.h"
+#include "host/io/volume_io.h"
 
 namespace dtvr {
 namespace {

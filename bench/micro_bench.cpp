@@ -19,15 +19,15 @@
 #include <benchmark/benchmark.h>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "cl_runtime.h"
-#include "error.h"
-#include "micro_cases.h"
-#include "micro_overhead.h"
-#include "micro_tune.h"
-#include "native_baseline.h"
-#include "option_values.h"
-#include "tuning.h"
+#include "host/io/atomic_file.h"
+#include "host/cl/cl_runtime.h"
+#include "host/core/error.h"
+#include "bench/micro_cases.h"
+#include "bench/micro_overhead.h"
+#include "bench/micro_tune.h"
+#include "bench/native_baseline.h"
+#include "host/cli/option_values.h"
+#include "host/cl/tuning.h"
 
 namespace dtvr {
 namespace {

@@ -4,8 +4,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "median.h"
-#include "micro_cases.h"
+#include "bench/median.h"
+#include "bench/micro_cases.h"
 
 namespace dtvr {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "cl_runtime.h"
-#include "tuning.h"
+#include "host/cl/cl_runtime.h"
+#include "host/cl/tuning.h"
 
 namespace dtvr {
 

@@ -1,13 +1,14 @@
-#include "micro_overhead.h"
+#include "bench/micro_overhead.h"
 
 #include <algorithm>
 #include <chrono>
 
-#include "median.h"
-#include "renderer.h"
-#include "scene.h"
-#include "tuning.h"
-#include "volume_io.h"
+#include "bench/median.h"
+#include "host/io/scene_file.h"
+#include "host/methods/render.h"
+#include "host/core/scene.h"
+#include "host/cl/tuning.h"
+#include "host/io/volume_io.h"
 
 namespace dtvr {
 

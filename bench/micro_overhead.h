@@ -4,7 +4,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
-#include "cl_runtime.h"
+#include "host/cl/cl_runtime.h"
 
 namespace dtvr {
 

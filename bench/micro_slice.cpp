@@ -1,11 +1,12 @@
-#include "micro_slice.h"
+#include "bench/micro_slice.h"
 
 #include <algorithm>
 #include <cstring>
 
-#include "brick.h"
-#include "error.h"
-#include "volume_io.h"
+#include "host/io/scene_file.h"
+#include "host/slicing/brick.h"
+#include "host/core/error.h"
+#include "host/io/volume_io.h"
 
 namespace dtvr {
 

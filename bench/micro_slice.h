@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "cl_runtime.h"
-#include "frame_setup.h"
-#include "native_baseline.h"
-#include "scene.h"
-#include "transfer_function.h"
-#include "tuning.h"
-#include "volume.h"
+#include "host/cl/cl_runtime.h"
+#include "host/slicing/frame_setup.h"
+#include "bench/native_baseline.h"
+#include "host/core/scene.h"
+#include "host/core/transfer_function.h"
+#include "host/cl/tuning.h"
+#include "host/core/volume.h"
 
 namespace dtvr {
 

@@ -1,7 +1,7 @@
 // The per-slice kernel cases of dtvr-micro, each followed by the native baseline of the
 // same slice (same fixture, same run), so the report can give their ratio.
-#include "micro_cases.h"
-#include "micro_slice.h"
+#include "bench/micro_cases.h"
+#include "bench/micro_slice.h"
 
 namespace dtvr {
 

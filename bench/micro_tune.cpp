@@ -1,10 +1,10 @@
-#include "micro_tune.h"
+#include "bench/micro_tune.h"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "median.h"
-#include "micro_slice.h"
+#include "bench/median.h"
+#include "bench/micro_slice.h"
 
 namespace dtvr {
 

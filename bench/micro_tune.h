@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cl_runtime.h"
-#include "tuning.h"
+#include "host/cl/cl_runtime.h"
+#include "host/cl/tuning.h"
 
 namespace dtvr {
 

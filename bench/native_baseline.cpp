@@ -1,4 +1,4 @@
-#include "native_baseline.h"
+#include "bench/native_baseline.h"
 
 #include <omp.h>
 
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "error.h"
+#include "host/core/error.h"
 
 // glibc declares its vector expf (libmvec) only under -ffast-math, which would also
 // change the rounding of everything else; this declaration lets GCC call it from the

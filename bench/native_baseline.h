@@ -10,8 +10,8 @@
 // all cores with OpenMP (OMP_NUM_THREADS to change; dtvr-micro sets passive waiting).
 #pragma once
 #include "kernels/dtvr_shared.h"
-#include "slicing.h"
-#include "volume.h"
+#include "host/slicing/slice_geometry.h"
+#include "host/core/volume.h"
 
 namespace dtvr {
 

@@ -20,19 +20,20 @@
 
 #include <nlohmann/json.hpp>
 
-#include "accuracy_bench.h"
-#include "bench_options.h"
-#include "compare_images.h"
-#include "error_target_bench.h"
-#include "timed_render.h"
-#include "atomic_file.h"
-#include "cl_runtime.h"
-#include "error.h"
-#include "option_values.h"
-#include "renderer.h"
-#include "scene.h"
-#include "stability_bench.h"
-#include "volume_io.h"
+#include "bench/accuracy_bench.h"
+#include "bench/bench_options.h"
+#include "bench/compare_images.h"
+#include "bench/error_target_bench.h"
+#include "bench/timed_render.h"
+#include "host/io/atomic_file.h"
+#include "host/cl/cl_runtime.h"
+#include "host/core/error.h"
+#include "host/cli/option_values.h"
+#include "host/io/scene_file.h"
+#include "host/methods/render.h"
+#include "host/core/scene.h"
+#include "bench/stability_bench.h"
+#include "host/io/volume_io.h"
 
 #ifndef DTVR_SOURCE_DIR
 #define DTVR_SOURCE_DIR "."

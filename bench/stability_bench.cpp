@@ -16,7 +16,7 @@
 //               the single-brick image
 //   close       perspective eye 1 .. 0.1 diagonals from the box and inside it x spacing
 // Images are small (default 40x40) because the reference costs eye x light steps a pixel.
-#include "stability_bench.h"
+#include "bench/stability_bench.h"
 
 #include <algorithm>
 #include <chrono>
@@ -28,13 +28,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "bench_options.h"
-#include "error.h"
-#include "option_values.h"
-#include "slicing.h"
+#include "host/io/atomic_file.h"
+#include "bench/bench_options.h"
+#include "host/core/error.h"
+#include "host/cli/option_values.h"
+#include "host/slicing/slice_geometry.h"
 #include "tests/test_scenes.h"
-#include "timed_render.h"
+#include "bench/timed_render.h"
 
 namespace dtvr {
 namespace {

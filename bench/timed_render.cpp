@@ -1,4 +1,4 @@
-#include "timed_render.h"
+#include "bench/timed_render.h"
 
 namespace dtvr {
 

@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "median.h"
-#include "renderer.h"
+#include "bench/median.h"
+#include "host/methods/render.h"
 
 namespace dtvr {
 

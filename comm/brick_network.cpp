@@ -1,11 +1,11 @@
-#include "brick_network.h"
+#include "comm/brick_network.h"
 
 #include <atomic>
 #include <string>
 
-#include "collectives.h"
-#include "error.h"
-#include "local_communicator.h"
+#include "comm/collectives.h"
+#include "host/core/error.h"
+#include "comm/local_communicator.h"
 
 namespace dtvr {
 

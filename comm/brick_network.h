@@ -9,7 +9,7 @@
 #include <memory>
 #include <vector>
 
-#include "communicator.h"
+#include "comm/communicator.h"
 
 namespace dtvr {
 

@@ -1,11 +1,11 @@
 // The OpenCL compositing backend (see cl_compose_backend.h). Transfers are blocking: the
 // next step needs the composed pixels on the host to send them anyway, and the queue is
 // in order, so a blocking read also waits for the kernel before it.
-#include "cl_compose_backend.h"
+#include "comm/cl_compose_backend.h"
 
 #include <limits>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

@@ -2,8 +2,8 @@
 // is uploaded and composed into it by kernels/composite.cl, pieces to send are read back.
 // One backend per thread: it uses its ClDevice's queue, which is not shared safely.
 #pragma once
-#include "cl_runtime.h"
-#include "compose_backend.h"
+#include "host/cl/cl_runtime.h"
+#include "comm/compose_backend.h"
 
 namespace dtvr {
 

@@ -1,4 +1,4 @@
-#include "collectives.h"
+#include "comm/collectives.h"
 
 namespace dtvr {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "communicator.h"
+#include "comm/communicator.h"
 
 namespace dtvr {
 

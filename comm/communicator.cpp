@@ -1,12 +1,12 @@
 // Shared parts of every Communicator: the timeout default and the error texts, kept in
 // one place so an MPI run and an in-process run report a dead peer in the same words.
-#include "communicator.h"
+#include "comm/communicator.h"
 
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

@@ -1,10 +1,10 @@
 // The host compositing backend and the pixel operation it shares with the tests' idea of
 // "over" (see compose_backend.h).
-#include "compose_backend.h"
+#include "comm/compose_backend.h"
 
 #include <algorithm>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

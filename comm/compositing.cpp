@@ -2,16 +2,16 @@
 // pattern: the header exchange (who is at which visibility position), the typed
 // send/recv of pixel pieces, the backend that composes them, and the gather of finished
 // pieces on the root. Each strategy returns where the finished pieces lie.
-#include "compositing.h"
+#include "comm/compositing.h"
 
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstring>
 
-#include "error.h"
-#include "partition.h"
-#include "wire_format.h"
+#include "host/core/error.h"
+#include "comm/partition.h"
+#include "comm/wire_format.h"
 
 namespace dtvr {
 

@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
-#include "communicator.h"
-#include "compose_backend.h"
-#include "image.h"
-#include "wire_format.h"
+#include "comm/communicator.h"
+#include "comm/compose_backend.h"
+#include "host/core/image.h"
+#include "comm/wire_format.h"
 
 namespace dtvr {
 

@@ -1,7 +1,7 @@
 // Mailboxes behind make_local_group(): one FIFO per (source, destination, tag), guarded by
 // one mutex. One condition variable serves every waiter: groups are small (a few devices
 // or test threads), so waking all of them on each message costs less than bookkeeping.
-#include "local_communicator.h"
+#include "comm/local_communicator.h"
 
 #include <chrono>
 #include <condition_variable>
@@ -11,7 +11,7 @@
 #include <string>
 #include <tuple>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 namespace {

@@ -5,7 +5,7 @@
 #include <memory>
 #include <vector>
 
-#include "communicator.h"
+#include "comm/communicator.h"
 
 namespace dtvr {
 

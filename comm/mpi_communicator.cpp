@@ -10,7 +10,7 @@
 // communicator is made under one process-wide mutex, released while waiting, so several threads (the
 // bricks of one rank) share it. recv uses the matched probe (MPI_Improbe / MPI_Imrecv),
 // so a message one thread has probed cannot be taken by another thread's receive.
-#include "mpi_communicator.h"
+#include "comm/mpi_communicator.h"
 
 // dtvr uses MPI's C API only; the deprecated C++ bindings only add warnings.
 #define OMPI_SKIP_MPICXX 1
@@ -25,7 +25,7 @@
 #include <mutex>
 #include <thread>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 namespace {

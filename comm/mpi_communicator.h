@@ -4,7 +4,7 @@
 #pragma once
 #include <memory>
 
-#include "communicator.h"
+#include "comm/communicator.h"
 
 namespace dtvr {
 

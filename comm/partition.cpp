@@ -1,7 +1,7 @@
 // Partition arithmetic of the compositing strategies (see partition.h).
-#include "partition.h"
+#include "comm/partition.h"
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

@@ -1,9 +1,9 @@
-#include "subgroup_communicator.h"
+#include "comm/subgroup_communicator.h"
 
 #include <algorithm>
 
-#include "collectives.h"
-#include "error.h"
+#include "comm/collectives.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

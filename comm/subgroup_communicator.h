@@ -4,7 +4,7 @@
 #pragma once
 #include <vector>
 
-#include "communicator.h"
+#include "comm/communicator.h"
 
 namespace dtvr {
 

@@ -1,10 +1,10 @@
-#include "wire_format.h"
+#include "comm/wire_format.h"
 
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
 
-#include "error.h"
+#include "host/core/error.h"
 
 namespace dtvr {
 

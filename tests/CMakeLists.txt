@@ -1,7 +1,7 @@
 # One Catch2 executable for unit and device tests; every TEST_CASE becomes a CTest test.
 file(GLOB DTVR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(dtvr_tests test_main.cpp ${DTVR_TEST_SOURCES})
-target_link_libraries(dtvr_tests PRIVATE dtvr_core dtvr_micro Catch2::Catch2)
+target_link_libraries(dtvr_tests PRIVATE dtvr_cli dtvr_micro Catch2::Catch2)
 target_compile_definitions(dtvr_tests PRIVATE
   DTVR_BINARY="$<TARGET_FILE:dtvr>"
   DTVR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -15,3 +15,8 @@ add_test(NAME two_devices_in_one_process COMMAND dtvr_tests "[.two-devices]")
 set_tests_properties(two_devices_in_one_process PROPERTIES
   ENVIRONMENT "POCL_DEVICES=basic pthread;POCL_MAX_PTHREAD_COUNT=2" TIMEOUT 900 RUN_SERIAL TRUE)
 add_subdirectory(mpi)
+
+# Includes follow the layer arrows of the top-level CMakeLists.txt (and come from the
+# repository root): a header that reaches up a layer fails here, not at some later link.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME include_layers COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tests/check_layers.py ${CMAKE_SOURCE_DIR})

@@ -27,7 +27,8 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "host/image.h"
+#include "host/core/image.h"
+#include "host/io/image_io.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

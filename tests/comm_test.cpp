@@ -8,9 +8,9 @@
 #include <cstring>
 #include <thread>
 
-#include "error.h"
-#include "local_communicator.h"
-#include "partition.h"
+#include "host/core/error.h"
+#include "comm/local_communicator.h"
+#include "comm/partition.h"
 
 using namespace dtvr;
 

@@ -4,7 +4,7 @@
 // counts the header documents; and a rank that never takes part.
 #include <catch2/catch.hpp>
 
-#include "serial_composite.h"
+#include "tests/serial_composite.h"
 
 #include <algorithm>
 #include <chrono>
@@ -16,11 +16,11 @@
 #include <random>
 #include <thread>
 
-#include "cl_compose_backend.h"
-#include "compositing.h"
-#include "error.h"
-#include "local_communicator.h"
-#include "partition.h"
+#include "comm/cl_compose_backend.h"
+#include "comm/compositing.h"
+#include "host/core/error.h"
+#include "comm/local_communicator.h"
+#include "comm/partition.h"
 
 using namespace dtvr;
 

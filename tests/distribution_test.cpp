@@ -9,8 +9,8 @@
 
 #include <cstring>
 
-#include "cl_runtime.h"
-#include "test_scenes.h"
+#include "host/cl/cl_runtime.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

@@ -15,8 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "host/error.h"
-#include "host/image.h"
+#include "host/core/error.h"
+#include "host/core/image.h"
+#include "host/io/image_io.h"
 
 namespace fs = std::filesystem;
 

@@ -13,11 +13,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "error.h"
-#include "lightvolume_renderer.h"
-#include "local_communicator.h"
-#include "test_scenes.h"
-#include "test_volumes.h"
+#include "host/core/error.h"
+#include "host/methods/lightvolume_renderer.h"
+#include "comm/local_communicator.h"
+#include "tests/test_scenes.h"
+#include "tests/test_volumes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

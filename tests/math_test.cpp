@@ -5,17 +5,17 @@
 // known exactly.
 #include <catch2/catch.hpp>
 
-#include "test_volumes.h"
+#include "tests/test_volumes.h"
 
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <vector>
 
-#include "host/camera.h"
-#include "host/error.h"
-#include "host/transfer_function.h"
-#include "host/volume.h"
+#include "host/core/camera.h"
+#include "host/core/error.h"
+#include "host/core/transfer_function.h"
+#include "host/core/volume.h"
 
 using namespace dtvr;
 

@@ -21,11 +21,11 @@
 #include <string>
 #include <thread>
 
-#include "cl_compose_backend.h"
-#include "compositing.h"
-#include "error.h"
-#include "mpi_communicator.h"
-#include "serial_composite.h"
+#include "comm/cl_compose_backend.h"
+#include "comm/compositing.h"
+#include "host/core/error.h"
+#include "comm/mpi_communicator.h"
+#include "tests/serial_composite.h"
 
 using namespace dtvr;
 

@@ -10,10 +10,10 @@
 #include <memory>
 #include <string>
 
-#include "collectives.h"
-#include "error.h"
-#include "mpi_communicator.h"
-#include "test_scenes.h"
+#include "comm/collectives.h"
+#include "host/core/error.h"
+#include "comm/mpi_communicator.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

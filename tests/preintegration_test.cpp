@@ -5,7 +5,7 @@
 // every ray in every brick allows.
 #include <catch2/catch.hpp>
 
-#include "test_scenes.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

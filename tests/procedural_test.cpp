@@ -7,8 +7,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "host/error.h"
-#include "host/procedural.h"
+#include "host/core/error.h"
+#include "host/io/procedural.h"
 
 using namespace dtvr;
 

@@ -4,8 +4,9 @@
 
 #include <cmath>
 
-#include "quality_planner.h"
-#include "test_scenes.h"
+#include "host/io/scene_file.h"
+#include "host/methods/quality_planner.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

@@ -6,15 +6,15 @@
 // a smooth volume (which also reports the estimated error of the finest render).
 #include <catch2/catch.hpp>
 
-#include "test_volumes.h"
+#include "tests/test_volumes.h"
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
 
-#include "host/camera.h"
-#include "host/error.h"
-#include "host/reference.h"
+#include "host/core/camera.h"
+#include "host/core/error.h"
+#include "host/methods/reference.h"
 
 using namespace dtvr;
 

@@ -1,6 +1,6 @@
 // Tests of the scene reader (SPEC §4): every key read with its value, defaults for
 // optional keys, and bad input rejected with a message that starts with the key's path.
-#include "host/scene.h"
+#include "host/core/scene.h"
 
 #include <unistd.h>
 
@@ -12,7 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "host/error.h"
+#include "host/core/error.h"
+#include "host/io/scene_file.h"
 
 using dtvr::Scene;
 using nlohmann::json;

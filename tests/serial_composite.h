@@ -4,7 +4,7 @@
 #pragma once
 #include <vector>
 
-#include "image.h"
+#include "host/core/image.h"
 
 namespace dtvr::testing {
 

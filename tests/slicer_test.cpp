@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "test_scenes.h"
-#include "test_volumes.h"
+#include "tests/test_scenes.h"
+#include "tests/test_volumes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

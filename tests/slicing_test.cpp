@@ -6,11 +6,11 @@
 #include <cmath>
 #include <random>
 
-#include "assignment.h"
-#include "brick.h"
-#include "error.h"
+#include "host/slicing/assignment.h"
+#include "host/slicing/brick.h"
+#include "host/core/error.h"
 #include "kernels/dtvr_shared.h"
-#include "slicing.h"
+#include "host/slicing/slice_geometry.h"
 
 using namespace dtvr;
 

@@ -12,7 +12,7 @@
 // `dtvr-bench stability` sweeps the same cases (bench/results/stability.png).
 #include <catch2/catch.hpp>
 
-#include "test_scenes.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

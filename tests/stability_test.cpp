@@ -10,7 +10,7 @@
 
 #include <algorithm>
 
-#include "test_scenes.h"
+#include "tests/test_scenes.h"
 
 using namespace dtvr;
 using namespace dtvr::testing;

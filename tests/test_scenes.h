@@ -7,11 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "procedural.h"
-#include "reference.h"
-#include "renderer.h"
-#include "scene.h"
-#include "test_volumes.h"
+#include "host/io/procedural.h"
+#include "host/io/scene_file.h"
+#include "host/methods/reference.h"
+#include "host/methods/render.h"
+#include "host/core/scene.h"
+#include "tests/test_volumes.h"
 
 namespace dtvr::testing {
 

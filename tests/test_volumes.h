@@ -6,7 +6,7 @@
 
 #include <glm/glm.hpp>
 
-#include "volume.h"
+#include "host/core/volume.h"
 
 namespace dtvr::testing {
 

@@ -12,13 +12,13 @@
 #include <fstream>
 #include <random>
 
-#include "brick.h"
-#include "brick_renderer.h"
-#include "cl_runtime.h"
-#include "error.h"
-#include "micro_slice.h"
-#include "procedural.h"
-#include "tuning.h"
+#include "host/slicing/brick.h"
+#include "host/slicing/brick_renderer.h"
+#include "host/cl/cl_runtime.h"
+#include "host/core/error.h"
+#include "bench/micro_slice.h"
+#include "host/io/procedural.h"
+#include "host/cl/tuning.h"
 
 using namespace dtvr;
 

@@ -14,8 +14,8 @@
 
 #include <catch2/catch.hpp>
 
-#include "host/error.h"
-#include "host/volume_io.h"
+#include "host/core/error.h"
+#include "host/io/volume_io.h"
 
 namespace fs = std::filesystem;
 using namespace dtvr;

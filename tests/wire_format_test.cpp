@@ -5,8 +5,8 @@
 #include <cstring>
 #include <random>
 
-#include "error.h"
-#include "wire_format.h"
+#include "host/core/error.h"
+#include "comm/wire_format.h"
 
 using namespace dtvr;
 

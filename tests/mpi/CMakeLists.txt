@@ -1,8 +1,7 @@
 # MPI tests: the compositing strategies on real ranks (tests/mpi_compositing_main.cpp),
 # run under mpiexec for 1-4 ranks; the program's exit code is the verdict on every rank.
 add_executable(mpi_compositing ../mpi_compositing_main.cpp)
-target_link_libraries(mpi_compositing PRIVATE dtvr_core)
-target_include_directories(mpi_compositing PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(mpi_compositing PRIVATE dtvr_cli)
 
 # Root in containers, more ranks than cores, one PoCL thread a rank so 4 ranks do not
 # fight over 2 cores.
@@ -31,8 +30,7 @@ set_tests_properties(mpi_compositing_dead_rank PROPERTIES
 
 # SPEC §6 on real ranks: the distributed renderer against the single-brick image.
 add_executable(mpi_render ../mpi_render_main.cpp)
-target_link_libraries(mpi_render PRIVATE dtvr_core)
-target_include_directories(mpi_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(mpi_render PRIVATE dtvr_cli)
 foreach(np 1 2 3 4)
   add_test(NAME mpi_render_np${np}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe

@@ -1,0 +1,53 @@
+#include "host/cli/option_values.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "host/core/error.h"
+
+namespace dtvr {
+
+double parse_double(const std::string& option, const std::string& s) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(s, &used);
+    if (used == s.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  throw Error(option + ": expected a number, got \"" + s + "\"");
+}
+
+int parse_int(const std::string& option, const std::string& s, int lo, int hi) {
+  try {
+    size_t used = 0;
+    const long v = std::stol(s, &used);
+    if (used == s.size() && v >= lo && v <= hi) return int(v);
+  } catch (const std::exception&) {
+  }
+  throw Error(option + ": expected an integer in [" + std::to_string(lo) + ", " +
+              std::to_string(hi) + "], got \"" + s + "\"");
+}
+
+std::vector<int> parse_int_list(const std::string& option, const std::string& s, size_t count,
+                                char sep, int lo, int hi) {
+  std::vector<int> out;
+  std::stringstream ss(s);
+  std::string part;
+  while (std::getline(ss, part, sep)) out.push_back(parse_int(option, part, lo, hi));
+  if (out.size() != count)
+    throw Error(option + ": expected " + std::to_string(count) + " integers, got \"" + s + "\"");
+  return out;
+}
+
+std::vector<double> parse_double_list(const std::string& option, const std::string& s, char sep) {
+  std::vector<double> out;
+  for (size_t start = 0; start <= s.size();) {
+    const size_t end = std::min(s.find(sep, start), s.size());
+    out.push_back(parse_double(option, s.substr(start, end - start)));
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace dtvr

@@ -1,0 +1,21 @@
+// The paper's measurement protocol (§6): N frames while the volume turns about two axes,
+// so that the bricks' visibility order keeps changing; reports average frame rate,
+// average shadow-pass rate, shadow overhead (shadow pass time over frame time, the
+// paper's definition) and bytes sent per rank per frame.
+#pragma once
+#include <nlohmann/json.hpp>
+
+#include "host/slicing/distributed_renderer.h"
+#include "host/core/scene.h"
+
+namespace dtvr {
+
+// The scene as seen when the volume is turned by frame `i` of `frames`: a full turn about
+// the camera's up axis and half a turn about its right axis over the sequence (camera and
+// light turned the opposite way, which is the same picture).
+Scene orbit_frame(const Scene& scene, int i, int frames);
+
+// Renders the orbit; the summary (and per-frame rows) are valid on every rank.
+nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int frames);
+
+}  // namespace dtvr

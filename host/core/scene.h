@@ -1,0 +1,81 @@
+// The scene of SPEC §4: what to render and how well (the scene file's sections as structs).
+// Reading and validating a scene file is host/io/scene_file.h.
+#pragma once
+#include <optional>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "host/core/transfer_function.h"
+#include "host/core/volume.h"
+
+namespace dtvr {
+
+struct VolumeDesc {
+  std::string file;        // resolved path (relative paths are taken from the scene's folder)
+  std::string procedural;  // or the name of a built-in generated volume (procedural.h)
+  std::optional<glm::ivec3> dims;
+  std::optional<VoxelType> type;
+  bool big_endian = false;
+  std::optional<glm::dvec3> spacing;
+  std::optional<glm::dvec2> range;
+};
+
+enum class Projection { Perspective, Orthographic };
+
+struct Camera {
+  Projection projection = Projection::Perspective;
+  glm::dvec3 eye{0, -600, 0};
+  glm::dvec3 target{0, 0, 0};
+  glm::dvec3 up{0, 0, 1};
+  double fov_y_deg = 30.0;  // perspective
+  double height = 1.0;      // orthographic: world-space height of the view
+};
+
+struct Light {
+  glm::dvec3 direction{0, 0, 1};  // unit, from the scene towards the light
+  glm::dvec3 color{1, 1, 1};
+  double ambient = 0.0;
+};
+
+struct ImageDesc {
+  int width = 512;
+  int height = 512;
+  glm::dvec4 background{0, 0, 0, 1};
+};
+
+struct Quality {
+  double slice_spacing = 0.0;  // world units; <= 0 means "auto" (resolved by resolve_scene)
+  bool slice_spacing_auto = false;  // set by resolve_scene when it resolved "auto"
+  int light_resolution = 512;
+  bool light_resolution_given = false;  // by the scene or --light-resolution
+  // RMS error against the integral of SPEC §2 to aim for; 0: none. With a target, "auto"
+  // spacing and an unspecified light resolution are chosen by host/quality_planner.h.
+  double error_target = 0.0;
+  bool early_termination = true;
+  int tf_table_size = 4096;  // entries of the device's transfer-function table
+  // Light each sample through half of its own slab (midpoint rule) rather than with the
+  // light of the previous slice: removes the one-slice lag of SPEC §2 at first order.
+  bool light_midpoint = true;
+  // Pre-integrated classification in the slicer: each sample classifies the ray segment
+  // from the previous plane's sample through running integrals of the TF, so thin TF
+  // features between samples are not stepped over (README, "narrow opacity spike").
+  bool preintegrated = false;
+};
+
+struct Distribution {
+  glm::ivec3 bricks{1, 1, 1};
+};
+
+struct Scene {
+  VolumeDesc volume;
+  TransferFunction transfer_function;
+  bool reference_distance_given = false;  // else: min of the spacing in force
+  Camera camera;
+  Light light;
+  ImageDesc image;
+  Quality quality;
+  Distribution distribution;
+};
+
+}  // namespace dtvr

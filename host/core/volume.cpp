@@ -1,0 +1,89 @@
+#include "host/core/volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace dtvr {
+
+const char* voxel_type_name(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return "uint8";
+    case VoxelType::Int16: return "int16";
+    case VoxelType::UInt16: return "uint16";
+    case VoxelType::Float32: return "float32";
+  }
+  return "?";
+}
+
+size_t voxel_type_size(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return 1;
+    case VoxelType::Int16:
+    case VoxelType::UInt16: return 2;
+    case VoxelType::Float32: return 4;
+  }
+  return 0;
+}
+
+static double value_at_index(const Volume& v, size_t idx) {
+  const uint8_t* p = v.bytes.data() + idx * voxel_type_size(v.type);
+  switch (v.type) {
+    case VoxelType::UInt8: return *p;
+    case VoxelType::Int16: { int16_t x; std::memcpy(&x, p, 2); return x; }
+    case VoxelType::UInt16: { uint16_t x; std::memcpy(&x, p, 2); return x; }
+    case VoxelType::Float32: { float x; std::memcpy(&x, p, 4); return x; }
+  }
+  return 0.0;
+}
+
+double Volume::value(int i, int j, int k) const {
+  return value_at_index(*this, (size_t(k) * dims.y + j) * dims.x + i);
+}
+
+void Volume::min_max(double& lo, double& hi) const {
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  const size_t n = voxel_count();
+  for (size_t i = 0; i < n; ++i) {
+    const double x = value_at_index(*this, i);
+    if (!std::isfinite(x)) continue;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  if (lo > hi) lo = hi = 0.0;  // no finite value at all
+}
+
+bool Volume::inside(const glm::dvec3& p) const {
+  const glm::dvec3 h = extent() * 0.5;
+  return p.x >= -h.x && p.x <= h.x && p.y >= -h.y && p.y <= h.y && p.z >= -h.z && p.z <= h.z;
+}
+
+double Volume::sample(const glm::dvec3& p) const {
+  // Continuous voxel coordinate u = p / s + n / 2 - 0.5; voxel centres are integers.
+  const glm::dvec3 u = p / spacing + glm::dvec3(dims) * 0.5 - 0.5;
+  int i0[3], i1[3];
+  double f[3] = {};
+  for (int a = 0; a < 3; ++a) {
+    const double fl = std::floor(u[a]);
+    f[a] = u[a] - fl;
+    i0[a] = std::clamp(int(fl), 0, dims[a] - 1);
+    i1[a] = std::clamp(int(fl) + 1, 0, dims[a] - 1);
+  }
+  auto v = [&](int x, int y, int z) { return value(x ? i1[0] : i0[0], y ? i1[1] : i0[1], z ? i1[2] : i0[2]); };
+  const double c00 = v(0, 0, 0) * (1 - f[0]) + v(1, 0, 0) * f[0];
+  const double c10 = v(0, 1, 0) * (1 - f[0]) + v(1, 1, 0) * f[0];
+  const double c01 = v(0, 0, 1) * (1 - f[0]) + v(1, 0, 1) * f[0];
+  const double c11 = v(0, 1, 1) * (1 - f[0]) + v(1, 1, 1) * f[0];
+  const double c0 = c00 * (1 - f[1]) + c10 * f[1];
+  const double c1 = c01 * (1 - f[1]) + c11 * f[1];
+  return c0 * (1 - f[2]) + c1 * f[2];
+}
+
+double Volume::to_tf_coordinate(double value) const {
+  if (range_hi == range_lo) return value <= range_lo ? 0.0 : 1.0;
+  return std::clamp((value - range_lo) / (range_hi - range_lo), 0.0, 1.0);
+}
+
+}  // namespace dtvr

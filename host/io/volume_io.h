@@ -1,0 +1,13 @@
+// Loading volumes: .raw (uint8, int16, uint16, float32, either endianness), .nrrd and
+// .nhdr (attached or detached header; raw or gzip encoding), and procedural volumes.
+// Applies the scene's overrides (spacing, range) and checks dims/type against the file.
+#pragma once
+#include "host/core/scene.h"
+#include "host/core/volume.h"
+
+namespace dtvr {
+
+// Throws dtvr::Error naming the file and what is wrong.
+Volume load_volume(const VolumeDesc& desc);
+
+}  // namespace dtvr

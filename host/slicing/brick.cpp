@@ -1,0 +1,132 @@
+#include "host/slicing/brick.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "host/core/error.h"
+#include "host/core/transfer_function.h"
+
+namespace dtvr {
+
+std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
+  for (int a = 0; a < 3; ++a)
+    if (counts[a] < 1 || counts[a] > volume.dims[a])
+      throw Error("distribution.bricks: " + std::to_string(counts[a]) + " bricks along axis " +
+                  std::to_string(a) + " but the volume has " + std::to_string(volume.dims[a]) +
+                  " voxels there");
+  const glm::dvec3 half = volume.extent() * 0.5;
+  std::vector<Brick> bricks;
+  for (int z = 0; z < counts.z; ++z)
+    for (int y = 0; y < counts.y; ++y)
+      for (int x = 0; x < counts.x; ++x) {
+        Brick b;
+        b.id = int(bricks.size());
+        b.index = {x, y, z};
+        for (int a = 0; a < 3; ++a) {
+          const int i = b.index[a], n = volume.dims[a];
+          b.voxel_lo[a] = int(int64_t(i) * n / counts[a]);
+          b.voxel_hi[a] = int(int64_t(i + 1) * n / counts[a]);
+          b.box.lo[a] = b.voxel_lo[a] * volume.spacing[a] - half[a];
+          b.box.hi[a] = b.voxel_hi[a] * volume.spacing[a] - half[a];
+          b.hi_inclusive[a] = i == counts[a] - 1;
+        }
+        b = with_ghost(b, volume, 1);
+        b.value_min = std::numeric_limits<double>::infinity();
+        b.value_max = -b.value_min;
+        if (volume.bytes.size() < volume.voxel_count() * voxel_type_size(volume.type)) {
+          std::swap(b.value_min, b.value_max);  // no voxels (geometry only): any value
+          bricks.push_back(b);
+          continue;
+        }
+        for (int k = b.buf_origin.z; k < b.buf_origin.z + b.buf_dims.z; ++k)
+          for (int j = b.buf_origin.y; j < b.buf_origin.y + b.buf_dims.y; ++j)
+            for (int i = b.buf_origin.x; i < b.buf_origin.x + b.buf_dims.x; ++i) {
+              const double v = volume.value(i, j, k);
+              b.value_min = std::min(b.value_min, v);
+              b.value_max = std::max(b.value_max, v);
+            }
+        bricks.push_back(b);
+      }
+  return bricks;
+}
+
+Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
+  Brick b = brick;
+  for (int a = 0; a < 3; ++a) {
+    b.buf_origin[a] = std::max(b.voxel_lo[a] - ghost, 0);
+    b.buf_dims[a] = std::min(b.voxel_hi[a] + ghost, volume.dims[a]) - b.buf_origin[a];
+  }
+  return b;
+}
+
+bool brick_visible(const Brick& b, const Volume& volume, const TransferFunction& tf, int table_size) {
+  // NaN voxels compare false both ways: keep such a brick.
+  if (!(b.value_min <= b.value_max)) return true;
+  return tf.max_table_opacity(volume.to_tf_coordinate(b.value_min), volume.to_tf_coordinate(b.value_max),
+                              table_size) > 0.0;
+}
+
+int ghost_for_margin(const Volume& volume, double margin) {
+  const double s = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+  return 1 + int(std::ceil(margin / s));
+}
+
+const char* device_voxel_type(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return "uchar";
+    case VoxelType::UInt16: return "ushort";
+    default: return "float";
+  }
+}
+
+size_t device_voxel_size(VoxelType type) {
+  switch (type) {
+    case VoxelType::UInt8: return 1;
+    case VoxelType::UInt16: return 2;
+    default: return 4;
+  }
+}
+
+std::vector<uint8_t> brick_voxels(const Volume& v, const Brick& b) {
+  const size_t out_size = device_voxel_size(v.type);
+  const bool same = out_size == voxel_type_size(v.type) && v.type != VoxelType::Int16;
+  std::vector<uint8_t> out(size_t(b.buf_dims.x) * b.buf_dims.y * b.buf_dims.z * out_size);
+  uint8_t* dst = out.data();
+  for (int k = 0; k < b.buf_dims.z; ++k)
+    for (int j = 0; j < b.buf_dims.y; ++j) {
+      const int gi = b.buf_origin.x, gj = b.buf_origin.y + j, gk = b.buf_origin.z + k;
+      if (same) {  // copy whole rows
+        const size_t src = ((size_t(gk) * v.dims.y + gj) * v.dims.x + gi) * out_size;
+        std::memcpy(dst, v.bytes.data() + src, b.buf_dims.x * out_size);
+        dst += b.buf_dims.x * out_size;
+      } else {
+        for (int i = 0; i < b.buf_dims.x; ++i, dst += 4) {
+          const float f = float(v.value(gi + i, gj, gk));
+          std::memcpy(dst, &f, 4);
+        }
+      }
+    }
+  return out;
+}
+
+bool precedes_along(const Brick& a, const Brick& b, const glm::dvec3& dir) {
+  if (a.id == b.id) return false;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int d = a.index[axis] - b.index[axis];
+    if (dir[axis] == 0.0 ? d != 0 : d * dir[axis] > 0) return false;
+  }
+  return true;
+}
+
+}  // namespace dtvr
+
+namespace dtvr {
+double visibility_key(const Brick& b, const glm::dvec3& eye) {
+  double key = 0;
+  for (int a = 0; a < 3; ++a) key += std::max({0.0, b.box.lo[a] - eye[a], eye[a] - b.box.hi[a]});
+  return key;
+}
+}  // namespace dtvr

@@ -1,0 +1,81 @@
+// The paper's distributed renderer (§4-§6): the volume's bricks are mapped to workers —
+// the OpenCL devices of every rank — by measured speed, and each frame runs in three
+// passes:
+//   1. every brick sweeps its slices through a light buffer alone and sends the part of
+//      its transparency map that matters to each brick after it along the light whose
+//      light-space footprint it overlaps;
+//   2. every brick multiplies what it received into its light buffer (a kernel on device
+//      memory) and renders its framelet;
+//   3. the framelets are composited in the eye's visibility order by the selected
+//      strategy (the paper's parallel pipeline by default) and gathered on rank 0.
+// A single process (ranks == nullptr) with one or several devices runs the same passes
+// with one thread per device, its bricks talking through in-process mailboxes.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "host/slicing/brick_renderer.h"
+#include "comm/wire_format.h"
+#include "comm/communicator.h"
+#include "comm/compositing.h"
+#include "host/core/image.h"
+#include "host/core/scene.h"
+
+namespace dtvr {
+
+struct DistributedOptions {
+  std::string devices;  // this rank's devices (cl_runtime.h select_devices syntax)
+  BrickRendererOptions brick;
+  CompositeStrategy strategy = CompositeStrategy::ParallelPipeline;
+  bool display_rank = false;     // rank 0 renders no brick, only receives the image
+  size_t device_memory_cap = 0;  // bytes of brick voxels resident on a device; 0: no cap
+  bool calibrate = true;         // measure device speeds; else every device counts alike
+  bool compose_on_device = true; // pass 3's per-step work as kernels on device memory
+  // Shadow maps and framelet pieces on the wire (wire_format.h): sparse is lossless and
+  // sends only what is not empty.
+  WireFormat wire = WireFormat::Sparse;
+};
+
+class DistributedRenderer {
+ public:
+  // Every rank of `ranks` (nullptr: a single process) constructs one with the same
+  // volume and brick counts. Throws dtvr::Error.
+  DistributedRenderer(Communicator* ranks, const Volume& volume, const glm::ivec3& bricks,
+                      const DistributedOptions& options);
+  ~DistributedRenderer();
+
+  // One frame of `scene` (resolved; any camera, light and TF). Returns the image on rank
+  // 0 and an empty Image elsewhere; `stats` (may be null) gets this rank's numbers.
+  Image render(const Scene& scene, nlohmann::json* stats);
+
+  const std::vector<Brick>& bricks() const { return bricks_; }
+  // worker_of_brick()[b] indexes workers(): {rank, device name, speed}.
+  struct Worker {
+    int rank;
+    int local_device;
+    std::string device;
+    double speed;
+  };
+  const std::vector<Worker>& workers() const { return workers_; }
+  const std::vector<int>& worker_of_brick() const { return worker_of_brick_; }
+
+ private:
+  struct Local;
+  Communicator* ranks_;
+  const Volume& volume_;
+  DistributedOptions options_;
+  std::vector<Brick> bricks_;
+  std::vector<Worker> workers_;
+  std::vector<int> worker_of_brick_;
+  std::unique_ptr<Local> local_;
+};
+
+// Serialisation of a transmittance plane (rect + values; 1 is "empty" for the sparse
+// formats) for the shadow-map messages. Throws dtvr::Error on a malformed message.
+std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format);
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format);
+
+}  // namespace dtvr

@@ -1,0 +1,38 @@
+// What every brick of one frame shares: the camera, the global slice planes, the light
+// grid, and the FrameParams fields that do not depend on the brick (kernels/dtvr_shared.h).
+#pragma once
+#include "host/slicing/brick.h"
+#include "host/core/camera.h"
+#include "kernels/dtvr_shared.h"
+#include "host/core/scene.h"
+#include "host/slicing/slice_geometry.h"
+#include "host/core/volume.h"
+
+namespace dtvr {
+
+struct FrameSetup {
+  const Scene* scene = nullptr;
+  CameraBasis camera;
+  Box volume_box;
+  SliceSetup slices;
+  LightGrid light;
+  // How far a brick's pass-2 light sweep reaches beyond its box: two light texels, the
+  // farthest a texel that an eye lookup inside the brick touches can meet the lookup's
+  // plane from the lookup point (a plane at most 45 degrees from the light plane).
+  double light_margin = 0;
+  FrameParams params{};  // brick fields left zero
+};
+
+// The scene must be resolved (resolve_scene) against the volume.
+FrameSetup make_frame_setup(const Scene& scene, const Volume& volume);
+
+// Writes the light grid's fields of FrameParams (basis, origin, texel size, resolution).
+void set_light_grid(FrameParams& params, const LightGrid& grid);
+
+// The frame's parameters for one brick: its framelet (`frame_rect`) and light buffer
+// (`light_rect`) rectangles, its box as the sample owner and the light sweep's region,
+// its voxel buffer, and the TF table size.
+FrameParams brick_frame_params(const FrameSetup& frame, const Brick& brick, const Rect& frame_rect,
+                               const Rect& light_rect, int tf_size);
+
+}  // namespace dtvr

@@ -1,0 +1,39 @@
+// What the per-brick passes produce: shadow-map planes (pass 1), framelets (pass 2) and
+// their device-time statistics, and the one host-side composite of a framelet.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "host/core/image.h"
+#include "host/slicing/slice_geometry.h"
+
+namespace dtvr {
+
+// A float plane over a rectangle of the image or of the light grid.
+struct Plane {
+  Rect rect;
+  std::vector<float> values;  // rect.w * rect.h, row-major
+};
+
+// A brick's framelet: premultiplied RGBA planes over `rect` of the image.
+struct Framelet {
+  Rect rect;
+  std::vector<float> r, g, b, a;
+};
+
+struct PassStats {
+  double eye_ms = 0, light_ms = 0, other_ms = 0;  // device time from profiling events
+  int slices = 0;
+  uint64_t eye_samples = 0, light_samples = 0;  // with count_samples only
+  uint64_t eye_work_items = 0, light_work_items = 0;
+  void add(const PassStats& o);
+};
+
+// Composites framelet `f` behind what `image` holds ("under", premultiplied).
+void composite_under(Image& image, const Framelet& f);
+// The --stats fields of one pass.
+nlohmann::json pass_stats_json(const PassStats& s);
+
+}  // namespace dtvr
