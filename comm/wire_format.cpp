@@ -74,6 +74,44 @@ WireFormat parse_wire_format(const std::string& name) {
   throw Error("wire format \"" + name + "\": expected dense, sparse or sparse16");
 }
 
+namespace {
+
+// The (skip, take) runs of `values`, and how many values they store.
+std::vector<Run> find_runs(const float* values, size_t count, int channels, float empty, size_t& active) {
+  std::vector<Run> runs;
+  active = 0;
+  size_t i = 0;
+  while (i < count) {
+    Run r{0, 0};
+    while (i < count && is_empty(values + i * channels, channels, empty)) ++r.skip, ++i;
+    while (i < count && !is_empty(values + i * channels, channels, empty)) ++r.take, ++i;
+    runs.push_back(r);
+    active += r.take;
+  }
+  return runs;
+}
+
+void write_dense(uint8_t* dst, const float* values, size_t count, int channels, bool half) {
+  if (!half) {
+    std::memcpy(dst, values, count * channels * sizeof(float));
+    return;
+  }
+  for (size_t i = 0; i < count * channels; ++i) put_value(dst, values[i], true);
+}
+
+void write_runs(uint8_t* dst, const float* values, const std::vector<Run>& runs, int channels, bool half) {
+  std::memcpy(dst, runs.data(), runs.size() * sizeof(Run));
+  dst += runs.size() * sizeof(Run);
+  size_t i = 0;
+  for (const Run& r : runs) {
+    i += r.skip;
+    for (size_t k = 0; k < size_t(r.take) * channels; ++k) put_value(dst, values[i * channels + k], half);
+    i += r.take;
+  }
+}
+
+}  // namespace
+
 std::vector<uint8_t> encode_values(const float* values, size_t count, int channels, float empty,
                                    WireFormat format) {
   if (count > UINT32_MAX || channels < 1 || channels > 255)
@@ -86,21 +124,11 @@ std::vector<uint8_t> encode_values(const float* values, size_t count, int channe
   }
   const bool half = format == WireFormat::Sparse16;
   const size_t value_bytes = size_t(channels) * (half ? 2 : 4);
-  std::vector<Run> runs;
   size_t active = 0;
-  {
-    size_t i = 0;
-    while (i < count) {
-      Run r{0, 0};
-      while (i < count && is_empty(values + i * channels, channels, empty)) ++r.skip, ++i;
-      while (i < count && !is_empty(values + i * channels, channels, empty)) ++r.take, ++i;
-      runs.push_back(r);
-      active += r.take;
-    }
-  }
+  const std::vector<Run> runs = find_runs(values, count, channels, empty, active);
   const size_t dense_bytes = count * value_bytes;
   const size_t runs_bytes = runs.size() * sizeof(Run) + active * value_bytes;
-  const bool use_runs = runs_bytes < dense_bytes;
+  const bool use_runs = runs_bytes < dense_bytes;  // never more than the header above dense
 
   Header h{uint32_t(count), uint8_t(channels), 0, 0, 0, 0};
   h.layout = use_runs ? (half ? kRuns16 : kRuns32) : (half ? kDense16 : kDense32);
@@ -108,36 +136,17 @@ std::vector<uint8_t> encode_values(const float* values, size_t count, int channe
   h.active = uint32_t(use_runs ? active : count);
   std::vector<uint8_t> out(sizeof h + (use_runs ? runs_bytes : dense_bytes));
   std::memcpy(out.data(), &h, sizeof h);
-  uint8_t* dst = out.data() + sizeof h;
-  if (!use_runs) {
-    if (!half) {
-      std::memcpy(dst, values, dense_bytes);
-    } else {
-      for (size_t i = 0; i < count * channels; ++i) put_value(dst, values[i], true);
-    }
-    return out;
-  }
-  std::memcpy(dst, runs.data(), runs.size() * sizeof(Run));
-  dst += runs.size() * sizeof(Run);
-  size_t i = 0;
-  for (const Run& r : runs) {
-    i += r.skip;
-    for (size_t k = 0; k < size_t(r.take) * channels; ++k) put_value(dst, values[i * channels + k], half);
-    i += r.take;
-  }
+  if (use_runs) write_runs(out.data() + sizeof h, values, runs, channels, half);
+  else write_dense(out.data() + sizeof h, values, count, channels, half);
   return out;
 }
 
-void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, int channels,
-                   float empty, WireFormat format, const std::string& what) {
+namespace {
+
+// The header of a sparse message, checked against the piece it must fill and against
+// the message's size (a message from another rank is input: nothing is trusted).
+Header checked_header(const uint8_t* bytes, size_t size, size_t count, int channels, const std::string& what) {
   auto bad = [&](const std::string& why) { return Error(what + ": " + why); };
-  if (format == WireFormat::Dense) {
-    if (size != count * channels * sizeof(float))
-      throw bad("message has " + std::to_string(size) + " bytes, expected " +
-                std::to_string(count * channels * sizeof(float)));
-    std::memcpy(out, bytes, size);
-    return;
-  }
   Header h;
   if (size < sizeof h) throw bad("message of " + std::to_string(size) + " bytes is too short");
   std::memcpy(&h, bytes, sizeof h);
@@ -151,13 +160,12 @@ void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, 
   if (!runs && (h.runs != 0 || h.active != count)) throw bad("dense message with runs");
   if (size != sizeof h + size_t(h.runs) * sizeof(Run) + size_t(h.active) * value_bytes)
     throw bad("message has " + std::to_string(size) + " bytes, its header says otherwise");
-  const uint8_t* src = bytes + sizeof h;
-  if (!runs) {
-    if (!half) std::memcpy(out, src, count * value_bytes);
-    else
-      for (size_t i = 0; i < count * channels; ++i) out[i] = get_value(src, true);
-    return;
-  }
+  return h;
+}
+
+void read_runs(const Header& h, const uint8_t* src, float* out, size_t count, int channels, float empty,
+               bool half, const std::string& what) {
+  auto bad = [&](const std::string& why) { return Error(what + ": " + why); };
   std::vector<Run> list(h.runs);
   std::memcpy(list.data(), src, list.size() * sizeof(Run));
   src += list.size() * sizeof(Run);
@@ -172,6 +180,29 @@ void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, 
   }
   if (stored != h.active) throw bad("runs do not account for the stored values");
   for (size_t k = i * channels; k < count * channels; ++k) out[k] = empty;
+}
+
+}  // namespace
+
+void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, int channels,
+                   float empty, WireFormat format, const std::string& what) {
+  if (format == WireFormat::Dense) {
+    if (size != count * channels * sizeof(float))
+      throw Error(what + ": message has " + std::to_string(size) + " bytes, expected " +
+                  std::to_string(count * channels * sizeof(float)));
+    std::memcpy(out, bytes, size);
+    return;
+  }
+  const Header h = checked_header(bytes, size, count, channels, what);
+  const bool half = h.layout == kDense16 || h.layout == kRuns16;
+  const uint8_t* src = bytes + sizeof h;
+  if (h.layout == kRuns32 || h.layout == kRuns16) {
+    read_runs(h, src, out, count, channels, empty, half, what);
+  } else if (!half) {
+    std::memcpy(out, src, count * channels * sizeof(float));
+  } else {
+    for (size_t i = 0; i < count * channels; ++i) out[i] = get_value(src, true);
+  }
 }
 
 }  // namespace dtvr

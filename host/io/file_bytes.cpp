@@ -1,0 +1,60 @@
+#include "host/io/file_bytes.h"
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "host/core/error.h"
+
+namespace dtvr {
+
+namespace fs = std::filesystem;
+
+void fail_file(const std::string& path, const std::string& what) { throw Error(path + ": " + what); }
+
+std::string byte_count_mismatch(uint64_t expected, uint64_t found, const char* what) {
+  return "expected " + std::to_string(expected) + " bytes of " + what + ", found " +
+         std::to_string(found) + (found < expected ? " (truncated?)" : " (too many)");
+}
+
+uint64_t file_size_or_fail(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) fail_file(path, "no such file");
+  if (fs::is_directory(st)) fail_file(path, "is a directory, not a volume file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) fail_file(path, "cannot read its size (" + ec.message() + ")");
+  return size;
+}
+
+std::vector<uint8_t> read_bytes(const std::string& path, uint64_t offset, uint64_t count) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail_file(path, "cannot open for reading");
+  std::vector<uint8_t> out(count);
+  in.seekg(std::streamoff(offset));
+  in.read(reinterpret_cast<char*>(out.data()), std::streamsize(count));
+  if (uint64_t(in.gcount()) != count)
+    fail_file(path, "read failed after " + std::to_string(in.gcount()) + " of " +
+                        std::to_string(count) + " bytes");
+  return out;
+}
+
+static bool host_is_big_endian() {
+  const uint16_t one = 1;
+  uint8_t first;
+  std::memcpy(&first, &one, 1);
+  return first == 0;
+}
+
+static void swap_bytes(std::vector<uint8_t>& bytes, size_t width) {
+  if (width < 2) return;
+  for (size_t i = 0; i + width <= bytes.size(); i += width)
+    std::reverse(bytes.begin() + i, bytes.begin() + i + width);
+}
+
+void to_host_order(std::vector<uint8_t>& bytes, VoxelType type, bool big_endian) {
+  if (big_endian != host_is_big_endian()) swap_bytes(bytes, voxel_type_size(type));
+}
+
+}  // namespace dtvr

@@ -1,0 +1,23 @@
+// Bytes of volume files: sizes checked before anything is read or allocated, exact
+// positioned reads, byte order, and the one-line errors that name the file.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/core/volume.h"
+
+namespace dtvr {
+
+// Throws dtvr::Error("path: what").
+[[noreturn]] void fail_file(const std::string& path, const std::string& what);
+// "expected N bytes of WHAT, found M (truncated?)" (or "(too many)").
+std::string byte_count_mismatch(uint64_t expected, uint64_t found, const char* what);
+// The file's size; an error if it does not exist or is a directory.
+uint64_t file_size_or_fail(const std::string& path);
+// Reads exactly `count` bytes at `offset`; the caller has checked that they exist.
+std::vector<uint8_t> read_bytes(const std::string& path, uint64_t offset, uint64_t count);
+// Swaps voxel bytes from the file's order into the host's.
+void to_host_order(std::vector<uint8_t>& bytes, VoxelType type, bool big_endian);
+
+}  // namespace dtvr
