@@ -32,10 +32,29 @@ struct Camera {
   double height = 1.0;      // orthographic: world-space height of the view
 };
 
+// Translucency (SPEC §2b, scene key light.scattering): besides the direct transmittance
+// T, the medium scatters light forward into S_c, per colour channel c. Along the light's
+// path (q: distance travelled from where the light enters the volume box)
+//   dT/dq   = -sigma T                                       (T = 1 on entry)
+//   dS_c/dq = albedo sigma T - k_c sigma S_c + (spread^2 sigma / 2) Lap S_c   (S_c = 0 on entry)
+// with Lap the 2D Laplacian across the light: the scattered light is attenuated less
+// (k_c < 1, and per channel: thin tissue glows red) and spreads sideways, its variance
+// growing by spread^2 per unit of optical depth. Light at a point: T + S_c instead of T.
+// Off (no block, or albedo 0): SPEC §2 exactly, with today's kernels and images.
+struct Scattering {
+  bool given = false;  // the scene has a light.scattering block
+  double albedo = 0.8;
+  glm::dvec3 indirect_attenuation{0.3, 0.5, 0.8};  // k_c, each in [0, 1]
+  double spread = 0.0;  // world units; resolve_scene sets 2 x the smallest voxel spacing
+  bool spread_given = false;
+  bool on() const { return given && albedo > 0.0; }
+};
+
 struct Light {
   glm::dvec3 direction{0, 0, 1};  // unit, from the scene towards the light
   glm::dvec3 color{1, 1, 1};
   double ambient = 0.0;
+  Scattering scattering;
 };
 
 struct ImageDesc {

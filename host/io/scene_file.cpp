@@ -313,15 +313,30 @@ Camera read_camera(const json& j) {
   return c;
 }
 
+Scattering read_scattering(const json& j, const std::string& path) {
+  check_object(j, path, {"albedo", "indirect_attenuation", "spread"});
+  Scattering s;
+  s.given = true;
+  if (const json* v = find(j, "albedo")) s.albedo = read_number(*v, child(path, "albedo"), kUnit);
+  if (const json* v = find(j, "indirect_attenuation"))
+    s.indirect_attenuation = read_vec3(*v, child(path, "indirect_attenuation"), kUnit);
+  if (const json* v = find(j, "spread")) {
+    s.spread = read_number(*v, child(path, "spread"), kNonNegative);
+    s.spread_given = true;
+  }
+  return s;
+}
+
 Light read_light(const json& j) {
   const std::string path = "light";
-  check_object(j, path, {"direction", "color", "ambient"});
+  check_object(j, path, {"direction", "color", "ambient", "scattering"});
   Light l;
   l.direction =
       glm::normalize(read_nonzero_vec3(require(j, path, "direction"), child(path, "direction")));
   if (const json* v = find(j, "color")) l.color = read_vec3(*v, child(path, "color"), kNonNegative);
   if (const json* v = find(j, "ambient"))
     l.ambient = read_number(*v, child(path, "ambient"), kUnit);
+  if (const json* v = find(j, "scattering")) l.scattering = read_scattering(*v, child(path, "scattering"));
   return l;
 }
 
@@ -425,6 +440,8 @@ void resolve_scene(Scene& scene, const Volume& volume) {
     scene.quality.slice_spacing = 0.5 * min_spacing;
     scene.quality.slice_spacing_auto = true;
   }
+  Scattering& scattering = scene.light.scattering;
+  if (scattering.given && !scattering.spread_given) scattering.spread = 2.0 * min_spacing;
 }
 
 }  // namespace dtvr

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -29,6 +30,7 @@ struct RayContext {
   glm::dvec3 light_color{1.0};
   double ambient = 0.0;
   double eye_step = 0.0, light_step = 0.0;
+  const ScatteredLightField* scattered = nullptr;  // SPEC §2b on: S_c at any point
 };
 
 double default_step(const Volume& volume) {
@@ -104,7 +106,8 @@ glm::dvec4 integrate(const RayContext& c, const Ray& ray) {
     if (sigma <= 0.0) continue;  // empty segment: no emission, no attenuation, no shadow ray
     const double seg_t = std::exp(-sigma * h);
     const double tl = shadows ? transmittance_to_light(c, p) : 1.0;
-    const glm::dvec3 E = c.light_color * (c.ambient + (1.0 - c.ambient) * tl);
+    const glm::dvec3 light = c.scattered && shadows ? glm::dvec3(tl) + c.scattered->at(p) : glm::dvec3(tl);
+    const glm::dvec3 E = c.light_color * (c.ambient + (1.0 - c.ambient) * light);
     C += T * (1.0 - seg_t) * glm::dvec3(rgba) * E;
     T *= seg_t;
   }
@@ -120,15 +123,28 @@ double light_transmittance(const Scene& scene, const Volume& volume, const glm::
   return transmittance_to_light(make_context(scene, volume, opt), p);
 }
 
+// The scattered light of SPEC §2b when the scene turns it on and it can matter (ambient
+// 1 lights every sample fully, whatever reaches it).
+static std::unique_ptr<ScatteredLightField> scattered_field(const Scene& scene, const Volume& volume,
+                                                     const ReferenceOptions& opt) {
+  if (!scene.light.scattering.on() || scene.light.ambient == 1.0) return nullptr;
+  return std::make_unique<ScatteredLightField>(scene, volume, opt.scattering);
+}
+
 glm::dvec4 integrate_ray(const Scene& scene, const Volume& volume, const Ray& ray,
                          const ReferenceOptions& opt) {
-  return integrate(make_context(scene, volume, opt), ray);
+  RayContext ctx = make_context(scene, volume, opt);
+  const auto field = scattered_field(scene, volume, opt);
+  ctx.scattered = field.get();
+  return integrate(ctx, ray);
 }
 
 Image render_reference(const Scene& scene, const Volume& volume, const ReferenceOptions& opt) {
   const int W = scene.image.width, H = scene.image.height;
   if (W <= 0 || H <= 0) throw Error("image: width and height must be positive");
-  const RayContext ctx = make_context(scene, volume, opt);
+  RayContext ctx = make_context(scene, volume, opt);
+  const auto field = scattered_field(scene, volume, opt);
+  ctx.scattered = field.get();
   const CameraBasis basis = make_camera_basis(scene.camera, W, H);
   Image image(W, H);
 

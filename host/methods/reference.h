@@ -6,6 +6,9 @@
 // most `eye_step`, each segment's midpoint gives sigma, colour and light, which are held
 // constant over the segment (exact for piecewise-constant media, second order for smooth
 // ones), and every eye sample gets its own shadow ray, integrated by the same midpoint rule.
+// With translucency on (SPEC §2b) each eye sample's light is T + S_c: T from its shadow ray
+// as before, S_c from a field solved once per image on a light-aligned grid
+// (scattered_light.h), so no code is shared with the slicer's light buffer.
 #pragma once
 #include <glm/glm.hpp>
 
@@ -13,6 +16,7 @@
 #include "host/core/image.h"
 #include "host/core/scene.h"
 #include "host/core/volume.h"
+#include "host/methods/scattered_light.h"
 
 namespace dtvr {
 
@@ -20,6 +24,8 @@ struct ReferenceOptions {
   double eye_step = 0.0;    // world distance per eye-ray segment; <= 0: 0.25 * min spacing
   double light_step = 0.0;  // world distance per shadow-ray segment; <= 0: 0.25 * min spacing
   int threads = 0;          // worker threads over image rows; <= 0: hardware_concurrency
+  // With scene.light.scattering on (SPEC §2b): the grid of the scattered light.
+  ScatteredLightOptions scattering;
 };
 
 // The image of SPEC §2 for scene.image.width x scene.image.height pixels: float RGBA,
