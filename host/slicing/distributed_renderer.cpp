@@ -19,7 +19,6 @@
 #include "host/io/procedural.h"
 #include "comm/subgroup_communicator.h"
 #include "host/io/scene_file.h"
-#include "host/slicing/visibility_order.h"
 
 namespace dtvr {
 
@@ -125,275 +124,311 @@ struct DistributedRenderer::Local {
   std::vector<std::unique_ptr<ClDevice>> devices;
   std::map<int, std::unique_ptr<BrickRenderer>> renderers;  // local bricks
   std::map<int, std::unique_ptr<ComposeBackend>> backends;  // local bricks
-  std::vector<std::vector<int>> device_bricks;              // local device -> its bricks
-  std::vector<std::vector<int>> resident_lru;               // per device, oldest first
+  std::vector<int> worker_of_device;                        // -1: a device that renders nothing
+  std::vector<std::vector<int>> resident_lru;               // per device (DeviceMemory::lru)
   std::unique_ptr<BrickNetwork> network;
-  std::vector<std::array<double, 5>> tf_points;
+  std::vector<std::array<double, 5>> tf_points;             // the TF the renderers hold
   double tf_reference = -1;
   int tf_size = 0;
+};
+
+struct DistributedRenderer::Frame {
+  Frame(const Scene& s, const Volume& volume) : scene(s), setup(make_frame_setup(s, volume)) {}
+  // What the passes measure on this rank.
+  struct Counts {
+    std::vector<PassStats> shadow, render;   // per local device
+    std::vector<CompositeStats> composite;   // per local visible brick
+    uint64_t bytes_before = 0, shadow_bytes = 0;     // remote bytes: before the frame, in pass 1
+    std::atomic<uint64_t> shadow_message_bytes{0};  // every map message, local or remote
+    Clock::time_point start, shadow_done, render_done, composite_done;
+  };
+  const Scene& scene;
+  FrameSetup setup;
+  FramePlan plan;
+  std::vector<ResidencyPlan> residency;  // per local device
+  std::map<int, Framelet> framelets;     // pass 2's, by local brick
+  Counts counts;
 };
 
 DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volume,
                                          const glm::ivec3& brick_counts, const DistributedOptions& options)
     : ranks_(ranks), volume_(volume), options_(options), local_(std::make_unique<Local>()) {
-  const int my_rank = ranks ? ranks->rank() : 0, nranks = ranks ? ranks->size() : 1;
+  const int nranks = ranks ? ranks->size() : 1;
   if (options.display_rank && nranks < 2) throw Error("--display-rank needs at least 2 MPI ranks");
   bricks_ = make_bricks(volume, brick_counts);
   for (const DeviceInfo& info : select_devices(options.devices))
     local_->devices.push_back(std::make_unique<ClDevice>(info));
-
-  // Workers of every rank with their measured speeds.
-  // With a single worker in the whole job there is nothing to balance: skip the measurement.
-  const bool calibrate = options.calibrate && (nranks > 1 || local_->devices.size() > 1);
-  std::vector<double> my_speeds;
-  for (auto& d : local_->devices) my_speeds.push_back(calibrate ? measure_speed(*d) : 1.0);
-  const std::vector<std::vector<double>> speeds = allgather_values(ranks, my_speeds, kSpeedsTag);
-  std::vector<double> worker_speed;
-  for (int r = 0; r < nranks; ++r)
-    for (size_t d = 0; d < speeds[r].size(); ++d) {
-      Worker w{r, int(d), r == my_rank ? local_->devices[d]->info().name : "", speeds[r][d]};
-      if (options.display_rank && r == 0) continue;
-      workers_.push_back(w);
-      worker_speed.push_back(w.speed);
-    }
-  std::vector<double> cost;
+  find_workers();
+  std::vector<double> cost, worker_speed;
   for (const Brick& b : bricks_)
     cost.push_back(double(b.voxel_hi.x - b.voxel_lo.x) * (b.voxel_hi.y - b.voxel_lo.y) *
                    (b.voxel_hi.z - b.voxel_lo.z));
-  worker_of_brick_ = assign_by_speed(cost, worker_speed);
-
-  std::vector<int> owner(bricks_.size());
-  local_->device_bricks.resize(local_->devices.size());
-  local_->resident_lru.resize(local_->devices.size());
-  for (size_t b = 0; b < bricks_.size(); ++b) {
-    const Worker& w = workers_[worker_of_brick_[b]];
-    owner[b] = w.rank;
-    if (w.rank != my_rank) continue;
-    ClDevice& device = *local_->devices[w.local_device];
-    local_->renderers[int(b)] = std::make_unique<BrickRenderer>(device, volume, bricks_[b], options.brick);
-    local_->device_bricks[w.local_device].push_back(int(b));
-    if (options.compose_on_device)
-      local_->backends[int(b)] = std::make_unique<ClComposeBackend>(device);
-    else
-      local_->backends[int(b)] = std::make_unique<CpuComposeBackend>();
-  }
-  local_->network = std::make_unique<BrickNetwork>(ranks, owner);
+  for (const Worker& w : workers_) worker_speed.push_back(w.speed);
+  placement_.worker_of_brick = assign_by_speed(cost, worker_speed);
+  place_local_bricks();
 }
 
 DistributedRenderer::~DistributedRenderer() = default;
 
-Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
-  Local& L = *local_;
+// The workers of every rank with their measured speeds.
+void DistributedRenderer::find_workers() {
+  const int my_rank = ranks_ ? ranks_->rank() : 0, nranks = ranks_ ? ranks_->size() : 1;
+  // With a single worker in the whole job there is nothing to balance: skip the measurement.
+  const bool calibrate = options_.calibrate && (nranks > 1 || local_->devices.size() > 1);
+  std::vector<double> my_speeds;
+  for (auto& d : local_->devices) my_speeds.push_back(calibrate ? measure_speed(*d) : 1.0);
+  const std::vector<std::vector<double>> speeds = allgather_values(ranks_, my_speeds, kSpeedsTag);
+  local_->worker_of_device.assign(local_->devices.size(), -1);
+  for (int r = 0; r < nranks; ++r)
+    for (size_t d = 0; d < speeds[r].size(); ++d) {
+      if (options_.display_rank && r == 0) continue;
+      if (r == my_rank) local_->worker_of_device[d] = int(workers_.size());
+      workers_.push_back(Worker{r, int(d), r == my_rank ? local_->devices[d]->info().name : "", speeds[r][d]});
+      placement_.rank_of_worker.push_back(r);
+    }
+}
+
+// Renderers and compositing backends for the bricks of this rank, and the brick network.
+void DistributedRenderer::place_local_bricks() {
   const int my_rank = ranks_ ? ranks_->rank() : 0;
-  const int n = int(bricks_.size());
-  const FrameSetup frame = make_frame_setup(scene, volume_);
+  std::vector<int> owner(bricks_.size());
+  local_->resident_lru.resize(local_->devices.size());
+  for (size_t b = 0; b < bricks_.size(); ++b) {
+    const Worker& w = workers_[placement_.worker_of_brick[b]];
+    owner[b] = w.rank;
+    if (w.rank != my_rank) continue;
+    ClDevice& device = *local_->devices[w.local_device];
+    local_->renderers[int(b)] = std::make_unique<BrickRenderer>(device, volume_, bricks_[b], options_.brick);
+    if (options_.compose_on_device)
+      local_->backends[int(b)] = std::make_unique<ClComposeBackend>(device);
+    else
+      local_->backends[int(b)] = std::make_unique<CpuComposeBackend>();
+  }
+  local_->network = std::make_unique<BrickNetwork>(ranks_, owner);
+}
 
+Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
+  use_transfer_function(scene);
+  Frame f(scene, volume_);
+  f.plan = make_frame_plan(f.setup, bricks_,
+                           visible_bricks(bricks_, volume_, scene.transfer_function, scene.quality.tf_table_size),
+                           placement_);
+  plan_residency_here(f);
+  Frame::Counts& c = f.counts;
+  c.shadow.resize(local_->devices.size());
+  c.render.resize(local_->devices.size());
+  c.bytes_before = local_->network->remote_bytes_sent();
+
+  if (ranks_) ranks_->barrier();
+  c.start = Clock::now();
+  if (bricks_.size() > 1) shadow_pass(f);
+  if (ranks_) ranks_->barrier();
+  c.shadow_done = Clock::now();
+  c.shadow_bytes = local_->network->remote_bytes_sent() - c.bytes_before;
+  render_pass(f);
+  if (ranks_) ranks_->barrier();
+  c.render_done = Clock::now();
+  Image image = hand_to_rank0(f, composite_pass(f));
+  c.composite_done = Clock::now();
+  if (stats) *stats = frame_stats(f);
+  return image;
+}
+
+void DistributedRenderer::use_transfer_function(const Scene& scene) {
+  Local& L = *local_;
   const TransferFunction& tf = scene.transfer_function;
-  if (tf.points != L.tf_points || tf.reference_distance != L.tf_reference ||
-      scene.quality.tf_table_size != L.tf_size) {
-    for (auto& [id, r] : L.renderers) r->set_transfer_function(tf, scene.quality.tf_table_size);
-    L.tf_points = tf.points;
-    L.tf_reference = tf.reference_distance;
-    L.tf_size = scene.quality.tf_table_size;
-  }
+  if (tf.points == L.tf_points && tf.reference_distance == L.tf_reference &&
+      scene.quality.tf_table_size == L.tf_size)
+    return;
+  for (auto& [id, r] : L.renderers) r->set_transfer_function(tf, scene.quality.tf_table_size);
+  L.tf_points = tf.points;
+  L.tf_reference = tf.reference_distance;
+  L.tf_size = scene.quality.tf_table_size;
+}
 
-  // Bricks the TF hides completely take part in no pass: no shadow map, no framelet, no
-  // message (every rank decides alike from the bricks' value ranges).
-  std::vector<char> visible(n);
-  int skipped = 0;
-  for (int b = 0; b < n; ++b) {
-    visible[b] = brick_visible(bricks_[b], volume_, tf, scene.quality.tf_table_size);
-    skipped += !visible[b];
+// Fits every local brick's buffers to the frame (so that their voxel bytes are what the
+// passes upload), then plans each device's uploads and releases under the memory cap.
+void DistributedRenderer::plan_residency_here(Frame& f) {
+  Local& L = *local_;
+  DeviceMemory bricks_here;
+  bricks_here.voxel_bytes.assign(bricks_.size(), 0);
+  bricks_here.resident.assign(bricks_.size(), 0);
+  for (auto& [id, r] : L.renderers) {
+    r->prepare(f.setup);
+    bricks_here.voxel_bytes[id] = r->voxel_bytes();
+    bricks_here.resident[id] = r->resident();
   }
-  // What every rank computes alike: light rectangles, who shades whom, the eye order.
-  std::vector<Rect> lrect(n);
-  std::vector<Box> light_box(n);
-  for (int b = 0; b < n; ++b) {
-    light_box[b] = BrickRenderer::light_box(bricks_[b], frame);
-    lrect[b] = BrickRenderer::light_buffer_rect(bricks_[b], frame);
+  f.residency.resize(L.devices.size());
+  for (size_t d = 0; d < L.devices.size(); ++d) {
+    const int w = L.worker_of_device[d];
+    if (w < 0) continue;
+    DeviceMemory memory = bricks_here;
+    memory.lru = L.resident_lru[d];
+    f.residency[d] = plan_residency(f.plan.shadow_senders[w], f.plan.renders[w], std::move(memory),
+                                    options_.device_memory_cap);
   }
-  std::vector<std::vector<int>> upstream(n), downstream(n);
-  // Brick a sends its map to brick b when some light ray passes through a and then into
-  // b's light box (the region b's light buffer must be right for).
-  for (int a = 0; a < n; ++a)
-    for (int b = 0; b < n; ++b)
-      if (a != b && visible[a] && visible[b] &&
-          ray_can_pass(bricks_[a].box, light_box[b], frame.slices.light_dir) &&
-          !intersect(lrect[a], lrect[b]).empty()) {
-        upstream[b].push_back(a);
-        downstream[a].push_back(b);
-      }
-  // Pass 3's participants: the visible bricks, in the eye's front-to-back order.
-  std::vector<int> members, position(n, -1);
-  for (int b : eye_order(bricks_, frame))
-    if (visible[b]) {
-      position[b] = int(members.size());
-      members.push_back(b);
+}
+
+void DistributedRenderer::on_each_worker(const std::function<void(int, int)>& fn) {
+  run_parallel(int(local_->devices.size()), [&](int d) {
+    const int w = local_->worker_of_device[d];
+    if (w >= 0) fn(d, w);
+  }, [this](const std::string& why) { abort_all(why); });
+}
+
+void DistributedRenderer::abort_all(const std::string& why) {
+  for (auto& [id, r] : local_->renderers) local_->network->endpoint(id).abort(why);
+  if (ranks_) ranks_->abort(why);
+}
+
+void DistributedRenderer::make_resident(const ResidencyStep& step) {
+  for (int b : step.release) local_->renderers.at(b)->release_voxels();
+  if (step.upload) local_->renderers.at(step.brick)->upload_voxels();
+}
+
+// Pass 1 for one brick: its map for each brick it shades, over that brick's light buffer.
+void DistributedRenderer::send_shadow_maps(Frame& f, int brick, PassStats& stats) {
+  BrickRenderer& r = *local_->renderers.at(brick);
+  for (const ShadowMapSend& s : f.plan.bricks[brick].sends) {
+    const Plane map = r.shadow_map(f.setup, stats, &s.exclude, &s.region);
+    const std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
+    local_->network->endpoint(brick).send(s.receiver, kShadowTag, msg.data(), msg.size());
+    f.counts.shadow_message_bytes += msg.size();
+  }
+}
+
+void DistributedRenderer::shadow_pass(Frame& f) {
+  on_each_worker([&](int d, int w) {
+    const std::vector<int>& senders = f.plan.shadow_senders[w];
+    for (size_t i = 0; i < senders.size(); ++i) {
+      make_resident(f.residency[d].shadow_pass[i]);
+      send_shadow_maps(f, senders[i], f.counts.shadow[d]);
     }
-  std::sort(members.begin(), members.end());
-  int root = -1;
-  for (int b : members)
-    if (L.network->owner(b) == 0 && root < 0) root = b;
-  if (root < 0 && !members.empty()) root = members.front();  // its rank sends the image on
+  });
+}
 
-  auto abort_all = [&](const std::string& why) {
-    for (auto& [id, r] : L.renderers) L.network->endpoint(id).abort(why);
-    if (ranks_) ranks_->abort(why);
-  };
-  // Makes brick b resident on its device within the memory cap (least recently used out).
-  auto make_room = [&](int device, int b) {
-    auto& lru = L.resident_lru[device];
-    BrickRenderer& r = *L.renderers[b];
-    lru.erase(std::remove(lru.begin(), lru.end(), b), lru.end());
-    if (options_.device_memory_cap > 0 && !r.resident()) {
-      size_t used = 0;
-      for (int o : lru) used += L.renderers[o]->voxel_bytes();
-      while (!lru.empty() && used + r.voxel_bytes() > options_.device_memory_cap) {
-        used -= L.renderers[lru.front()]->voxel_bytes();
-        L.renderers[lru.front()]->release_voxels();
-        lru.erase(lru.begin());
-      }
-    }
-    r.upload_voxels();
-    lru.push_back(b);
-  };
-  for (auto& [id, r] : L.renderers) r->prepare(frame);  // buffer sizes before make_room
-  const int ndev = int(L.devices.size());
-  std::vector<PassStats> shadow_stats(ndev), render_stats(ndev);
-  const uint64_t bytes0 = L.network->remote_bytes_sent();
-
-  if (ranks_) ranks_->barrier();
-  const auto t0 = Clock::now();
-  // Pass 1: shadow maps, sent to the bricks they shade (only the overlapping part).
-  uint64_t shadow_bytes = 0;
-  std::atomic<uint64_t> shadow_message_bytes{0};  // every map message, local or remote
-  if (n > 1)
-    run_parallel(ndev, [&](int d) {
-      for (int b : L.device_bricks[d]) {
-        if (!visible[b] || downstream[b].empty()) continue;
-        make_room(d, b);
-        BrickRenderer& r = *L.renderers[b];
-        for (int c : downstream[b]) {
-          // Each receiver gets, per texel, this brick's attenuation before the texel's
-          // ray enters the receiver's light box: beyond that point the receiver sweeps
-          // the light itself, slice by slice.
-          const Plane map = r.shadow_map(frame, shadow_stats[d], &light_box[c], &lrect[c]);
-          const std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
-          L.network->endpoint(b).send(c, kShadowTag, msg.data(), msg.size());
-          shadow_message_bytes += msg.size();
-        }
-      }
-    }, abort_all);
-  if (ranks_) ranks_->barrier();
-  const auto t1 = Clock::now();
-  shadow_bytes = L.network->remote_bytes_sent() - bytes0;
-
-  // Pass 2: light buffers from the received maps, then framelets.
-  std::map<int, Framelet> framelets;
+// Pass 2: light buffers from the received maps, then framelets.
+void DistributedRenderer::render_pass(Frame& f) {
   std::mutex framelets_mutex;
-  run_parallel(ndev, [&](int d) {
-    for (int b : L.device_bricks[d]) {
-      if (!visible[b]) continue;
+  on_each_worker([&](int d, int w) {
+    const std::vector<int>& bricks = f.plan.renders[w];
+    for (size_t i = 0; i < bricks.size(); ++i) {
+      const int b = bricks[i];
       std::vector<Plane> incoming;
-      for (int a : upstream[b]) incoming.push_back(unpack_plane(L.network->endpoint(b).recv(a, kShadowTag), options_.wire));
-      make_room(d, b);
-      Framelet f = L.renderers[b]->render(frame, incoming, render_stats[d]);
+      for (int a : f.plan.bricks[b].senders)
+        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire));
+      make_resident(f.residency[d].render_pass[i]);
+      Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);
       std::lock_guard<std::mutex> lock(framelets_mutex);
-      framelets[b] = std::move(f);
+      f.framelets[b] = std::move(framelet);
     }
-  }, abort_all);
-  if (ranks_) ranks_->barrier();
-  const auto t2 = Clock::now();
+  });
+  for (size_t d = 0; d < local_->devices.size(); ++d)
+    if (local_->worker_of_device[d] >= 0) local_->resident_lru[d] = f.residency[d].after.lru;
+}
 
-  // Pass 3: ordered compositing of the framelets, one participant per brick.
-  Image result;
+// Pass 3: ordered compositing of the framelets, one participant per visible brick.
+// Returns the image on the root brick's rank (or on the only brick's), else nothing.
+Image DistributedRenderer::composite_pass(Frame& f) {
+  const FramePlan& plan = f.plan;
+  const int width = f.scene.image.width, height = f.scene.image.height;
   std::vector<int> local_bricks;
-  for (auto& [id, r] : L.renderers)
-    if (visible[id]) local_bricks.push_back(id);
-  std::vector<CompositeStats> cstats(local_bricks.size());
+  for (auto& [id, r] : local_->renderers)
+    if (plan.bricks[id].visible) local_bricks.push_back(id);
+  f.counts.composite.resize(local_bricks.size());
+  Image result;
   run_parallel(int(local_bricks.size()), [&](int i) {
     const int b = local_bricks[i];
-    Image layer(scene.image.width, scene.image.height);
-    composite_under(layer, framelets.at(b));
-    if (members.size() == 1) {
+    Image layer(width, height);
+    composite_under(layer, f.framelets.at(b));
+    if (plan.group.size() == 1) {
       result = std::move(layer);
       return;
     }
-    SubgroupCommunicator group(L.network->endpoint(b), members);
-    const int group_root = int(std::find(members.begin(), members.end(), root) - members.begin());
-    Image img = composite(group, layer, position[b], options_.strategy, group_root, *L.backends[b], &cstats[i],
-                          options_.wire);
-    if (b == root) result = std::move(img);
-  }, abort_all);
+    SubgroupCommunicator group(local_->network->endpoint(b), plan.group);
+    Image img = composite(group, layer, plan.bricks[b].eye_position, options_.strategy, plan.root_in_group,
+                          *local_->backends.at(b), &f.counts.composite[i], options_.wire);
+    if (b == plan.root) result = std::move(img);
+  }, [this](const std::string& why) { abort_all(why); });
+  return result;
+}
+
+// The root brick's rank hands the image to rank 0 (the display) when it is another;
+// every other rank returns an empty image.
+Image DistributedRenderer::hand_to_rank0(const Frame& f, Image result) {
+  const int my_rank = ranks_ ? ranks_->rank() : 0, root_rank = f.plan.root_rank;
+  const int width = f.scene.image.width, height = f.scene.image.height;
   // Nothing visible at all: the image is empty (transparent).
-  if (members.empty() && my_rank == 0) result = Image(scene.image.width, scene.image.height);
-  // The root brick's rank hands the image to rank 0 (the display) when it is another.
-  const int root_rank = members.empty() ? 0 : L.network->owner(root);
+  if (f.plan.group.empty() && my_rank == 0) result = Image(width, height);
   if (ranks_ && root_rank != 0) {
-    if (my_rank == root_rank)
-      ranks_->send(0, kImageTag, result.rgba.data(), result.rgba.size() * 4);
+    if (my_rank == root_rank) ranks_->send(0, kImageTag, result.rgba.data(), result.rgba.size() * 4);
     if (my_rank == 0) {
       const std::vector<uint8_t> bytes = ranks_->recv(root_rank, kImageTag);
-      result = Image(scene.image.width, scene.image.height);
+      result = Image(width, height);
       if (bytes.size() != result.rgba.size() * 4) throw Error("final image message has a bad size");
       std::memcpy(result.rgba.data(), bytes.data(), bytes.size());
     }
   }
   if (ranks_ && my_rank != root_rank && my_rank != 0) result = Image();
-  const auto t3 = Clock::now();
-
-  if (stats) {
-    PassStats shadow_total, render_total;
-    for (int d = 0; d < ndev; ++d) {
-      shadow_total.add(shadow_stats[d]);
-      render_total.add(render_stats[d]);
-    }
-    const uint64_t bytes = L.network->remote_bytes_sent() - bytes0;
-    // Bytes sent by every rank, gathered on all ranks (small messages, not counted).
-    const uint64_t samples = shadow_total.light_samples + render_total.eye_samples + render_total.light_samples;
-    const auto all_bytes =
-        allgather_values<double>(ranks_, {double(bytes), double(shadow_bytes), double(samples)}, kStatsTag);
-    nlohmann::json per_rank = nlohmann::json::array(), workers = nlohmann::json::array();
-    double all_samples = 0;
-    for (const auto& v : all_bytes) {
-      per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}, {"samples", v[2]}});
-      all_samples += v[2];
-    }
-    for (size_t w = 0; w < workers_.size(); ++w) {
-      int count = 0;
-      for (int b = 0; b < n; ++b) count += worker_of_brick_[b] == int(w);
-      workers.push_back({{"rank", workers_[w].rank}, {"device", workers_[w].local_device},
-                         {"speed", workers_[w].speed}, {"bricks", count}});
-    }
-    nlohmann::json devs = nlohmann::json::array();
-    for (auto& d : L.devices) devs.push_back(d->info().name);
-    double composite_bytes = 0;
-    for (const CompositeStats& c : cstats) composite_bytes += double(c.bytes_sent);
-    *stats = {{"method", "slicing"},
-              {"device", L.devices.front()->info().name},
-              {"devices", devs},
-              {"ranks", ranks_ ? ranks_->size() : 1},
-              {"bricks", n},
-              {"bricks_skipped", skipped},
-              {"workers", workers},
-              {"compositing", composite_strategy_name(options_.strategy)},
-              {"wire", wire_format_name(options_.wire)},
-              {"slices", frame.slices.count},
-              {"slice_spacing", frame.slices.spacing},
-              {"front_to_back", frame.slices.front_to_back},
-              {"light_resolution", scene.quality.light_resolution},
-              {"samples_counted", options_.brick.count_samples},
-              {"samples", samples},              // this rank's
-              {"samples_all_ranks", all_samples},
-              {"wall_ms", {{"shadow_pass", ms_between(t0, t1)}, {"render_pass", ms_between(t1, t2)},
-                           {"composite_pass", ms_between(t2, t3)}, {"frame", ms_between(t0, t3)}}},
-              {"shadow_pass", pass_stats_json(shadow_total)},
-              {"render_pass", pass_stats_json(render_total)},
-              {"bytes_sent_per_rank", per_rank},
-              {"composite_bytes_sent_here", composite_bytes},
-              {"shadow_map_bytes_sent_here", double(shadow_message_bytes.load())}};
-  }
   return result;
+}
+
+nlohmann::json DistributedRenderer::workers_json() const {
+  nlohmann::json workers = nlohmann::json::array();
+  for (size_t w = 0; w < workers_.size(); ++w) {
+    const int count = int(std::count(placement_.worker_of_brick.begin(), placement_.worker_of_brick.end(), int(w)));
+    workers.push_back({{"rank", workers_[w].rank}, {"device", workers_[w].local_device},
+                       {"speed", workers_[w].speed}, {"bricks", count}});
+  }
+  return workers;
+}
+
+nlohmann::json DistributedRenderer::frame_stats(const Frame& f) const {
+  const Frame::Counts& c = f.counts;
+  PassStats shadow_total, render_total;
+  for (const PassStats& s : c.shadow) shadow_total.add(s);
+  for (const PassStats& s : c.render) render_total.add(s);
+  const uint64_t bytes = local_->network->remote_bytes_sent() - c.bytes_before;
+  // Bytes sent by every rank, gathered on all ranks (small messages, not counted).
+  const uint64_t samples = shadow_total.light_samples + render_total.eye_samples + render_total.light_samples;
+  const auto all_bytes =
+      allgather_values<double>(ranks_, {double(bytes), double(c.shadow_bytes), double(samples)}, kStatsTag);
+  nlohmann::json per_rank = nlohmann::json::array();
+  double all_samples = 0;
+  for (const auto& v : all_bytes) {
+    per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}, {"samples", v[2]}});
+    all_samples += v[2];
+  }
+  nlohmann::json devs = nlohmann::json::array();
+  for (auto& d : local_->devices) devs.push_back(d->info().name);
+  double composite_bytes = 0;
+  for (const CompositeStats& s : c.composite) composite_bytes += double(s.bytes_sent);
+  const SliceSetup& slices = f.setup.slices;
+  return {{"method", "slicing"},
+          {"device", local_->devices.front()->info().name},
+          {"devices", devs},
+          {"ranks", ranks_ ? ranks_->size() : 1},
+          {"bricks", int(bricks_.size())},
+          {"bricks_skipped", f.plan.hidden},
+          {"workers", workers_json()},
+          {"compositing", composite_strategy_name(options_.strategy)},
+          {"wire", wire_format_name(options_.wire)},
+          {"slices", slices.count},
+          {"slice_spacing", slices.spacing},
+          {"front_to_back", slices.front_to_back},
+          {"light_resolution", f.scene.quality.light_resolution},
+          {"samples_counted", options_.brick.count_samples},
+          {"samples", samples},  // this rank's
+          {"samples_all_ranks", all_samples},
+          {"wall_ms", {{"shadow_pass", ms_between(c.start, c.shadow_done)},
+                       {"render_pass", ms_between(c.shadow_done, c.render_done)},
+                       {"composite_pass", ms_between(c.render_done, c.composite_done)},
+                       {"frame", ms_between(c.start, c.composite_done)}}},
+          {"shadow_pass", pass_stats_json(shadow_total)},
+          {"render_pass", pass_stats_json(render_total)},
+          {"bytes_sent_per_rank", per_rank},
+          {"composite_bytes_sent_here", composite_bytes},
+          {"shadow_map_bytes_sent_here", double(c.shadow_message_bytes.load())}};
 }
 
 }  // namespace dtvr

@@ -8,9 +8,12 @@
 //      memory) and renders its framelet;
 //   3. the framelets are composited in the eye's visibility order by the selected
 //      strategy (the paper's parallel pipeline by default) and gathered on rank 0.
+// Who takes part in each pass, who sends to whom and in which order is the frame's plan
+// (frame_plan.h), which every rank computes alike; render() builds it and runs the passes.
 // A single process (ranks == nullptr) with one or several devices runs the same passes
 // with one thread per device, its bricks talking through in-process mailboxes.
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "host/slicing/brick_renderer.h"
+#include "host/slicing/frame_plan.h"
 #include "comm/wire_format.h"
 #include "comm/communicator.h"
 #include "comm/compositing.h"
@@ -60,16 +64,34 @@ class DistributedRenderer {
     double speed;
   };
   const std::vector<Worker>& workers() const { return workers_; }
-  const std::vector<int>& worker_of_brick() const { return worker_of_brick_; }
+  const std::vector<int>& worker_of_brick() const { return placement_.worker_of_brick; }
 
  private:
-  struct Local;
+  struct Local;  // this rank's devices, brick renderers, compositing backends, network
+  struct Frame;  // one frame: its plan, what the passes produce, what they measure
+  void find_workers();
+  void place_local_bricks();
+  void use_transfer_function(const Scene& scene);
+  void plan_residency_here(Frame& f);
+  // Runs fn(local device, its worker) on one thread per device of this rank that is a
+  // worker; a failure aborts every brick's endpoint and the ranks so that none waits.
+  void on_each_worker(const std::function<void(int, int)>& fn);
+  void abort_all(const std::string& why);
+  void make_resident(const ResidencyStep& step);
+  void send_shadow_maps(Frame& f, int brick, PassStats& stats);
+  void shadow_pass(Frame& f);
+  void render_pass(Frame& f);
+  Image composite_pass(Frame& f);
+  Image hand_to_rank0(const Frame& f, Image result);
+  nlohmann::json frame_stats(const Frame& f) const;
+  nlohmann::json workers_json() const;
+
   Communicator* ranks_;
   const Volume& volume_;
   DistributedOptions options_;
   std::vector<Brick> bricks_;
   std::vector<Worker> workers_;
-  std::vector<int> worker_of_brick_;
+  BrickPlacement placement_;
   std::unique_ptr<Local> local_;
 };
 
