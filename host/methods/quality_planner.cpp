@@ -55,16 +55,24 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-}  // namespace
-
-QualityChoice choose_quality(const Scene& scene, const Volume& volume, const RenderOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const double voxel = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+// The scene at <= kPilotSize pixels a side (same aspect), in one brick.
+Scene pilot_scene(const Scene& scene) {
   Scene pilot = scene;
   const double aspect = double(scene.image.width) / scene.image.height;
   pilot.image.width = std::max(8, int(std::lround(aspect >= 1 ? kPilotSize : kPilotSize * aspect)));
   pilot.image.height = std::max(8, int(std::lround(aspect >= 1 ? kPilotSize / aspect : kPilotSize)));
   pilot.distribution.bricks = {1, 1, 1};
+  return pilot;
+}
+
+struct PilotFits {
+  PowerLaw by_spacing, by_light;
+};
+
+// Spacing pilots at 2, 1, 1/2, 1/4 voxel with a coarse light (its error is the same in
+// all four and cancels); light pilots at 64..512 texels with a 1-voxel spacing. Each
+// costs about one small frame (~1.5 s in all for a 256^3 volume here).
+PilotFits run_pilots(Scene& pilot, const Volume& volume, const RenderOptions& options, double voxel) {
   DistributedOptions o = options.distributed;
   o.calibrate = false;
   o.display_rank = false;
@@ -75,38 +83,40 @@ QualityChoice choose_quality(const Scene& scene, const Volume& volume, const Ren
     pilot.quality.light_resolution = light;
     return renderer.render(pilot, nullptr);
   };
-  // Spacing pilots at 2, 1, 1/2, 1/4 voxel with a coarse light (its error is the same in
-  // all four and cancels); light pilots at 64..512 texels with a 1-voxel spacing. Each
-  // costs about one small frame (~1.5 s in all for a 256^3 volume here).
   std::vector<Image> by_h, by_l;
   for (double f : {2.0, 1.0, 0.5, 0.25}) by_h.push_back(render_at(f * voxel, kSpacingPilotLight));
   for (int l : {64, 128, 256, 512}) by_l.push_back(render_at(voxel, l));
   auto fit_series = [](double x1, const std::vector<Image>& im) {
     return fit_power_law(x1, image_difference(im[0], im[3]).rms, image_difference(im[1], im[3]).rms,
-               image_difference(im[0], im[1]).rms);
+                         image_difference(im[0], im[1]).rms);
   };
-  const PowerLaw by_spacing = fit_series(voxel, by_h), by_light = fit_series(1.0 / 128, by_l);
-  auto spacing_error = [&](double h) { return by_spacing.at(h); };
-  auto light_error = [&](int l) { return by_light.at(1.0 / l); };
+  return PilotFits{fit_series(voxel, by_h), fit_series(1.0 / 128, by_l)};
+}
 
+// The settings to choose among: the scene's own where it fixes one.
+std::vector<double> candidate_spacings(const Scene& scene, double voxel) {
+  if (!scene.quality.slice_spacing_auto) return {scene.quality.slice_spacing};
   std::vector<double> spacings;
-  if (scene.quality.slice_spacing_auto)
-    for (double f : {2.0, 1.5, 1.0, 0.75, 0.5, 0.35, 0.25, 0.18, 0.125}) spacings.push_back(f * voxel);
-  else
-    spacings.push_back(scene.quality.slice_spacing);
-  std::vector<int> lights;
-  if (scene.quality.light_resolution_given)
-    lights.push_back(scene.quality.light_resolution);
-  else
-    lights = {64, 96, 128, 192, 256, 384, 512, 768, 1024, 1536, 2048};
+  for (double f : {2.0, 1.5, 1.0, 0.75, 0.5, 0.35, 0.25, 0.18, 0.125}) spacings.push_back(f * voxel);
+  return spacings;
+}
+
+std::vector<int> candidate_lights(const Scene& scene) {
+  if (scene.quality.light_resolution_given) return {scene.quality.light_resolution};
+  return {64, 96, 128, 192, 256, 384, 512, 768, 1024, 1536, 2048};
+}
+
+// The cheapest candidate predicted to meet the target, else the most accurate one;
+// `candidates` gets every candidate's prediction.
+QualityChoice pick_setting(const Scene& scene, const PilotFits& fits, double voxel, nlohmann::json& candidates) {
   const double pixels = double(scene.image.width) * scene.image.height;
   QualityChoice best, most_accurate;
   double best_cost = 1e300;
-  nlohmann::json candidates = nlohmann::json::array();
+  candidates = nlohmann::json::array();
   most_accurate.predicted_rms = 1e300;
-  for (double h : spacings)
-    for (int l : lights) {
-      const double e = std::hypot(spacing_error(h), light_error(l));
+  for (double h : candidate_spacings(scene, voxel))
+    for (int l : candidate_lights(scene)) {
+      const double e = std::hypot(fits.by_spacing.at(h), fits.by_light.at(1.0 / l));
       // Work per frame: slices times the pixels and texels each one touches, plus a
       // launch's fixed cost in pixels (~2 x 20 us at ~100 M samples/s on PoCL).
       const double cost = (1.0 / h) * (pixels + double(l) * l + 4096.0);
@@ -124,7 +134,18 @@ QualityChoice choose_quality(const Scene& scene, const Volume& volume, const Ren
         most_accurate.predicted_rms = e;
       }
     }
-  QualityChoice choice = best.target_met ? best : most_accurate;
+  return best.target_met ? best : most_accurate;
+}
+
+}  // namespace
+
+QualityChoice choose_quality(const Scene& scene, const Volume& volume, const RenderOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double voxel = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+  Scene pilot = pilot_scene(scene);
+  const PilotFits fits = run_pilots(pilot, volume, options, voxel);
+  nlohmann::json candidates;
+  QualityChoice choice = pick_setting(scene, fits, voxel, candidates);
   choice.report = {{"error_target", scene.quality.error_target},
                    {"target_met", choice.target_met},
                    {"slice_spacing", choice.slice_spacing},
@@ -132,12 +153,12 @@ QualityChoice choose_quality(const Scene& scene, const Volume& volume, const Ren
                    {"light_resolution", choice.light_resolution},
                    {"predicted_rms", choice.predicted_rms},
                    {"pilot", {{"width", pilot.image.width}, {"height", pilot.image.height},
-                              {"spacing_error_at_1_voxel", by_spacing.error_at_x1},
-                              {"spacing_order", by_spacing.order},
-                              {"spacing_error_correlation", by_spacing.correlation},
-                              {"light_error_correlation", by_light.correlation},
-                              {"light_error_at_128", by_light.error_at_x1},
-                              {"light_order", by_light.order},
+                              {"spacing_error_at_1_voxel", fits.by_spacing.error_at_x1},
+                              {"spacing_order", fits.by_spacing.order},
+                              {"spacing_error_correlation", fits.by_spacing.correlation},
+                              {"light_error_correlation", fits.by_light.correlation},
+                              {"light_error_at_128", fits.by_light.error_at_x1},
+                              {"light_order", fits.by_light.order},
                               {"ms", ms_since(t0)}}},
                    {"candidates", candidates}};
   return choice;
