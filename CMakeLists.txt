@@ -18,6 +18,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Catch2 REQUIRED)
+find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
 
 # Every target includes from the repository root only: #include "host/io/scene_file.h".
 set(DTVR_DEFINES CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
@@ -74,6 +75,7 @@ dtvr_layer(dtvr_methods SOURCES ${METHODS_SOURCES} LINKS dtvr_slicing)
 dtvr_sources(CLI_SOURCES host/cli)
 list(REMOVE_ITEM CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/main.cpp)
 dtvr_layer(dtvr_cli SOURCES ${CLI_SOURCES} LINKS dtvr_methods)
+target_link_libraries(dtvr_cli PRIVATE CLI11::CLI11)
 
 add_executable(dtvr host/cli/main.cpp)
 target_link_libraries(dtvr PRIVATE dtvr_cli)

@@ -18,9 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include "host/io/atomic_file.h"
-#include "bench/bench_options.h"
 #include "host/core/error.h"
-#include "host/cli/option_values.h"
+#include "host/cli/options.h"
+#include "host/cli/progress.h"
 #include "host/io/scene_file.h"
 #include "host/methods/reference.h"
 #include "host/methods/render.h"
@@ -33,26 +33,8 @@ namespace {
 
 using json = nlohmann::json;
 
-struct AccuracyArgs {
-  std::string scene;  // empty: the embedded default scene
-  int size = 64;
-  int repeats = 3;
-  double reference_step = 0.5;  // in units of the smallest voxel spacing
-  std::string json_out;
-};
-
-AccuracyArgs parse_accuracy_args(int argc, char** argv) {
-  AccuracyArgs a;
-  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
-    if (name == "--scene") a.scene = value;
-    else if (name == "--size") a.size = parse_int(name, value, 8, 1024);
-    else if (name == "--repeats") a.repeats = parse_int(name, value, 1, 100);
-    else if (name == "--reference-step") a.reference_step = parse_double(name, value);
-    else if (name == "--json") a.json_out = value;
-    else throw Error(name + ": unknown option");
-  });
-  return a;
-}
+constexpr int kSize = 64, kRepeats = 3;
+constexpr double kReferenceStep = 0.5;  // in units of the smallest voxel spacing
 
 double psnr(double rms) { return rms > 0 ? 20.0 * std::log10(1.0 / rms) : 999.0; }
 
@@ -134,8 +116,7 @@ json measure_lightvolume(const Scene& base, const Volume& volume, const Image& r
           {"psnr_db", psnr(e.rms)}};
 }
 
-void add_lightvolume_rows(json& rows, const Scene& scene, const Volume& volume, const Image& reference, int repeats,
-                          double min_spacing) {
+std::vector<LightVolumePoint> lightvolume_points() {
   std::vector<LightVolumePoint> points;
   for (double spacing : {2.0, 1.0, 0.5, 0.25})
     for (int res : {32, 64, 128, 256}) points.push_back({spacing, res, false});
@@ -144,46 +125,37 @@ void add_lightvolume_rows(json& rows, const Scene& scene, const Volume& volume, 
   points.push_back({0.25, 384, false});
   points.push_back({0.25, 512, false});
   points.push_back({0.5, 128, true});
+  return points;
+}
+
+void print_lightvolume_row(const LightVolumePoint& p, const json& r) {
+  const json& g = r["light_volume_resolution"];
+  const std::string grid = std::to_string(g[0].get<int>()) + "x" + std::to_string(g[1].get<int>()) + "x" +
+                           std::to_string(g[2].get<int>());
+  std::printf("%-8.2f %-6d %-3d %-14s %10.1f %10.1f %10.2e %10.2e %8.1f\n", p.spacing, p.resolution,
+              int(p.early_termination), grid.c_str(), r["light_volume_bytes"].get<double>() / 1048576.0,
+              r["time_ms"].get<double>(), r["rmse"].get<double>(), r["max_abs"].get<double>(),
+              r["psnr_db"].get<double>());
+}
+
+void add_lightvolume_rows(json& rows, const Scene& scene, const Volume& volume, const Image& reference, int repeats,
+                          double min_spacing, Progress& progress) {
+  progress.clear();
   std::printf("lightvolume:\n%-8s %-6s %-3s %-14s %10s %10s %10s %10s %8s\n", "step", "res", "ET", "grid", "MiB",
               "time_ms", "rmse", "max_abs", "psnr");
-  for (const LightVolumePoint& p : points) {
+  for (const LightVolumePoint& p : lightvolume_points()) {
+    progress.clear();
     std::fprintf(stderr, "  lightvolume: step %.2f, light volume %d, ET %d\n", p.spacing, p.resolution,
                  int(p.early_termination));
     const json r = measure_lightvolume(scene, volume, reference, p, repeats, min_spacing);
-    const json& g = r["light_volume_resolution"];
-    const std::string grid = std::to_string(g[0].get<int>()) + "x" + std::to_string(g[1].get<int>()) + "x" +
-                             std::to_string(g[2].get<int>());
-    std::printf("%-8.2f %-6d %-3d %-14s %10.1f %10.1f %10.2e %10.2e %8.1f\n", p.spacing, p.resolution,
-                int(p.early_termination), grid.c_str(), r["light_volume_bytes"].get<double>() / 1048576.0,
-                r["time_ms"].get<double>(), r["rmse"].get<double>(), r["max_abs"].get<double>(),
-                r["psnr_db"].get<double>());
+    progress.clear();
+    print_lightvolume_row(p, r);
     rows.push_back(r);
+    progress.update(int(rows.size()));
   }
 }
 
-}  // namespace
-
-int run_accuracy_bench(int argc, char** argv) {
-  const AccuracyArgs args = parse_accuracy_args(argc, argv);
-  Scene scene = args.scene.empty() ? default_scene() : load_scene_file(args.scene);
-  const Volume volume = load_volume(scene.volume);
-  resolve_scene(scene, volume);
-  scene.image.width = scene.image.height = args.size;
-  const double min_spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
-
-  // The reference at step h and h/2: the finer is the ground truth, their difference
-  // estimates its own error (second order: about a third of that difference).
-  std::fprintf(stderr, "dtvr-bench accuracy: reference integrals (%dx%d) ...\n", args.size, args.size);
-  ReferenceOptions fine, coarse;
-  fine.eye_step = fine.light_step = args.reference_step * min_spacing;
-  coarse.eye_step = coarse.light_step = 2 * args.reference_step * min_spacing;
-  const auto t0 = std::chrono::steady_clock::now();
-  const Image reference = render_reference(scene, volume, fine);
-  const double reference_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const Image reference_coarse = render_reference(scene, volume, coarse);
-  const double reference_self = image_difference(reference, reference_coarse).rms;
-
+std::vector<Point> slicing_points() {
   std::vector<Point> points;
   for (double spacing : {2.0, 1.0, 0.5, 0.25})
     for (int res : {64, 128, 256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}});
@@ -193,21 +165,10 @@ int run_accuracy_bench(int argc, char** argv) {
   points.push_back({0.5, 256, false, 4096, {2, 2, 2}});
   for (double spacing : {1.0, 0.5, 0.25})
     for (int res : {256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}, true});
+  return points;
+}
 
-  json rows = json::array();
-  for (const Point& p : points) {
-    std::fprintf(stderr, "  spacing %.2f, light %d, ET %d, TF %d, bricks %dx%dx%d%s\n", p.spacing,
-                 p.light_resolution, int(p.early_termination), p.tf_table_size, p.bricks.x, p.bricks.y,
-                 p.bricks.z, p.half_buffers ? ", float16 buffers" : "");
-    rows.push_back(measure(scene, volume, reference, p, args.repeats, min_spacing));
-  }
-  json out = {{"scene", args.scene.empty() ? "(default scene)" : args.scene},
-              {"image", {args.size, args.size}},
-              {"reference", {{"eye_step", fine.eye_step}, {"light_step", fine.light_step},
-                             {"time_ms", reference_ms},
-                             {"rms_change_when_halving_step", reference_self},
-                             {"estimated_rms_error", reference_self / 3.0}}},
-              {"rows", rows}};
+void print_slicing_rows(const json& rows) {
   std::printf("%-8s %-6s %-3s %-5s %-6s %10s %10s %10s %8s\n", "spacing", "light", "ET", "TF", "bricks",
               "time_ms", "rmse", "max_abs", "psnr");
   for (const json& r : rows)
@@ -216,11 +177,83 @@ int run_accuracy_bench(int argc, char** argv) {
                 r["tf_table_size"].get<int>(), r["bricks"][0].get<int>(), r["bricks"][1].get<int>(),
                 r["bricks"][2].get<int>(), r["time_ms"].get<double>(), r["rmse"].get<double>(),
                 r["max_abs"].get<double>(), r["psnr_db"].get<double>());
-  std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", fine.eye_step,
-              reference_self, reference_self / 3.0);
-  add_lightvolume_rows(out["rows"], scene, volume, reference, args.repeats, min_spacing);
-  if (!args.json_out.empty()) write_text_atomically(args.json_out, out.dump(2) + "\n");
+}
+
+// The reference at step h and h/2: the finer is the ground truth, their difference
+// estimates its own error (second order: about a third of that difference).
+struct References {
+  ReferenceOptions fine, coarse;
+  Image image;
+  double ms = 0, self_rms = 0;
+};
+
+References reference_images(const Scene& scene, const Volume& volume, double step) {
+  References r;
+  r.fine.eye_step = r.fine.light_step = step;
+  r.coarse.eye_step = r.coarse.light_step = 2 * step;
+  const auto t0 = std::chrono::steady_clock::now();
+  r.image = render_reference(scene, volume, r.fine);
+  r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  r.self_rms = image_difference(r.image, render_reference(scene, volume, r.coarse)).rms;
+  return r;
+}
+
+int run_accuracy_bench(const OptionValues& args) {
+  const std::string scene_path = args.get<std::string>("--scene", "");
+  const int size = args.get<int>("--size", kSize), repeats = args.get<int>("--repeats", kRepeats);
+  Scene scene = scene_path.empty() ? default_scene() : load_scene_file(scene_path);
+  const Volume volume = load_volume(scene.volume);
+  resolve_scene(scene, volume);
+  scene.image.width = scene.image.height = size;
+  const double min_spacing = std::min({volume.spacing.x, volume.spacing.y, volume.spacing.z});
+
+  std::fprintf(stderr, "dtvr-bench accuracy: reference integrals (%dx%d) ...\n", size, size);
+  const References ref =
+      reference_images(scene, volume, args.get<double>("--reference-step", kReferenceStep) * min_spacing);
+  const std::vector<Point> points = slicing_points();
+  Progress progress("dtvr-bench accuracy", "rows", int(points.size() + lightvolume_points().size()));
+  json rows = json::array();
+  for (const Point& p : points) {
+    progress.clear();
+    std::fprintf(stderr, "  spacing %.2f, light %d, ET %d, TF %d, bricks %dx%dx%d%s\n", p.spacing,
+                 p.light_resolution, int(p.early_termination), p.tf_table_size, p.bricks.x, p.bricks.y,
+                 p.bricks.z, p.half_buffers ? ", float16 buffers" : "");
+    rows.push_back(measure(scene, volume, ref.image, p, repeats, min_spacing));
+    progress.update(int(rows.size()));
+  }
+  json out = {{"scene", scene_path.empty() ? "(default scene)" : scene_path},
+              {"image", {size, size}},
+              {"reference", {{"eye_step", ref.fine.eye_step}, {"light_step", ref.fine.light_step},
+                             {"time_ms", ref.ms},
+                             {"rms_change_when_halving_step", ref.self_rms},
+                             {"estimated_rms_error", ref.self_rms / 3.0}}},
+              {"rows", rows}};
+  progress.clear();
+  print_slicing_rows(rows);
+  std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", ref.fine.eye_step,
+              ref.self_rms, ref.self_rms / 3.0);
+  add_lightvolume_rows(out["rows"], scene, volume, ref.image, repeats, min_spacing, progress);
+  progress.clear();
+  const std::string json_out = args.get<std::string>("--json", "");
+  if (!json_out.empty()) write_text_atomically(json_out, out.dump(2) + "\n");
   return 0;
+}
+
+}  // namespace
+
+BenchCommand accuracy_bench_command() {
+  return {"accuracy",
+          "[--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]",
+          "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
+          "      slice spacing x light resolution, early termination, TF table size, bricks and\n"
+          "      16-bit buffers, and of --method lightvolume's step x light volume resolution\n",
+          {{"--scene", "S.json", read::text(), "", "the scene (default: the embedded one)"},
+           {"--size", "N", read::integer(8, 1024), "", "image width and height (default 64)"},
+           {"--repeats", "R", read::integer(1, 100), "", "timed frames per point (default 3)"},
+           {"--reference-step", "H", read::number(), "",
+            "the reference's step, in units of the smallest voxel\nspacing (default 0.5)"},
+           {"--json", "OUT", read::text(), "", "also write the rows as JSON"}},
+          run_accuracy_bench};
 }
 
 }  // namespace dtvr

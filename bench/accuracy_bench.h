@@ -1,6 +1,7 @@
 // `dtvr-bench accuracy`: what each quality setting costs and what it buys.
 #pragma once
+#include "bench/bench_command.h"
 
 namespace dtvr {
-int run_accuracy_bench(int argc, char** argv);
+BenchCommand accuracy_bench_command();
 }

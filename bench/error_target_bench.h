@@ -1,6 +1,7 @@
 // `dtvr-bench error-target`: does quality.error_target deliver what it promises?
 #pragma once
+#include "bench/bench_command.h"
 
 namespace dtvr {
-int run_error_target_bench(int argc, char** argv);
+BenchCommand error_target_bench_command();
 }

@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <ctime>
 #include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -26,7 +25,8 @@
 #include "bench/micro_overhead.h"
 #include "bench/micro_tune.h"
 #include "bench/native_baseline.h"
-#include "host/cli/option_values.h"
+#include "host/cli/options.h"
+#include "host/cli/render_options.h"
 #include "host/cl/tuning.h"
 
 namespace dtvr {
@@ -34,18 +34,43 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kUsage =
-    "usage:\n"
-    "  dtvr-micro [run] [--full] [--device D] [--json OUT] [--vector-width N] [--local-size X,Y]\n"
-    "             [--overhead-frames N] [--benchmark_filter=REGEX ...]\n"
-    "      every kernel at the quick sizes (--full: the size sweep), the device's peak, the\n"
-    "      native baseline beside the slice kernels, the launch overhead of a 512^2 frame\n"
-    "    --vector-width N, --local-size X,Y  slice kernels' pixels per work-item (1, 4, 8, 16)\n"
-    "                     and work-group in pixels (default: the device's tuning)\n"
-    "    --overhead-frames N  timed frames of the launch-overhead measurement (default 3; 0: skip)\n"
-    "  dtvr-micro tune [--device D] [--tuning-file PATH] [--json OUT]\n"
-    "      sweeps the slice kernels' launch settings and stores the best for the device in\n"
-    "      PATH (default: $DTVR_TUNING_FILE, else ~/.cache/dtvr/tuning.json)\n";
+// The options of each command (host/cli/options.h); --vector-width and --local-size are
+// dtvr's own (host/cli/render_options.h), read here into the slice kernels' tuning.
+std::vector<OptionSpec> common_options() {
+  return {{"--device", "D", read::text(), "", "device index or name substring (see `dtvr devices`)"},
+          {"--json", "OUT", read::text(), "", "also write the results as JSON"}};
+}
+
+const std::vector<OptionSpec>& run_options() {
+  static const std::vector<OptionSpec> specs = concat(
+      concat(common_options(),
+             {{"--full", "", nullptr, "", "the size sweep (default: the quick set; --quick says so)"},
+              {"--quick", "", nullptr, "", "the quick set, whatever --full says"},
+              {"--overhead-frames", "N", read::integer(0, 100), "",
+               "timed frames of the launch-overhead measurement\n(default 3; 0: skip)"}}),
+      render_options({"--vector-width", "--local-size"}));
+  return specs;
+}
+
+const std::vector<OptionSpec>& tune_options() {
+  static const std::vector<OptionSpec> specs =
+      concat(common_options(), {{"--tuning-file", "PATH", read::text(), "",
+                                 "where the best settings go (default: $DTVR_TUNING_FILE,\n"
+                                 "else ~/.cache/dtvr/tuning.json)"}});
+  return specs;
+}
+
+std::string usage() {
+  return "usage:\n"
+         "  dtvr-micro [run] [--full] [options] [--benchmark_filter=REGEX ...]\n"
+         "      every kernel at the quick sizes (--full: the size sweep), the device's peak, the\n"
+         "      native baseline beside the slice kernels, the launch overhead of a 512^2 frame;\n"
+         "      --benchmark_* flags go to Google Benchmark\n" +
+         format_options(run_options()) +
+         "  dtvr-micro tune [--device D] [--tuning-file PATH] [--json OUT]\n"
+         "      sweeps the slice kernels' launch settings and stores the best for the device\n" +
+         format_options(tune_options());
+}
 
 struct Args {
   bool tune = false;
@@ -56,51 +81,34 @@ struct Args {
   std::vector<std::string> benchmark_flags;
 };
 
+bool asks_for_help(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
+  return false;
+}
+
 Args parse_args(int argc, char** argv) {
+  if (asks_for_help(argc, argv)) {
+    std::cout << usage();
+    std::exit(0);
+  }
   Args a;
-  int i = 1;
-  if (i < argc && std::string(argv[i]) == "tune") {
-    a.tune = true;
-    ++i;
-  } else if (i < argc && std::string(argv[i]) == "run") {
-    ++i;
-  }
-  for (; i < argc; ++i) {
-    const std::string name = argv[i];
-    if (name.rfind("--benchmark_", 0) == 0) {
-      a.benchmark_flags.push_back(name);
-      continue;
-    }
-    if (name == "--help" || name == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    if (name == "--full" || name == "--quick") {
-      a.micro.full = name == "--full";
-      continue;
-    }
-    const bool known = name == "--device" || name == "--json" || (a.tune && name == "--tuning-file") ||
-                       (!a.tune && (name == "--vector-width" || name == "--local-size" ||
-                                    name == "--overhead-frames"));
-    if (!known) throw Error("unknown option " + name + " (see dtvr-micro --help)");
-    if (i + 1 >= argc) throw Error(name + ": missing value (see dtvr-micro --help)");
-    const std::string value = argv[++i];
-    if (name == "--device") {
-      a.device = value;
-    } else if (name == "--json") {
-      a.json_out = value;
-    } else if (name == "--tuning-file") {
-      a.tuning_file = value;
-    } else if (name == "--vector-width") {
-      a.vector_width = parse_int(name, value, 1, 16);
-    } else if (name == "--local-size") {
-      const std::vector<int> l = parse_int_list(name, value, 2, ',', 1, 4096);
-      a.local_x = l[0];
-      a.local_y = l[1];
-    } else {
-      a.overhead_frames = parse_int(name, value, 0, 100);
-    }
-  }
+  const std::string command = argc > 1 ? argv[1] : "";
+  a.tune = command == "tune";
+  const OptionValues o = parse_options(a.tune ? tune_options() : run_options(),
+                                       arguments(argc, argv, a.tune || command == "run" ? 2 : 1), "dtvr-micro",
+                                       "--benchmark_");
+  a.micro.full = o.has("--full") && !o.has("--quick");
+  RenderOptions render;
+  o.set_render_options(render);
+  a.vector_width = render.distributed.brick.vector_width;
+  a.local_x = render.distributed.brick.local_x;
+  a.local_y = render.distributed.brick.local_y;
+  a.overhead_frames = o.get<int>("--overhead-frames", a.overhead_frames);
+  a.device = o.get<std::string>("--device", "");
+  a.json_out = o.get<std::string>("--json", "");
+  a.tuning_file = o.get<std::string>("--tuning-file", "");
+  a.benchmark_flags = o.passed();
   return a;
 }
 
@@ -146,47 +154,68 @@ void register_cases(const std::vector<std::shared_ptr<MicroCase>>& cases) {
   }
 }
 
-json summarize(const std::vector<std::shared_ptr<MicroCase>>& cases, const DeviceInfo& device, double& peak_gbs,
-               double& peak_gflops) {
-  std::map<std::string, double> rate_of;
+// The device's measured peaks: the best copy/triad and the best FMA chain.
+void measure_peaks(const std::vector<std::shared_ptr<MicroCase>>& cases, double& peak_gbs, double& peak_gflops) {
   peak_gbs = peak_gflops = 0;
   for (const auto& c : cases) {
     const double s = c->median_s();
-    if (s <= 0) continue;
-    rate_of[c->name] = c->items / s;
-    if (c->group == "peak" && c->unit == "bytes") peak_gbs = std::max(peak_gbs, c->bytes / s * 1e-9);
-    if (c->group == "peak" && c->unit == "flops") peak_gflops = std::max(peak_gflops, c->flops / s * 1e-9);
+    if (s <= 0 || c->group != "peak") continue;
+    if (c->unit == "bytes") peak_gbs = std::max(peak_gbs, c->bytes / s * 1e-9);
+    if (c->unit == "flops") peak_gflops = std::max(peak_gflops, c->flops / s * 1e-9);
   }
+}
+
+// One case's row: rates, arithmetic intensity and its place under the roofline.
+json case_row(const MicroCase& c, const DeviceInfo& device, double peak_gbs, double peak_gflops) {
+  const double s = c.median_s();
+  const double gbs = c.bytes / s * 1e-9, gflops = c.flops / s * 1e-9;
+  const double ai = c.bytes > 0 ? c.flops / c.bytes : 0;
+  // Roofline: the bound is whichever roof is lower at this arithmetic intensity.
+  const bool flops_bound = c.bytes <= 0 || (c.flops > 0 && ai * peak_gbs > peak_gflops);
+  const double roof = flops_bound ? peak_gflops : peak_gbs;
+  const double fraction = roof > 0 ? (flops_bound ? gflops : gbs) / roof : 0;
+  return {{"name", c.name},      {"group", c.group}, {"unit", c.unit},  {"items", c.items},
+          {"bytes", c.bytes},    {"flops", c.flops}, {"runs", c.seconds.size()},
+          {"median_ms", s * 1e3}, {"min_ms", c.min_s() * 1e3}, {"items_per_s", c.items / s}, {"gb_per_s", gbs},
+          {"gflop_per_s", gflops}, {"arithmetic_intensity", ai},
+          {"bound", flops_bound ? "flops" : "bandwidth"}, {"fraction_of_peak", fraction},
+          {"seconds", c.seconds}, {"device", device.name}, {"driver", device.driver}};
+}
+
+// The rate against the native case measured beside it (0: none), into the row too.
+double add_native_ratio(json& row, const MicroCase& c, const std::vector<std::shared_ptr<MicroCase>>& cases) {
+  if (c.native_case.empty()) return 0;
+  for (const auto& other : cases) {
+    if (other->name != c.native_case || other->median_s() <= 0) continue;
+    const double ratio = (c.items / c.median_s()) / (other->items / other->median_s());
+    row["native_ratio"] = ratio;
+    if (c.min_s() > 0) row["native_ratio_of_min"] = other->min_s() / c.min_s();  // less noise, no median
+    return ratio;
+  }
+  return 0;
+}
+
+void print_case_row(const json& r, double ratio) {
+  char ratio_text[16] = "";
+  if (ratio > 0) std::snprintf(ratio_text, sizeof ratio_text, "%.2f", ratio);
+  std::printf("%-44s %9.3f %9.3f %12.4g %9.2f %9.2f %7.3f %9s %6.1f%% %7s\n", r["name"].get<std::string>().c_str(),
+              r["median_ms"].get<double>(), r["min_ms"].get<double>(), r["items_per_s"].get<double>(),
+              r["gb_per_s"].get<double>(), r["gflop_per_s"].get<double>(), r["arithmetic_intensity"].get<double>(),
+              r["bound"].get<std::string>().c_str(), 100 * r["fraction_of_peak"].get<double>(), ratio_text);
+}
+
+json summarize(const std::vector<std::shared_ptr<MicroCase>>& cases, const DeviceInfo& device, double& peak_gbs,
+               double& peak_gflops) {
+  measure_peaks(cases, peak_gbs, peak_gflops);
   json rows = json::array();
   std::printf("\n%-44s %9s %9s %12s %9s %9s %7s %9s %7s %7s\n", "case (median of runs)", "ms", "min ms",
               "items/s", "GB/s", "GFLOP/s", "AI", "bound", "%peak", "xnative");
   for (const auto& c : cases) {
-    const double s = c->median_s();
-    if (s <= 0) continue;
-    const double gbs = c->bytes / s * 1e-9, gflops = c->flops / s * 1e-9;
-    const double ai = c->bytes > 0 ? c->flops / c->bytes : 0;
-    // Roofline: the bound is whichever roof is lower at this arithmetic intensity.
-    const bool flops_bound = c->bytes <= 0 || (c->flops > 0 && ai * peak_gbs > peak_gflops);
-    double fraction = flops_bound ? (peak_gflops > 0 ? gflops / peak_gflops : 0)
-                                  : (peak_gbs > 0 ? gbs / peak_gbs : 0);
-    json r = {{"name", c->name},      {"group", c->group}, {"unit", c->unit},  {"items", c->items},
-              {"bytes", c->bytes},    {"flops", c->flops}, {"runs", c->seconds.size()},
-              {"median_ms", s * 1e3}, {"min_ms", c->min_s() * 1e3}, {"items_per_s", c->items / s}, {"gb_per_s", gbs},
-              {"gflop_per_s", gflops}, {"arithmetic_intensity", ai},
-              {"bound", flops_bound ? "flops" : "bandwidth"}, {"fraction_of_peak", fraction},
-              {"seconds", c->seconds}, {"device", device.name}, {"driver", device.driver}};
-    double ratio = 0;
-    if (!c->native_case.empty() && rate_of.count(c->native_case)) {
-      ratio = rate_of[c->name] / rate_of[c->native_case];
-      r["native_ratio"] = ratio;
-      for (const auto& other : cases)  // the same from the fastest runs (less noise, no median)
-        if (other->name == c->native_case && c->min_s() > 0) r["native_ratio_of_min"] = other->min_s() / c->min_s();
-    }
+    if (c->median_s() <= 0) continue;
+    json r = case_row(*c, device, peak_gbs, peak_gflops);
+    const double ratio = add_native_ratio(r, *c, cases);
     rows.push_back(r);
-    char ratio_text[16] = "";
-    if (ratio > 0) std::snprintf(ratio_text, sizeof ratio_text, "%.2f", ratio);
-    std::printf("%-44s %9.3f %9.3f %12.4g %9.2f %9.2f %7.3f %9s %6.1f%% %7s\n", c->name.c_str(), s * 1e3,
-                c->min_s() * 1e3, c->items / s, gbs, gflops, ai, flops_bound ? "flops" : "bandwidth", 100 * fraction, ratio_text);
+    print_case_row(r, ratio);
   }
   std::printf("measured peak: %.1f GB/s (best copy/triad), %.1f GFLOP/s (best FMA chain)\n", peak_gbs, peak_gflops);
   return rows;

@@ -21,19 +21,21 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/accuracy_bench.h"
-#include "bench/bench_options.h"
+#include "bench/bench_command.h"
 #include "bench/compare_images.h"
 #include "bench/error_target_bench.h"
-#include "bench/timed_render.h"
-#include "host/io/atomic_file.h"
-#include "host/cl/cl_runtime.h"
-#include "host/core/error.h"
-#include "host/cli/option_values.h"
-#include "host/io/scene_file.h"
-#include "host/methods/render.h"
-#include "host/core/scene.h"
 #include "bench/stability_bench.h"
+#include "bench/timed_render.h"
+#include "host/cl/cl_runtime.h"
+#include "host/cli/options.h"
+#include "host/cli/progress.h"
+#include "host/cli/render_options.h"
+#include "host/core/error.h"
+#include "host/core/scene.h"
+#include "host/io/atomic_file.h"
+#include "host/io/scene_file.h"
 #include "host/io/volume_io.h"
+#include "host/methods/render.h"
 
 #ifndef DTVR_SOURCE_DIR
 #define DTVR_SOURCE_DIR "."
@@ -44,103 +46,27 @@ namespace {
 
 using nlohmann::json;
 
-const char* const kUsage =
-    "usage:\n"
-    "  dtvr-bench render [--scene S.json ...] [--frames N] [--size WxH] [--device D]\n"
-    "                    [--vector-width N] [--skip-empty on|off] [--preintegrated on|off]\n"
-    "                    [--buffer-precision float32|float16] [--json OUT]\n"
-    "      (no --scene: the embedded default scene and scenes/engine.json of the source tree)\n"
-    "    --scene S.json   a scene to time; repeat for several\n"
-    "    --frames N       timed frames per scene after one warm-up frame (default 5)\n"
-    "    --size WxH       overrides image.width and image.height of every scene\n"
-    "    --device D       device index or name substring (see `dtvr devices`)\n"
-    "    --vector-width N pixels per work-item of the slice kernels (1, 4, 8, 16)\n"
-    "    --skip-empty S   empty-space skipping by 8^3 cells, on (default) or off\n"
-    "    --preintegrated S  overrides quality.preintegrated of every scene (on or off)\n"
-    "    --buffer-precision P  eye and light buffers as float32 (default) or float16\n"
-    "    --json OUT       also write the results as JSON\n"
-    "  dtvr-bench accuracy [--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]\n"
-    "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
-    "      slice spacing x light resolution, early termination, TF table size, bricks and\n"
-    "      16-bit buffers, and of --method lightvolume's step x light volume resolution\n"
-    "  dtvr-bench error-target [--scene S.json] [--size N] [--targets a,b,..] [--repeats R]\n"
-    "                    [--reference-step H] [--json OUT]\n"
-    "      quality.error_target checked: the pilot's choice per target, its error against\n"
-    "      the reference and its time, beside a spacing x light resolution grid\n"
-    "  dtvr-bench compare A.exr B.exr\n"
-    "      RMS and maximum difference over RGBA of two images, as JSON\n"
-    "  dtvr-bench stability [--size N] [--case NAME ...] [--json OUT]\n"
-    "      sweeps of the cases where half-angle slicing fails (bench/stability_chart.py charts them)\n";
+constexpr int kFrames = 5;  // timed frames per scene unless --frames says
 
-struct Args {
-  std::vector<std::string> scenes;
-  int frames = 5;
-  int width = 0, height = 0;  // 0: the scene's own size
-  std::string device;
-  int vector_width = 0;  // 0: the renderer's default for the device
-  bool skip_empty = true;
-  bool half_buffers = false;
-  int preintegrated = -1;  // -1: the scene's quality.preintegrated, else 0 / 1
-  std::string json_out;
-};
-
-Args parse_args(int argc, char** argv) {
-  Args a;
-  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
-    if (name == "--scene") {
-      a.scenes.push_back(value);
-    } else if (name == "--frames") {
-      a.frames = parse_int(name, value, 1, 100000);
-    } else if (name == "--size") {
-      const size_t x = value.find('x');
-      if (x == std::string::npos) throw Error("--size: expected WxH, got \"" + value + "\"");
-      a.width = parse_int(name, value.substr(0, x), 1, 16384);
-      a.height = parse_int(name, value.substr(x + 1), 1, 16384);
-    } else if (name == "--device") {
-      a.device = value;
-    } else if (name == "--vector-width") {
-      a.vector_width = parse_int(name, value, 1, 16);
-    } else if (name == "--skip-empty") {
-      if (value != "on" && value != "off") throw Error("--skip-empty: expected on or off");
-      a.skip_empty = value == "on";
-    } else if (name == "--preintegrated") {
-      if (value != "on" && value != "off") throw Error("--preintegrated: expected on or off");
-      a.preintegrated = value == "on";
-    } else if (name == "--buffer-precision") {
-      if (value != "float32" && value != "float16") throw Error("--buffer-precision: expected float32 or float16");
-      a.half_buffers = value == "float16";
-    } else if (name == "--json") {
-      a.json_out = value;
-    } else {
-      throw Error(name + ": unknown option (see `dtvr-bench --help`)");
-    }
-  });
-  if (a.scenes.empty()) {
-    // "" stands for the embedded default scene; engine.json only where the tree has it,
-    // so the benchmark still runs from a checkout without the shared data.
-    a.scenes.push_back("");
-    const std::string engine = std::string(DTVR_SOURCE_DIR) + "/scenes/engine.json";
-    if (std::filesystem::exists(engine)) a.scenes.push_back(engine);
-  }
-  return a;
+// "" stands for the embedded default scene; engine.json only where the tree has it, so
+// the benchmark still runs from a checkout without the shared data.
+std::vector<std::string> default_scenes() {
+  std::vector<std::string> scenes = {""};
+  const std::string engine = std::string(DTVR_SOURCE_DIR) + "/scenes/engine.json";
+  if (std::filesystem::exists(engine)) scenes.push_back(engine);
+  return scenes;
 }
 
-json bench_scene(const std::string& path, const Args& args) {
+json bench_scene(const std::string& path, const OptionValues& args) {
   Scene scene = path.empty() ? default_scene() : load_scene_file(path);
-  if (args.width > 0) {
-    scene.image.width = args.width;
-    scene.image.height = args.height;
-  }
-  if (args.preintegrated >= 0) scene.quality.preintegrated = args.preintegrated == 1;
+  args.override_scene(scene);  // --size, --preintegrated
   const Volume volume = load_volume(scene.volume);
   resolve_scene(scene, volume);
 
   RenderOptions options;
-  options.distributed.devices = args.device;
-  options.distributed.brick.vector_width = args.vector_width;
-  options.distributed.brick.skip_empty = args.skip_empty;
-  options.distributed.brick.half_buffers = args.half_buffers;
-  const TimedFrames timed = time_frames(scene, volume, options, args.frames);
+  args.set_render_options(options);  // --device, --vector-width, --skip-empty, --buffer-precision
+  const int frames = args.get<int>("--frames", kFrames);
+  const TimedFrames timed = time_frames(scene, volume, options, frames);
   const std::vector<double>& frame_ms = timed.wall_ms;
   const json& last = timed.last.stats;
 
@@ -157,7 +83,7 @@ json bench_scene(const std::string& path, const Args& args) {
   r["scene_path"] = path;
   r["width"] = scene.image.width;
   r["height"] = scene.image.height;
-  r["frames"] = args.frames;
+  r["frames"] = frames;
   r["frame_ms_median"] = med;
   r["frame_ms_min"] = *std::min_element(frame_ms.begin(), frame_ms.end());
   r["frame_ms_all"] = frame_ms;
@@ -171,8 +97,9 @@ json bench_scene(const std::string& path, const Args& args) {
   r["eye_samples"] = eye_samples;
   r["samples_per_s"] = med > 0 ? double(samples) / (med * 1e-3) : 0.0;
   r["device"] = last["device"];
-  r["options"] = {{"vector_width", args.vector_width}, {"skip_empty", args.skip_empty},
-                  {"half_buffers", args.half_buffers}, {"preintegrated", scene.quality.preintegrated}};
+  const BrickRendererOptions& brick = options.distributed.brick;
+  r["options"] = {{"vector_width", brick.vector_width}, {"skip_empty", brick.skip_empty},
+                  {"half_buffers", brick.half_buffers}, {"preintegrated", scene.quality.preintegrated}};
   return r;
 }
 
@@ -219,20 +146,75 @@ void print_table(const json& machine, const json& results) {
   }
 }
 
-int run_render_bench(int argc, char** argv) {
-  const Args args = parse_args(argc, argv);
+int run_render_bench(const OptionValues& args) {
+  std::vector<std::string> scenes = args.all<std::string>("--scene");
+  if (scenes.empty()) scenes = default_scenes();
   json out;
-  out["machine"] = machine_info(args.device);
-  out["frames_per_scene"] = args.frames;
+  out["machine"] = machine_info(args.get<std::string>("--device", ""));
+  out["frames_per_scene"] = args.get<int>("--frames", kFrames);
   out["note"] = "medians over the timed frames after one warm-up; samples from a separate counting run";
   out["results"] = json::array();
-  for (const std::string& s : args.scenes) {
+  Progress progress("dtvr-bench render", "scenes", int(scenes.size()));
+  for (const std::string& s : scenes) {
+    progress.clear();
     std::fprintf(stderr, "dtvr-bench: %s ...\n", s.empty() ? "(default scene)" : s.c_str());
     out["results"].push_back(bench_scene(s, args));
+    progress.update(int(out["results"].size()));
   }
+  progress.clear();
   print_table(out["machine"], out["results"]);
-  if (!args.json_out.empty()) write_text_atomically(args.json_out, out.dump(2) + "\n");
+  const std::string json_out = args.get<std::string>("--json", "");
+  if (!json_out.empty()) write_text_atomically(json_out, out.dump(2) + "\n");
   return 0;
+}
+
+}  // namespace
+
+BenchCommand render_bench_command() {
+  return {"render",
+          "[--scene S.json ...] [--frames N] [--size WxH] [--device D] [--json OUT] [options]",
+          "      frame time of the slicer; no --scene: the embedded default scene and\n"
+          "      scenes/engine.json of the source tree\n",
+          concat({{"--scene", "S.json", read::text(), "", "a scene to time; repeat for several"},
+                  {"--frames", "N", read::integer(1, 100000), "",
+                   "timed frames per scene after one warm-up frame (default 5)"},
+                  {"--json", "OUT", read::text(), "", "also write the results as JSON"}},
+                 render_options({"--size", "--device", "--vector-width", "--skip-empty", "--preintegrated",
+                                 "--buffer-precision"})),
+          run_render_bench};
+}
+
+namespace {
+
+const std::vector<BenchCommand>& commands() {
+  static const std::vector<BenchCommand> all = {render_bench_command(), accuracy_bench_command(),
+                                                error_target_bench_command(), stability_bench_command()};
+  return all;
+}
+
+std::string usage() {
+  std::string u = "usage:\n";
+  for (const BenchCommand& c : commands())
+    u += "  dtvr-bench " + c.name + " " + c.synopsis + "\n" + c.description + format_options(c.options);
+  return u +
+         "  dtvr-bench compare A.exr B.exr\n"
+         "      RMS and maximum difference over RGBA of two images, as JSON\n"
+         "On a terminal, the commands show their progress on stderr (rows done, time to go).\n";
+}
+
+int run_command(int argc, char** argv) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  for (const BenchCommand& c : commands())
+    if (c.name == command) return c.run(parse_options(c.options, arguments(argc, argv, 2), "dtvr-bench"));
+  if (command == "compare") return run_compare_images(argc, argv);
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::fputs(usage().c_str(), stdout);
+    return 0;
+  }
+  std::fputs(usage().c_str(), stderr);
+  std::fprintf(stderr, "dtvr-bench: error: %s\n",
+               command.empty() ? "no command given" : ("unknown command " + command).c_str());
+  return 2;
 }
 
 }  // namespace
@@ -240,20 +222,7 @@ int run_render_bench(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    const std::string command = argc > 1 ? argv[1] : "";
-    if (command == "render") return dtvr::run_render_bench(argc, argv);
-    if (command == "accuracy") return dtvr::run_accuracy_bench(argc, argv);
-    if (command == "stability") return dtvr::run_stability_bench(argc, argv);
-    if (command == "error-target") return dtvr::run_error_target_bench(argc, argv);
-    if (command == "compare") return dtvr::run_compare_images(argc, argv);
-    if (command == "--help" || command == "-h" || command == "help") {
-      std::fputs(dtvr::kUsage, stdout);
-      return 0;
-    }
-    std::fputs(dtvr::kUsage, stderr);
-    std::fprintf(stderr, "dtvr-bench: error: %s\n",
-                 command.empty() ? "no command given" : ("unknown command " + command).c_str());
-    return 2;
+    return dtvr::run_command(argc, argv);
   } catch (const dtvr::Error& e) {
     std::fprintf(stderr, "dtvr-bench: error: %s\n", e.what());
   } catch (const cl::Error& e) {

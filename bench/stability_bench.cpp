@@ -29,9 +29,9 @@
 #include <nlohmann/json.hpp>
 
 #include "host/io/atomic_file.h"
-#include "bench/bench_options.h"
 #include "host/core/error.h"
-#include "host/cli/option_values.h"
+#include "host/cli/options.h"
+#include "host/cli/progress.h"
 #include "host/slicing/slice_geometry.h"
 #include "tests/test_scenes.h"
 #include "bench/timed_render.h"
@@ -44,26 +44,7 @@ using namespace dtvr::testing;
 
 const std::vector<std::string> kCases = {"angle", "grazing", "opaque", "transparent", "spike", "bricks", "close"};
 
-struct StabilityArgs {
-  int size = 40;
-  std::vector<std::string> cases;  // empty: all of kCases
-  std::string json_out;
-};
-
-StabilityArgs parse_stability_args(int argc, char** argv) {
-  StabilityArgs a;
-  for_each_option(argc, argv, [&](const std::string& name, const std::string& value) {
-    if (name == "--size") a.size = parse_int(name, value, 8, 512);
-    else if (name == "--json") a.json_out = value;
-    else if (name == "--case") {
-      if (std::find(kCases.begin(), kCases.end(), value) == kCases.end())
-        throw Error("--case: unknown case \"" + value + "\" (angle, grazing, opaque, transparent, spike, bricks, close)");
-      a.cases.push_back(value);
-    } else throw Error(name + ": unknown option (see `dtvr-bench --help`)");
-  });
-  if (a.cases.empty()) a.cases = kCases;
-  return a;
-}
+constexpr int kSize = 40;
 
 struct Timed {
   Image image;
@@ -105,10 +86,25 @@ json row(const std::string& case_name, json fields) {
   return fields;
 }
 
-void progress(const char* what) { std::fprintf(stderr, "dtvr-bench stability: %s ...\n", what); }
+// The rows of the sweeps as they come, and the progress on a terminal: cases done of
+// those asked for (how many rows a case makes is its own business), rows so far.
+struct Rows {
+  json list = json::array();
+  Progress progress;
+  int cases_done = 0;
+  explicit Rows(int cases) : progress("dtvr-bench stability", "cases", cases) {}
+  void begin(const char* what) {
+    progress.clear();
+    std::fprintf(stderr, "dtvr-bench stability: %s ...\n", what);
+  }
+  void push_back(json r) {
+    list.push_back(std::move(r));
+    progress.update(cases_done, std::to_string(list.size()) + " rows");
+  }
+};
 
-void sweep_angle(json& rows, int size) {
-  progress("light angle 0..180 deg");
+void sweep_angle(Rows& rows, int size) {
+  rows.begin("light angle 0..180 deg");
   const Volume volume = stability_blobs(24);
   std::vector<double> angles = {0.25, 0.5, 179.5, 179.75};
   for (int d = 0; d <= 180; ++d) angles.push_back(d);
@@ -132,8 +128,8 @@ void sweep_angle(json& rows, int size) {
   }
 }
 
-void sweep_grazing(json& rows, int size) {
-  progress("grazing views of a thin slab");
+void sweep_grazing(Rows& rows, int size) {
+  rows.begin("grazing views of a thin slab");
   const int thickness = 3;
   const Volume slab = thin_slab_volume(48, 8, thickness);
   for (double deg : {10.0, 30.0, 60.0, 70.0, 80.0, 85.0, 88.0, 89.0, 89.5}) {
@@ -151,8 +147,8 @@ void sweep_grazing(json& rows, int size) {
   }
 }
 
-void sweep_opaque(json& rows, int size) {
-  progress("near-opaque TF");
+void sweep_opaque(Rows& rows, int size) {
+  rows.begin("near-opaque TF");
   const Volume volume = stability_blobs(24);
   Scene s = light_angle_scene(volume, 120, size);
   for (double rd : {1.0, 1e-2, 1e-4}) {
@@ -172,8 +168,8 @@ void sweep_opaque(json& rows, int size) {
   }
 }
 
-void sweep_transparent(json& rows, int size) {
-  progress("near-transparent TF, very fine slicing");
+void sweep_transparent(Rows& rows, int size) {
+  rows.begin("near-transparent TF, very fine slicing");
   const Volume volume = stability_blobs(24);
   Scene front = light_angle_scene(volume, 180, size);
   set_near_transparent_tf(front, 0.002);
@@ -239,8 +235,8 @@ Image preintegrated_eye_image(const Scene& s, const Volume& v, double spacing) {
   return img;
 }
 
-void sweep_spike(json& rows, int size) {
-  progress("narrow TF spike");
+void sweep_spike(Rows& rows, int size) {
+  rows.begin("narrow TF spike");
   const Volume volume = radial_volume(32);
   for (double width : {0.02, 0.005}) {
     Scene s = light_angle_scene(volume, 120, size);
@@ -271,8 +267,8 @@ void sweep_spike(json& rows, int size) {
   }
 }
 
-void sweep_bricks(json& rows, int size) {
-  progress("thin and empty bricks");
+void sweep_bricks(Rows& rows, int size) {
+  rows.begin("thin and empty bricks");
   Volume full = make_procedural("blobs", {32, 20, 16});
   full.min_max(full.range_lo, full.range_hi);
   const Volume gap = zero_x_range(full, 10, 22);  // an empty middle, which the TF hides
@@ -301,8 +297,8 @@ void sweep_bricks(json& rows, int size) {
   }
 }
 
-void sweep_close(json& rows, int size) {
-  progress("perspective eye close to and inside the volume");
+void sweep_close(Rows& rows, int size) {
+  rows.begin("perspective eye close to and inside the volume");
   const Volume volume = stability_blobs(24);
   for (double gap : {1.0, 0.5, 0.3, 0.1, 0.0, -1.0}) {  // -1: inside
     Scene s = make_case_scene(volume, view_light_cases()[8], size, size);
@@ -319,25 +315,44 @@ void sweep_close(json& rows, int size) {
   }
 }
 
-}  // namespace
-
-int run_stability_bench(int argc, char** argv) {
-  const StabilityArgs args = parse_stability_args(argc, argv);
+int run_stability_bench(const OptionValues& args) {
+  std::vector<std::string> cases = args.all<std::string>("--case");
+  if (cases.empty()) cases = kCases;
+  const int size = args.get<int>("--size", kSize);
   const auto t0 = std::chrono::steady_clock::now();
-  json rows = json::array();
-  const std::vector<void (*)(json&, int)> sweeps = {sweep_angle, sweep_grazing, sweep_opaque, sweep_transparent,
+  const std::vector<void (*)(Rows&, int)> sweeps = {sweep_angle, sweep_grazing, sweep_opaque, sweep_transparent,
                                                     sweep_spike, sweep_bricks, sweep_close};
+  auto wanted = [&](const std::string& c) { return std::find(cases.begin(), cases.end(), c) != cases.end(); };
+  Rows rows(int(std::count_if(kCases.begin(), kCases.end(), wanted)));
   for (size_t i = 0; i < kCases.size(); ++i)
-    if (std::find(args.cases.begin(), args.cases.end(), kCases[i]) != args.cases.end()) sweeps[i](rows, args.size);
+    if (wanted(kCases[i])) {
+      sweeps[i](rows, size);
+      ++rows.cases_done;
+    }
+  rows.progress.clear();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const char* kernel_dir = std::getenv("DTVR_KERNEL_DIR");
-  const json out = {{"image", {args.size, args.size}},
+  const json out = {{"image", {size, size}},
                     {"seconds", seconds},
                     {"kernel_dir", kernel_dir ? kernel_dir : "(embedded)"},
-                    {"rows", rows}};
-  std::printf("dtvr-bench stability: %zu rows in %.0f s\n", rows.size(), seconds);
-  if (!args.json_out.empty()) write_text_atomically(args.json_out, out.dump(1) + "\n");
+                    {"rows", rows.list}};
+  std::printf("dtvr-bench stability: %zu rows in %.0f s\n", rows.list.size(), seconds);
+  const std::string json_out = args.get<std::string>("--json", "");
+  if (!json_out.empty()) write_text_atomically(json_out, out.dump(1) + "\n");
   return 0;
+}
+
+}  // namespace
+
+BenchCommand stability_bench_command() {
+  return {"stability",
+          "[--size N] [--case NAME ...] [--json OUT]",
+          "      sweeps of the cases where half-angle slicing fails (bench/stability_chart.py charts them)\n",
+          {{"--size", "N", read::integer(8, 512), "", "image width and height (default 40)"},
+           {"--case", "NAME", read::one_of(kCases), "",
+            "angle, grazing, opaque, transparent, spike, bricks or close;\nrepeat for several (default: all)"},
+           {"--json", "OUT", read::text(), "", "also write the rows as JSON"}},
+          run_stability_bench};
 }
 
 }  // namespace dtvr

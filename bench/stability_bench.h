@@ -1,6 +1,7 @@
 // `dtvr-bench stability`: the failure cases of half-angle slicing, swept.
 #pragma once
+#include "bench/bench_command.h"
 
 namespace dtvr {
-int run_stability_bench(int argc, char** argv);
+BenchCommand stability_bench_command();
 }

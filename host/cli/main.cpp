@@ -2,15 +2,15 @@
 //   dtvr render [--scene S.json] [--out I.exr|I.png] [options]   render a scene
 //   dtvr orbit --scene S.json --frames N --json OUT.json         the paper's benchmark
 //   dtvr devices                                                list OpenCL devices
+// Every option is declared once, with its range and help (file_options and
+// orbit_options here, the render options in host/cli/render_options.h); parsing, the
+// checks of the values and --help all come from those tables (host/cli/options.h).
 // Under mpirun every rank runs the same command; rank 0 writes the outputs. Every
 // failure ends with one line "dtvr: error: ..." on stderr and a non-zero exit: input
 // errors are agreed on by all ranks and printed by rank 0 alone; a failure while
 // rendering is printed by the rank that saw it, which then ends the job.
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
-#include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,8 +18,10 @@
 #include "host/cl/cl_runtime.h"
 #include "comm/collectives.h"
 #include "comm/mpi_communicator.h"
-#include "host/cli/option_values.h"
+#include "host/cli/options.h"
 #include "host/cli/orbit.h"
+#include "host/cli/progress.h"
+#include "host/cli/render_options.h"
 #include "host/core/error.h"
 #include "host/core/image.h"
 #include "host/io/image_io.h"
@@ -33,115 +35,51 @@ namespace {
 
 using dtvr::Communicator;
 using dtvr::Error;
-using dtvr::parse_double;
-using dtvr::parse_int;
-using dtvr::parse_int_list;
+using dtvr::OptionSpec;
+using dtvr::OptionValues;
 
-const char* const kUsage =
-    "usage:\n"
-    "  dtvr render [--scene S.json] [--out IMAGE.exr|IMAGE.png] [options]\n"
-    "      (no --scene: the embedded default scene; no --out: dtvr.png)\n"
-    "    --method slicing|lightvolume|reference\n"
-    "                                 half-angle slicing on OpenCL (default), ray casting\n"
-    "                                 with a 3D light volume on one OpenCL device (one\n"
-    "                                 process; step = slice spacing), or the CPU reference\n"
-    "                                 integrator of SPEC section 2\n"
-    "    --light-volume-resolution N  lightvolume: texels per side of the light volume\n"
-    "                                 (default: one per voxel, at most the light resolution)\n"
-    "    --device D                   device index or name substring (see `dtvr devices`);\n"
-    "                                 a comma-separated list uses several devices\n"
-    "    --bricks X,Y,Z               overrides distribution.bricks\n"
-    "    --slice-spacing S|auto       overrides quality.slice_spacing\n"
-    "    --light-resolution N         overrides quality.light_resolution\n"
-    "    --error-target E             overrides quality.error_target: RMS error to aim for;\n"
-    "                                 picks auto spacing and light resolution from a pilot\n"
-    "    --early-termination on|off   overrides quality.early_termination\n"
-    "    --tf-table-size N            overrides quality.tf_table_size\n"
-    "    --preintegrated on|off       overrides quality.preintegrated\n"
-    "    --size WxH                   overrides image.width and image.height\n"
-    "    --reference-step H           reference integrator step along eye and light rays\n"
-    "    --local-size X,Y             work-group size of the slice kernels, in pixels (default:\n"
-    "                                 the device's tuning file, else 16,8; see dtvr-micro tune)\n"
-    "    --vector-width N             pixels per work-item: 4, 8, 16 (explicit vectors) or 1\n"
-    "                                 (scalar); default 16 on CPU devices, 1 elsewhere\n"
-    "    --skip-empty on|off          empty-space skipping by 8^3 cells (default on; exact)\n"
-    "    --buffer-precision P         eye and light buffers as float32 (default) or float16\n"
-    "    --compositing S              pipeline (the paper's, default), direct or binary-swap\n"
-    "    --wire F                     shadow maps and framelets on the wire: sparse (default;\n"
-    "                                 lossless, only non-empty pixels), dense or sparse16 (half)\n"
-    "    --display-rank on|off        rank 0 renders no brick, only shows (needs >= 2 ranks)\n"
-    "    --device-memory-mb M         cap on brick voxels resident per device (streams bricks)\n"
-    "    --calibrate on|off           map bricks by measured device speed (default on)\n"
-    "    --stats FILE.json            device time per pass, slices, samples, wall time\n"
-    "  dtvr orbit [--scene S.json] [--frames N] [--json OUT.json] [render options]\n"
-    "      renders N frames (default 36) while the volume turns about two axes and reports\n"
-    "      average fps, shadow-pass fps, shadow overhead and bytes sent per rank per frame\n"
-    "  dtvr devices                   list OpenCL platforms and devices\n"
-    "Under mpirun -np N every rank takes a share of the bricks; rank 0 writes the files.\n";
-
-// --name value pairs; every option takes exactly one value.
-std::map<std::string, std::string> parse_options(int argc, char** argv, int first) {
-  static const std::vector<std::string> known = {
-      "--scene", "--out", "--method", "--device", "--bricks", "--slice-spacing",
-      "--light-resolution", "--error-target", "--early-termination", "--tf-table-size", "--preintegrated", "--size",
-      "--reference-step", "--light-volume-resolution", "--local-size", "--vector-width", "--skip-empty", "--buffer-precision", "--stats", "--compositing", "--wire", "--display-rank",
-      "--device-memory-mb", "--calibrate", "--frames", "--json"};
-  std::map<std::string, std::string> out;
-  for (int i = first; i < argc; ++i) {
-    std::string name = argv[i], value;
-    const size_t eq = name.find('=');
-    if (eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    } else if (i + 1 < argc) {
-      value = argv[++i];
-    } else {
-      throw Error(name + ": missing value");
-    }
-    if (std::find(known.begin(), known.end(), name) == known.end())
-      throw Error(name + ": unknown option (see `dtvr --help`)");
-    out[name] = value;
-  }
-  return out;
+// dtvr's own options: the files a command reads and writes, and the orbit's length. The
+// options of how to render (host/cli/render_options.h) are shared with the benchmarks.
+const std::vector<OptionSpec>& file_options() {
+  static const std::vector<OptionSpec> specs = {
+      {"--scene", "S.json", dtvr::read::text(), "", "the scene file (SPEC section 4); default: the embedded one"},
+      {"--out", "IMAGE", dtvr::read::text(), "",
+       "render: the image, .exr (float RGBA) or .png (8-bit sRGB);\n"
+       "default dtvr.png"},
+      {"--stats", "FILE.json", dtvr::read::text(), "", "device time per pass, slices, samples, wall time", nullptr,
+       [](const dtvr::OptionValue&, dtvr::RenderOptions& o) { o.distributed.brick.count_samples = true; }},
+  };
+  return specs;
 }
 
-void apply_overrides(dtvr::Scene& scene, std::map<std::string, std::string>& o) {
-  if (o.count("--bricks")) {
-    auto b = parse_int_list("--bricks", o["--bricks"], 3, ',', 1, 1 << 16);
-    scene.distribution.bricks = {b[0], b[1], b[2]};
-  }
-  if (o.count("--slice-spacing")) {
-    const std::string& v = o["--slice-spacing"];
-    scene.quality.slice_spacing = v == "auto" ? 0.0 : parse_double("--slice-spacing", v);
-    if (v != "auto" && scene.quality.slice_spacing <= 0)
-      throw Error("--slice-spacing: expected a positive number or auto");
-  }
-  if (o.count("--light-resolution")) {
-    scene.quality.light_resolution = parse_int("--light-resolution", o["--light-resolution"], 2, 8192);
-    scene.quality.light_resolution_given = true;
-  }
-  if (o.count("--error-target")) {
-    scene.quality.error_target = parse_double("--error-target", o["--error-target"]);
-    if (!(scene.quality.error_target > 0 && scene.quality.error_target < 1))
-      throw Error("--error-target: expected a number in (0, 1)");
-  }
-  if (o.count("--early-termination")) {
-    const std::string& v = o["--early-termination"];
-    if (v != "on" && v != "off") throw Error("--early-termination: expected on or off");
-    scene.quality.early_termination = v == "on";
-  }
-  if (o.count("--tf-table-size"))
-    scene.quality.tf_table_size = parse_int("--tf-table-size", o["--tf-table-size"], 2, 65536);
-  if (o.count("--preintegrated")) {
-    const std::string& v = o["--preintegrated"];
-    if (v != "on" && v != "off") throw Error("--preintegrated: expected on or off");
-    scene.quality.preintegrated = v == "on";
-  }
-  if (o.count("--size")) {
-    auto wh = parse_int_list("--size", o["--size"], 2, 'x', 1, 16384);
-    scene.image.width = wh[0];
-    scene.image.height = wh[1];
-  }
+const std::vector<OptionSpec>& orbit_options() {
+  static const std::vector<OptionSpec> specs = {
+      {"--frames", "N", dtvr::read::integer(1, 100000), "", "frames of the orbit (default 36)"},
+      {"--json", "OUT.json", dtvr::read::text(), "", "the orbit's summary and per-frame rows"},
+  };
+  return specs;
+}
+
+// render and orbit take every option (as they always have); --help lists each where it acts.
+OptionValues parse_dtvr_options(int argc, char** argv) {
+  static const std::vector<OptionSpec> all =
+      dtvr::concat(dtvr::concat(file_options(), dtvr::render_options()), orbit_options());
+  return dtvr::parse_options(all, dtvr::arguments(argc, argv, 2), "dtvr");
+}
+
+std::string usage() {
+  return "usage:\n"
+         "  dtvr render [--scene S.json] [--out IMAGE.exr|IMAGE.png] [options]\n"
+         "      (no --scene: the embedded default scene; no --out: dtvr.png)\n"
+         "  dtvr orbit [--scene S.json] [--frames N] [--json OUT.json] [render options]\n"
+         "      renders N frames (default 36) while the volume turns about two axes and reports\n"
+         "      average fps, shadow-pass fps, shadow overhead and bytes sent per rank per frame\n"
+         "  dtvr devices                   list OpenCL platforms and devices\n"
+         "options of render (orbit takes them too):\n" +
+         dtvr::format_options(dtvr::concat(file_options(), dtvr::render_options())) +
+         "options of orbit:\n" + dtvr::format_options(orbit_options()) +
+         "Under mpirun -np N every rank takes a share of the bricks; rank 0 writes the files.\n"
+         "On a terminal, long runs (--method reference, orbit) show their progress on stderr.\n";
 }
 
 // An output path must be in an existing folder (else the render would be wasted).
@@ -159,11 +97,6 @@ int run_devices() {
                 d.name.c_str(), d.platform_name.c_str(), d.type.c_str(), d.compute_units,
                 d.global_mem / 1048576.0, d.version.c_str(), d.driver.c_str());
   return 0;
-}
-
-bool parse_switch(const std::string& option, const std::string& v) {
-  if (v != "on" && v != "off") throw Error(option + ": expected on or off, got \"" + v + "\"");
-  return v == "on";
 }
 
 // The process's place among MPI ranks (none when not launched by mpirun).
@@ -195,51 +128,24 @@ struct Job {
   dtvr::RenderOptions options;
 };
 
+// The methods that cannot share a frame among ranks refuse several.
+void check_method_fits_ranks(const dtvr::RenderOptions& options) {
+  if (!options.ranks || options.ranks->size() <= 1) return;
+  if (options.method == dtvr::Method::Reference) throw Error("--method reference runs on one rank only");
+  if (options.method == dtvr::Method::LightVolume) throw Error("--method lightvolume runs in one process only");
+}
+
 // Scene, overrides, volume and options, shared by render and orbit.
-Job load_job(std::map<std::string, std::string>& o, Session& session) {
+Job load_job(const OptionValues& o, Session& session) {
   Job job;
   std::string error;
   try {
-    job.scene = o.count("--scene") ? dtvr::load_scene_file(o["--scene"]) : dtvr::default_scene();
-    apply_overrides(job.scene, o);
-    dtvr::RenderOptions& options = job.options;
-    if (o.count("--method")) options.method = dtvr::parse_method(o["--method"]);
-    if (o.count("--device")) options.distributed.devices = o["--device"];
-    if (o.count("--reference-step"))
-      options.reference_eye_step = options.reference_light_step =
-          parse_double("--reference-step", o["--reference-step"]);
-    if (o.count("--light-volume-resolution"))
-      options.light_volume_resolution =
-          parse_int("--light-volume-resolution", o["--light-volume-resolution"], 2, 16384);
-    if (o.count("--local-size")) {
-      auto l = parse_int_list("--local-size", o["--local-size"], 2, ',', 1, 1024);
-      options.distributed.brick.local_x = l[0];
-      options.distributed.brick.local_y = l[1];
-    }
-    if (o.count("--vector-width"))
-      options.distributed.brick.vector_width = parse_int("--vector-width", o["--vector-width"], 1, 16);
-    if (o.count("--skip-empty"))
-      options.distributed.brick.skip_empty = parse_switch("--skip-empty", o["--skip-empty"]);
-    if (o.count("--compositing"))
-      options.distributed.strategy = dtvr::parse_composite_strategy(o["--compositing"]);
-    if (o.count("--buffer-precision")) {
-      const std::string& p = o["--buffer-precision"];
-      if (p != "float32" && p != "float16") throw Error("--buffer-precision: expected float32 or float16");
-      options.distributed.brick.half_buffers = p == "float16";
-    }
-    if (o.count("--wire")) options.distributed.wire = dtvr::parse_wire_format(o["--wire"]);
-    if (o.count("--display-rank"))
-      options.distributed.display_rank = parse_switch("--display-rank", o["--display-rank"]);
-    if (o.count("--device-memory-mb"))
-      options.distributed.device_memory_cap =
-          size_t(parse_int("--device-memory-mb", o["--device-memory-mb"], 1, 1 << 20)) << 20;
-    if (o.count("--calibrate")) options.distributed.calibrate = parse_switch("--calibrate", o["--calibrate"]);
-    options.distributed.brick.count_samples = o.count("--stats") > 0;
-    options.ranks = session.ranks.get();
-    if (options.method == dtvr::Method::Reference && session.ranks && session.ranks->size() > 1)
-      throw Error("--method reference runs on one rank only");
-    if (options.method == dtvr::Method::LightVolume && session.ranks && session.ranks->size() > 1)
-      throw Error("--method lightvolume runs in one process only");
+    job.scene = o.has("--scene") ? dtvr::load_scene_file(o.get<std::string>("--scene", ""))
+                                 : dtvr::default_scene();
+    o.override_scene(job.scene);
+    o.set_render_options(job.options);
+    job.options.ranks = session.ranks.get();
+    check_method_fits_ranks(job.options);
     job.volume = dtvr::load_volume(job.scene.volume);
     dtvr::resolve_scene(job.scene, job.volume);
   } catch (const Error& e) {
@@ -266,54 +172,48 @@ void check_image_path(const std::string& out) {
   check_output_folder(out);
 }
 
+// The reference's rows as they are done, on rank 0's terminal.
+void show_reference_rows(Job& job, const Session& session, dtvr::Progress& progress) {
+  if (job.options.method == dtvr::Method::Reference && session.rank == 0)
+    job.options.progress = [&progress](int done, int) { progress.update(done); };
+}
+
+// --stats: the render's numbers beside the image; without them the image goes too.
+void write_stats(dtvr::RenderResult& result, const Job& job, const std::string& out, const std::string& path) {
+  result.stats["image"] = out;
+  result.stats["width"] = job.scene.image.width;
+  result.stats["height"] = job.scene.image.height;
+  try {
+    dtvr::write_text_atomically(path, result.stats.dump(2) + "\n");
+  } catch (const Error&) {
+    std::error_code ignored;  // all outputs or none (SPEC §5)
+    std::filesystem::remove(out, ignored);
+    throw;
+  }
+}
+
 int run_render(int argc, char** argv, Session& session) {
-  auto o = parse_options(argc, argv, 2);
-  const std::string out = o.count("--out") ? o["--out"] : "dtvr.png";
+  const OptionValues o = parse_dtvr_options(argc, argv);
+  const std::string out = o.get<std::string>("--out", "dtvr.png");
   // Check what can be checked before spending time on the render.
   check_image_path(out);
-  if (o.count("--stats")) check_output_folder(o["--stats"]);
+  if (o.has("--stats")) check_output_folder(o.get<std::string>("--stats", ""));
   Job job = load_job(o, session);
   session.rendering = true;
   nlohmann::json plan;
   plan_quality(job, session, plan);
+  dtvr::Progress progress("dtvr: reference", "rows", job.scene.image.height);
+  show_reference_rows(job, session, progress);
   dtvr::RenderResult result = dtvr::render(job.scene, job.volume, job.options);
+  progress.clear();
   if (!plan.is_null()) result.stats["quality_plan"] = plan;
   if (session.rank != 0) return 0;
   dtvr::write_image(result.image, job.scene.image.background, out);
-  if (o.count("--stats")) {
-    result.stats["image"] = out;
-    result.stats["width"] = job.scene.image.width;
-    result.stats["height"] = job.scene.image.height;
-    try {
-      dtvr::write_text_atomically(o["--stats"], result.stats.dump(2) + "\n");
-    } catch (const Error&) {
-      std::error_code ignored;  // all outputs or none (SPEC §5)
-      std::filesystem::remove(out, ignored);
-      throw;
-    }
-  }
+  if (o.has("--stats")) write_stats(result, job, out, o.get<std::string>("--stats", ""));
   return 0;
 }
 
-int run_orbit(int argc, char** argv, Session& session) {
-  auto o = parse_options(argc, argv, 2);
-  const int frames = o.count("--frames") ? parse_int("--frames", o["--frames"], 1, 100000) : 36;
-  if (o.count("--json")) check_output_folder(o["--json"]);
-  if (o.count("--out")) check_image_path(o["--out"]);
-  Job job = load_job(o, session);
-  if (job.options.method != dtvr::Method::Slicing) throw Error("orbit: only --method slicing");
-  session.rendering = true;
-  nlohmann::json plan;
-  plan_quality(job, session, plan);
-  dtvr::DistributedRenderer renderer(job.options.ranks, job.volume, job.scene.distribution.bricks,
-                                     job.options.distributed);
-  renderer.render(job.scene, nullptr);  // warm-up: kernel builds, first uploads
-  nlohmann::json summary = dtvr::run_orbit(renderer, job.scene, frames);
-  if (session.rank != 0) return 0;
-  summary["scene"] = o.count("--scene") ? o["--scene"] : "(default scene)";
-  summary["compositing"] = dtvr::composite_strategy_name(job.options.distributed.strategy);
-  summary["width"] = job.scene.image.width;
-  summary["height"] = job.scene.image.height;
+void print_orbit_summary(const nlohmann::json& summary, int frames) {
   const nlohmann::json& shadow_fps = summary["average_shadow_fps"];
   std::printf("%d frames, %zu ranks, %zu bricks: %.2f fps, shadow pass %s fps, shadow overhead %.1f%%, "
               "%.0f bytes sent per rank per frame\n",
@@ -322,8 +222,75 @@ int run_orbit(int argc, char** argv, Session& session) {
               shadow_fps.is_null() ? "-" : std::to_string(shadow_fps.get<double>()).c_str(),
               100 * summary["shadow_overhead"].get<double>(),
               summary["bytes_sent_per_rank_per_frame"].get<double>());
-  if (o.count("--json")) dtvr::write_text_atomically(o["--json"], summary.dump(2) + "\n");
+}
+
+int run_orbit(int argc, char** argv, Session& session) {
+  const OptionValues o = parse_dtvr_options(argc, argv);
+  const int frames = o.get<int>("--frames", 36);
+  if (o.has("--json")) check_output_folder(o.get<std::string>("--json", ""));
+  if (o.has("--out")) check_image_path(o.get<std::string>("--out", ""));
+  Job job = load_job(o, session);
+  if (job.options.method != dtvr::Method::Slicing) throw Error("orbit: only --method slicing");
+  session.rendering = true;
+  nlohmann::json plan;
+  plan_quality(job, session, plan);
+  dtvr::DistributedRenderer renderer(job.options.ranks, job.volume, job.scene.distribution.bricks,
+                                     job.options.distributed);
+  renderer.render(job.scene, nullptr);  // warm-up: kernel builds, first uploads
+  dtvr::Progress progress("dtvr orbit", "frames", frames, session.rank == 0 ? dtvr::terminal_stderr() : nullptr);
+  nlohmann::json summary =
+      dtvr::run_orbit(renderer, job.scene, frames, [&progress](int done) { progress.update(done); });
+  progress.clear();
+  if (session.rank != 0) return 0;
+  summary["scene"] = o.get<std::string>("--scene", "(default scene)");
+  summary["compositing"] = dtvr::composite_strategy_name(job.options.distributed.strategy);
+  summary["width"] = job.scene.image.width;
+  summary["height"] = job.scene.image.height;
+  print_orbit_summary(summary, frames);
+  if (o.has("--json")) dtvr::write_text_atomically(o.get<std::string>("--json", ""), summary.dump(2) + "\n");
   return 0;
+}
+
+// The command of argv[1]; an unknown one sets `failure` and returns 2.
+int run_command(int argc, char** argv, Session& session, std::string& failure) {
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (command == "render") return run_render(argc, argv, session);
+  if (command == "orbit") return run_orbit(argc, argv, session);
+  if (command == "devices") return session.rank == 0 ? run_devices() : 0;
+  if (command == "--help" || command == "-h" || command == "help") {
+    if (session.rank == 0) std::fputs(usage().c_str(), stdout);
+    return 0;
+  }
+  if (session.rank == 0) std::fputs(usage().c_str(), stderr);
+  failure = command.empty() ? "no command given" : "unknown command " + command;
+  return 2;
+}
+
+// The one-line text of the exception being handled.
+std::string current_failure() {
+  try {
+    throw;
+  } catch (const dtvr::Error& e) {
+    return e.what();
+  } catch (const cl::Error& e) {
+    return dtvr::cl_error_text(e);
+  } catch (const std::bad_alloc&) {
+    return "out of host memory";
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "unknown failure";
+  }
+}
+
+// The one error line (SPEC §5); a rank that fails mid-frame ends the whole job.
+void report_failure(const Session& session, const std::string& failure) {
+  if (session.rank == 0 || session.rendering)
+    std::fprintf(stderr, "dtvr: error: %s%s\n",
+                 session.rank == 0 ? "" : ("rank " + std::to_string(session.rank) + ": ").c_str(),
+                 failure.c_str());
+  // Peers may be waiting on this rank mid-frame: end the whole job rather than hang it.
+  if (session.ranks && session.rendering) session.ranks->abort(failure);
 }
 
 }  // namespace
@@ -338,38 +305,13 @@ int main(int argc, char** argv) {
       session.ranks = dtvr::make_mpi_communicator();
       session.rank = session.ranks->rank();
     }
-    const std::string command = argc > 1 ? argv[1] : "";
-    if (command == "render") {
-      status = run_render(argc, argv, session);
-    } else if (command == "orbit") {
-      status = run_orbit(argc, argv, session);
-    } else if (command == "devices") {
-      status = session.rank == 0 ? run_devices() : 0;
-    } else if (command == "--help" || command == "-h" || command == "help") {
-      if (session.rank == 0) std::fputs(kUsage, stdout);
-      status = 0;
-    } else {
-      if (session.rank == 0) std::fputs(kUsage, stderr);
-      failure = command.empty() ? "no command given" : "unknown command " + command;
-      status = 2;
-    }
-  } catch (const dtvr::Error& e) {
-    failure = e.what();
-  } catch (const cl::Error& e) {
-    failure = dtvr::cl_error_text(e);
-  } catch (const std::bad_alloc&) {
-    failure = "out of host memory";
-  } catch (const std::exception& e) {
-    failure = e.what();
+    status = run_command(argc, argv, session, failure);
+  } catch (...) {
+    failure = current_failure();
   }
   if (!failure.empty()) {
-    if (session.rank == 0 || session.rendering)
-      std::fprintf(stderr, "dtvr: error: %s%s\n",
-                   session.rank == 0 ? "" : ("rank " + std::to_string(session.rank) + ": ").c_str(),
-                   failure.c_str());
+    report_failure(session, failure);
     if (status == 0) status = 1;
-    // Peers may be waiting on this rank mid-frame: end the whole job rather than hang it.
-    if (session.ranks && session.rendering) session.ranks->abort(failure);
   }
   session.ranks.reset();
   dtvr::mpi_finalize();

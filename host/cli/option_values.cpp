@@ -50,4 +50,51 @@ std::vector<double> parse_double_list(const std::string& option, const std::stri
   return out;
 }
 
+namespace {
+
+// 0.5 as "0.5", 1 as "1" (for the bounds in messages).
+std::string short_number(double v) {
+  std::ostringstream ss;
+  ss << v;
+  return ss.str();
+}
+
+}  // namespace
+
+double parse_double_between(const std::string& option, const std::string& s, double lo, double hi) {
+  const double v = parse_double(option, s);
+  if (!(v > lo && v < hi))
+    throw Error(option + ": expected a number in (" + short_number(lo) + ", " + short_number(hi) + ")");
+  return v;
+}
+
+std::vector<double> parse_double_list_between(const std::string& option, const std::string& s, char sep,
+                                              double lo, double hi) {
+  const std::vector<double> v = parse_double_list(option, s, sep);
+  for (double x : v)
+    if (!(x > lo && x < hi))
+      throw Error(option + ": expected numbers in (" + short_number(lo) + ", " + short_number(hi) + "), got \"" +
+                  s + "\"");
+  return v;
+}
+
+double parse_positive_or_auto(const std::string& option, const std::string& s) {
+  if (s == "auto") return 0.0;
+  const double v = parse_double(option, s);
+  if (!(v > 0)) throw Error(option + ": expected a positive number or auto");
+  return v;
+}
+
+bool parse_switch(const std::string& option, const std::string& s) {
+  return parse_choice(option, s, {"on", "off"}) == "on";
+}
+
+std::string parse_choice(const std::string& option, const std::string& s, const std::vector<std::string>& choices) {
+  if (std::find(choices.begin(), choices.end(), s) != choices.end()) return s;
+  std::string list;
+  for (size_t i = 0; i < choices.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+  throw Error(option + ": expected " + list + ", got \"" + s + "\"");
+}
+
 }  // namespace dtvr

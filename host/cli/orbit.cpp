@@ -24,7 +24,8 @@ Scene orbit_frame(const Scene& scene, int i, int frames) {
   return s;
 }
 
-nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int frames) {
+nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int frames,
+                         const std::function<void(int)>& on_frame) {
   nlohmann::json rows = nlohmann::json::array();
   double frame_ms = 0, shadow_ms = 0, bytes = 0;
   size_t ranks = 1;
@@ -42,6 +43,7 @@ nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int 
                     {"render_ms", st["wall_ms"]["render_pass"]},
                     {"composite_ms", st["wall_ms"]["composite_pass"]}, {"bytes_sent", frame_bytes},
                     {"front_to_back", st["front_to_back"]}});
+    if (on_frame) on_frame(i + 1);
   }
   return {{"frames", frames},
           {"ranks", ranks},

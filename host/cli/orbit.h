@@ -3,6 +3,8 @@
 // average shadow-pass rate, shadow overhead (shadow pass time over frame time, the
 // paper's definition) and bytes sent per rank per frame.
 #pragma once
+#include <functional>
+
 #include <nlohmann/json.hpp>
 
 #include "host/slicing/distributed_renderer.h"
@@ -16,6 +18,8 @@ namespace dtvr {
 Scene orbit_frame(const Scene& scene, int i, int frames);
 
 // Renders the orbit; the summary (and per-frame rows) are valid on every rank.
-nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int frames);
+// `on_frame` (may be empty) hears the number of frames done after each frame.
+nlohmann::json run_orbit(DistributedRenderer& renderer, const Scene& scene, int frames,
+                         const std::function<void(int)>& on_frame = {});
 
 }  // namespace dtvr

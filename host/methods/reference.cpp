@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -136,12 +137,18 @@ Image render_reference(const Scene& scene, const Volume& volume, const Reference
   threads = std::max(1, std::min(threads, H));
   // Rows are handed out one at a time: cost per row varies a lot (empty rows are free).
   std::atomic<int> next_row{0};
+  std::mutex report;  // serialises on_rows
+  int rows_done = 0;
   auto work = [&]() {
     for (int y; (y = next_row.fetch_add(1)) < H;) {
       for (int x = 0; x < W; ++x) {
         const glm::dvec4 v = integrate(ctx, eye_ray(scene.camera, basis, W, H, x, y));
         float* px = image.pixel(x, y);
         for (int ch = 0; ch < 4; ++ch) px[ch] = float(v[ch]);
+      }
+      if (opt.on_rows) {
+        const std::lock_guard<std::mutex> lock(report);
+        opt.on_rows(++rows_done, H);
       }
     }
   };

@@ -7,6 +7,8 @@
 // constant over the segment (exact for piecewise-constant media, second order for smooth
 // ones), and every eye sample gets its own shadow ray, integrated by the same midpoint rule.
 #pragma once
+#include <functional>
+
 #include <glm/glm.hpp>
 
 #include "host/core/camera.h"
@@ -20,6 +22,9 @@ struct ReferenceOptions {
   double eye_step = 0.0;    // world distance per eye-ray segment; <= 0: 0.25 * min spacing
   double light_step = 0.0;  // world distance per shadow-ray segment; <= 0: 0.25 * min spacing
   int threads = 0;          // worker threads over image rows; <= 0: hardware_concurrency
+  // Called as rows are finished (rows done, rows in all), one call at a time though from
+  // any worker thread; the caller shows progress with it (the reference prints nothing).
+  std::function<void(int, int)> on_rows;
 };
 
 // The image of SPEC §2 for scene.image.width x scene.image.height pixels: float RGBA,

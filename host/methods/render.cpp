@@ -57,6 +57,7 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
   ReferenceOptions ro;
   ro.eye_step = opt.reference_eye_step;
   ro.light_step = opt.reference_light_step;
+  ro.on_rows = opt.progress;
   RenderResult result;
   result.image = render_reference(scene, volume, ro);
   result.stats = {{"method", "reference"}, {"eye_step", ro.eye_step}, {"light_step", ro.light_step},

@@ -2,6 +2,7 @@
 // distribution, in the paper's three passes), by ray casting with a 3D light volume on
 // one OpenCL device (lightvolume_renderer.h), or by the reference integrator on the CPU.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct RenderOptions {
   // Method::LightVolume: texels per side of the light volume (0: auto, see
   // LightVolumeOptions). It renders on the first of distributed.devices, in one process.
   int light_volume_resolution = 0;
+  // Method::Reference, which can take minutes: called as rows of the image are done
+  // (rows done, rows in all), one call at a time; the command line shows it.
+  std::function<void(int, int)> progress;
 };
 
 struct RenderResult {
