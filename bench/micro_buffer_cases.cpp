@@ -129,78 +129,91 @@ void add_peak_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_
   }
 }
 
-void add_buffer_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
-  const std::vector<int> images = o.full ? std::vector<int>{256, 512, 1024, 2048} : std::vector<int>{1024};
-  for (int side : images) {
-    const size_t n = size_t(side) * side;
-    const std::string px = "/img" + std::to_string(side);
-    // compose_into as ClComposeBackend launches it (work-groups of 64).
-    auto comp = make_case("compose_into" + px, "composite", "pixels", 20);
-    comp->items = double(n);
-    comp->bytes = 48.0 * n;  // reads two float4, writes one
-    comp->flops = 9.0 * n;   // 1 - a, then four FMAs
-    kernel_case(d, comp, "composite.cl", "", "compose_into", {n * 16, n * 16},
-                [n](Buffers& s) {
+namespace {
+
+// compose_into as ClComposeBackend launches it (work-groups of 64).
+void add_compose_case(ClDevice& d, int side, std::vector<std::shared_ptr<MicroCase>>& out) {
+  const size_t n = size_t(side) * side;
+  const std::string px = "/img" + std::to_string(side);
+  auto comp = make_case("compose_into" + px, "composite", "pixels", 20);
+  comp->items = double(n);
+  comp->bytes = 48.0 * n;  // reads two float4, writes one
+  comp->flops = 9.0 * n;   // 1 - a, then four FMAs
+  kernel_case(d, comp, "composite.cl", "", "compose_into", {n * 16, n * 16},
+              [n](Buffers& s) {
+                s.k.setArg(0, s.b[0]);
+                s.k.setArg(1, 0);
+                s.k.setArg(2, s.b[1]);
+                s.k.setArg(3, int(n));
+                s.k.setArg(4, 1);
+              },
+              cl::NDRange(round_up(n, 64)), cl::NDRange(64), out);
+}
+
+// multiply_rect over a whole light buffer in one-row groups (128x1, as
+// BrickRenderer::render launches it) and in the slice kernels' 16x8 groups (what it
+// used before: 3-4x slower here, eight short row segments per group).
+void add_multiply_cases(ClDevice& d, int side, std::vector<std::shared_ptr<MicroCase>>& out) {
+  const size_t n = size_t(side) * side;
+  const std::string px = "/img" + std::to_string(side);
+  for (const auto& [gx, gy] : {std::pair<int, int>{128, 1}, std::pair<int, int>{16, 8}}) {
+    auto mul = make_case("multiply_rect" + px + "/" + std::to_string(gx) + "x" + std::to_string(gy), "shadow",
+                         "texels", 20);
+    mul->items = double(n);
+    mul->bytes = 12.0 * n;
+    mul->flops = 1.0 * n;
+    kernel_case(d, mul, "shadow.cl", "", "multiply_rect", {n * 4, n * 4},
+                [side](Buffers& s) {
                   s.k.setArg(0, s.b[0]);
-                  s.k.setArg(1, 0);
+                  s.k.setArg(1, side);
                   s.k.setArg(2, s.b[1]);
-                  s.k.setArg(3, int(n));
-                  s.k.setArg(4, 1);
+                  s.k.setArg(3, 0);
+                  s.k.setArg(4, 0);
+                  s.k.setArg(5, side);
+                  s.k.setArg(6, side);
                 },
-                cl::NDRange(round_up(n, 64)), cl::NDRange(64), out);
-    // multiply_rect over a whole light buffer in one-row groups (128x1, as
-    // BrickRenderer::render launches it) and in the slice kernels' 16x8 groups (what it
-    // used before: 3-4x slower here, eight short row segments per group).
-    for (const auto& [gx, gy] : {std::pair<int, int>{128, 1}, std::pair<int, int>{16, 8}}) {
-      auto mul = make_case("multiply_rect" + px + "/" + std::to_string(gx) + "x" + std::to_string(gy), "shadow",
-                           "texels", 20);
-      mul->items = double(n);
-      mul->bytes = 12.0 * n;
-      mul->flops = 1.0 * n;
-      kernel_case(d, mul, "shadow.cl", "", "multiply_rect", {n * 4, n * 4},
-                  [side](Buffers& s) {
-                    s.k.setArg(0, s.b[0]);
-                    s.k.setArg(1, side);
-                    s.k.setArg(2, s.b[1]);
-                    s.k.setArg(3, 0);
-                    s.k.setArg(4, 0);
-                    s.k.setArg(5, side);
-                    s.k.setArg(6, side);
-                  },
-                  cl::NDRange(round_up(side, gx), round_up(side, gy)), cl::NDRange(gx, gy), out);
-    }
-    auto rgba = make_case("planes_to_rgba8" + px, "convert", "pixels", 20);
-    rgba->items = double(n);
-    rgba->bytes = 20.0 * n;
-    rgba->flops = 12.0 * n;
-    kernel_case(d, rgba, "convert.cl", "", "planes_to_rgba8", {n * 4, n * 4, n * 4, n * 4, n * 4},
-                [n](Buffers& s) {
-                  for (int i = 0; i < 5; ++i) s.k.setArg(i, s.b[i]);
-                  s.k.setArg(5, int(n));
-                },
-                cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
-    auto to_half = make_case("float_to_half" + px, "convert", "elements", 20);
-    to_half->items = double(n);
-    to_half->bytes = 6.0 * n;
-    kernel_case(d, to_half, "convert.cl", "", "float_to_half", {n * 4, n * 2},
-                [n](Buffers& s) {
-                  s.k.setArg(0, s.b[0]);
-                  s.k.setArg(1, s.b[1]);
-                  s.k.setArg(2, int(n));
-                },
-                cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
-    auto from_half = make_case("half_to_float" + px, "convert", "elements", 20);
-    from_half->items = double(n);
-    from_half->bytes = 6.0 * n;
-    kernel_case(d, from_half, "convert.cl", "", "half_to_float", {n * 2, n * 4},
-                [n](Buffers& s) {
-                  s.k.setArg(0, s.b[0]);
-                  s.k.setArg(1, s.b[1]);
-                  s.k.setArg(2, int(n));
-                },
-                cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+                cl::NDRange(round_up(side, gx), round_up(side, gy)), cl::NDRange(gx, gy), out);
   }
-  // Voxel conversions over whole volumes.
+}
+
+// Conversions of a whole image: planes to RGBA8, float to half and back.
+void add_conversion_cases(ClDevice& d, int side, std::vector<std::shared_ptr<MicroCase>>& out) {
+  const size_t n = size_t(side) * side;
+  const std::string px = "/img" + std::to_string(side);
+  auto rgba = make_case("planes_to_rgba8" + px, "convert", "pixels", 20);
+  rgba->items = double(n);
+  rgba->bytes = 20.0 * n;
+  rgba->flops = 12.0 * n;
+  kernel_case(d, rgba, "convert.cl", "", "planes_to_rgba8", {n * 4, n * 4, n * 4, n * 4, n * 4},
+              [n](Buffers& s) {
+                for (int i = 0; i < 5; ++i) s.k.setArg(i, s.b[i]);
+                s.k.setArg(5, int(n));
+              },
+              cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+  auto to_half = make_case("float_to_half" + px, "convert", "elements", 20);
+  to_half->items = double(n);
+  to_half->bytes = 6.0 * n;
+  kernel_case(d, to_half, "convert.cl", "", "float_to_half", {n * 4, n * 2},
+              [n](Buffers& s) {
+                s.k.setArg(0, s.b[0]);
+                s.k.setArg(1, s.b[1]);
+                s.k.setArg(2, int(n));
+              },
+              cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+  auto from_half = make_case("half_to_float" + px, "convert", "elements", 20);
+  from_half->items = double(n);
+  from_half->bytes = 6.0 * n;
+  kernel_case(d, from_half, "convert.cl", "", "half_to_float", {n * 2, n * 4},
+              [n](Buffers& s) {
+                s.k.setArg(0, s.b[0]);
+                s.k.setArg(1, s.b[1]);
+                s.k.setArg(2, int(n));
+              },
+              cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+}
+
+// Voxel conversions over whole volumes.
+void add_voxel_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
   const std::vector<int> volumes = o.full ? std::vector<int>{64, 128, 256} : std::vector<int>{128};
   const std::pair<const char*, int> types[] = {{"uchar", 1}, {"ushort", 2}, {"float", 4}};
   for (int side : volumes)
@@ -221,7 +234,10 @@ void add_buffer_cases(ClDevice& d, const MicroOptions& o, std::vector<std::share
                   },
                   cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
     }
-  // Host <-> device transfers (blocking, from ordinary pageable host memory, as dtvr does).
+}
+
+// Host <-> device transfers (blocking, from ordinary pageable host memory, as dtvr does).
+void add_transfer_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
   const std::vector<size_t> sizes = o.full ? std::vector<size_t>{1u << 20, 16u << 20, 64u << 20}
                                            : std::vector<size_t>{16u << 20};
   for (size_t bytes : sizes)
@@ -247,6 +263,19 @@ void add_buffer_cases(ClDevice& d, const MicroOptions& o, std::vector<std::share
       c->release = [s] { *s = Buffers(); };
       out.push_back(c);
     }
+}
+
+}  // namespace
+
+void add_buffer_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
+  const std::vector<int> images = o.full ? std::vector<int>{256, 512, 1024, 2048} : std::vector<int>{1024};
+  for (int side : images) {
+    add_compose_case(d, side, out);
+    add_multiply_cases(d, side, out);
+    add_conversion_cases(d, side, out);
+  }
+  add_voxel_cases(d, o, out);
+  add_transfer_cases(d, o, out);
 }
 
 }  // namespace dtvr
