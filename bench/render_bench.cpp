@@ -4,6 +4,8 @@
 // compiles of PoCL), N timed renders, then one extra render with sample counting on
 // (counting adds atomics to the kernels, so it must not share a run with the timing).
 // Prints a table and optionally writes JSON atomically (host/atomic_file.h).
+// Also dtvr-bench's main: the table of its commands (bench/bench_command.h), each with
+// its declared options, from which the usage and each command's parsing come.
 #include <sys/utsname.h>
 #include <unistd.h>
 

@@ -38,14 +38,16 @@ using dtvr::Error;
 using dtvr::OptionSpec;
 using dtvr::OptionValues;
 
-// dtvr's own options: the files a command reads and writes, and the orbit's length. The
-// options of how to render (host/cli/render_options.h) are shared with the benchmarks.
+// dtvr's own options: the files render reads and writes (orbit takes them too), then
+// the orbit's. The options of how to render (host/cli/render_options.h) are shared with
+// the benchmarks.
 const std::vector<OptionSpec>& file_options() {
   static const std::vector<OptionSpec> specs = {
       {"--scene", "S.json", dtvr::read::text(), "", "the scene file (SPEC section 4); default: the embedded one"},
-      {"--out", "IMAGE", dtvr::read::text(), "",
-       "render: the image, .exr (float RGBA) or .png (8-bit sRGB);\n"
-       "default dtvr.png"},
+      {"--out", "IMAGE.exr|IMAGE.png", dtvr::read::text(), "",
+       ".exr: float RGBA, premultiplied, linear; .png: 8-bit\n"
+       "sRGB over image.background (default dtvr.png)"},
+      // Counting samples adds atomics to the kernels, so only --stats asks for it.
       {"--stats", "FILE.json", dtvr::read::text(), "", "device time per pass, slices, samples, wall time", nullptr,
        [](const dtvr::OptionValue&, dtvr::RenderOptions& o) { o.distributed.brick.count_samples = true; }},
   };

@@ -2,15 +2,16 @@
 
 #include <sstream>
 
-// Why CLI11 and why wrapped: CLI11 (Debian's libcli11-dev 2.1.2) splits the command
-// line ("--name value", "--name=value", a value that starts with '-', repeated options)
-// and lays out --help, which is what a maintained parser does well. Its own error texts
-// ("The following arguments were not expected: ...", "--size: 1 required WxH missing")
-// are not the one-line messages dtvr has always printed and its tests and scripts read
-// (SPEC §5), so parse_options maps its two parse errors back to ours, and the values are
-// read after it by the readers below (option_values.h), which write dtvr's own texts.
-// (CLI11 validators would prefix the name again and run after the unknown-option check
-// we need first, so the readers are not installed as validators.)
+// Why CLI11, and why wrapped: CLI11 (Debian's libcli11-dev 2.1.2) splits the command
+// line ("--name value", "--name=value", a value that starts with '-', every occurrence
+// of a repeated option) and lays out --help, which is what a maintained parser does
+// well. Its error texts ("The following arguments were not expected: ...", "--size: 1
+// required WxH missing") are not the one-line messages dtvr has always printed and its
+// tests and scripts read (SPEC §5), so parse_options maps its two parse errors back to
+// ours. The values are read after it by the readers below, with the texts of
+// option_values.h. They are not CLI11 validators: those run inside CLI11's parse, before
+// an unknown option can be reported (dtvr has always reported that first), and CLI11
+// puts the option's name in front of their message itself.
 #include <CLI/CLI.hpp>
 
 #include "host/cli/option_values.h"
