@@ -10,6 +10,8 @@
 // as before, S_c from a field solved once per image on a light-aligned grid
 // (scattered_light.h), so no code is shared with the slicer's light buffer.
 #pragma once
+#include <functional>
+
 #include <glm/glm.hpp>
 
 #include "host/core/camera.h"
@@ -26,6 +28,9 @@ struct ReferenceOptions {
   int threads = 0;          // worker threads over image rows; <= 0: hardware_concurrency
   // With scene.light.scattering on (SPEC §2b): the grid of the scattered light.
   ScatteredLightOptions scattering;
+  // Called as rows are finished (rows done, rows in all), one call at a time though from
+  // any worker thread; the caller shows progress with it (the reference prints nothing).
+  std::function<void(int, int)> on_rows;
 };
 
 // The image of SPEC §2 for scene.image.width x scene.image.height pixels: float RGBA,
