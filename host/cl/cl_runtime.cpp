@@ -102,7 +102,9 @@ ClDevice::ClDevice(const DeviceInfo& info) : info_(info) {
 
 cl::Kernel ClDevice::kernel(const std::string& file, const std::string& options,
                             const std::string& kernel_name) {
-  std::string all_options = "-cl-std=CL1.2 " + options;
+  // Argument names for binding by name (host/cl/kernel_args.h); metadata only, the code
+  // generated is the same.
+  std::string all_options = "-cl-std=CL1.2 -cl-kernel-arg-info " + options;
   if (const char* extra = std::getenv("DTVR_CL_OPTIONS")) all_options += std::string(" ") + extra;
   const std::string key = file + "\n" + all_options;
   auto it = programs_.find(key);

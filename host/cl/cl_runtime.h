@@ -41,7 +41,8 @@ class ClDevice {
   // Held by code that may share this device's queue among threads (pass 3's
   // compositing participants): PoCL's basic device deadlocks on concurrent commands.
   std::mutex& mutex() { return mutex_; }
-  // Kernel `kernel_name` from kernel file `file` built with `options` (e.g. defines).
+  // Kernel `kernel_name` from kernel file `file` built with `options` (e.g. defines),
+  // and with its argument names (-cl-kernel-arg-info), which KernelArgs binds by.
   // A failed build prints the device's build log to stderr and throws dtvr::Error.
   cl::Kernel kernel(const std::string& file, const std::string& options,
                     const std::string& kernel_name);

@@ -16,17 +16,22 @@
 // longest segment (a segment may cross a visible cell with both ends in hidden ones), so
 // every segment with any opacity has both ends swept; the older previous sample a pixel
 // (texel) keeps where launches left it out only ends segments of opacity 0 (see
-// use_frame_modes in brick_renderer.cpp).
+// preintegration_margin in host/slicing/segment_length.h).
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "host/slicing/brick.h"
 #include "host/cl/cl_runtime.h"
+#include "host/core/error.h"
+#include "host/core/transfer_function.h"
+#include "host/slicing/brick.h"
+#include "host/slicing/brick_buffers.h"
 #include "host/slicing/frame_setup.h"
 #include "host/slicing/pass_results.h"
-#include "host/core/transfer_function.h"
+#include "host/slicing/skip_grid.h"
+#include "host/slicing/slice_kernels.h"
 
 namespace dtvr {
 
@@ -60,7 +65,7 @@ class BrickRenderer {
   // Sweeps then cover only that region: outside it every sample has opacity 0, so the
   // image and the light are exactly the same.
   void set_transfer_function(const TransferFunction& tf, int table_size);
-  const Box& visible_region() const { return visible_; }
+  const Box& visible_region() const;
   // The part of the brick's box where the TF can show anything (the whole box without
   // skipping): framelets and shadow maps cover only its footprint, so their size and
   // the bytes sent follow the content.
@@ -69,8 +74,8 @@ class BrickRenderer {
   // Device memory of the brick's voxels: uploaded by the first pass that needs them;
   // release() frees it and the next pass uploads it again, so a device can stream more
   // bricks than fit.
-  size_t voxel_bytes() const { return voxel_bytes_; }
-  bool resident() const { return resident_; }
+  size_t voxel_bytes() const;
+  bool resident() const { return buffers_.resident(); }
   void release_voxels();
   void upload_voxels();
   // Fits the buffer to what `frame` needs (the ghost layer its pass-2 light sweep
@@ -97,67 +102,29 @@ class BrickRenderer {
 
  private:
   FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
-  void set_light_args(cl::Buffer& light, cl::Buffer& counts, cl::Buffer& light_prev);
-  // Switches the kernels, the running-integral tables and the skipping to the frame's
-  // quality.preintegrated (no work when it does not change).
-  void use_preintegration(bool on);
-  // use_preintegration for the frame's setting, and the skipping margin it needs.
+  // The kernels, tables and skipping margin for the frame's quality.preintegrated (no
+  // work when nothing changes).
   void use_frame_modes(const FrameSetup& frame);
-  void build_kernels();
-  void upload_cumulative_table();
-  // Queues the slices: the eye kernel on this brick's box (eye_pass), the light kernel
-  // on `light_region`.
-  void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
-             PassStats& stats);
   // Widens the ghost layer (dropping the device copy) when `ghost` exceeds the current one.
   void ensure_ghost(int ghost);
+  // Queues the slices and waits for them: the eye kernel on this brick's box (eye_pass),
+  // the light kernel on `light_region`, both only where the TF can show anything.
+  void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
+             PassStats& stats);
+  // Pass 2's start: multiplies the received maps into the light buffer over `lrect`.
+  void multiply_incoming(const std::vector<Plane>& incoming, const Rect& lrect, cl::Buffer& light,
+                         PassStats& stats);
+  Error pass_error(const char* pass, const cl::Error& e) const;
 
   ClDevice& device_;
   const Volume& volume_;
   Brick brick_;
-  size_t voxel_bytes_ = 0;
   int ghost_ = 1;
-  // Empty-space skipping (set_transfer_function).
-  void compute_cells();
-  void update_visible_region();
-  void update_skipping();  // skipping_ and the visible region for the current mode
-  static constexpr int kCell = 8;
-  glm::ivec3 cells_{0};
-  std::vector<float> cell_min_, cell_max_;
-  TransferFunction tf_;
-  bool has_tf_ = false;    // set_transfer_function was called
-  bool skipping_ = false;  // cell-wise skipping in force (has_tf_, skip_empty)
-  // World distance the visible cells grow by: the frame's longest segment with
-  // pre-integration (use_frame_modes), else 0.
-  double skip_margin_ = 0;
-  Box visible_{glm::dvec3(-1e300), glm::dvec3(1e300)};
-  std::vector<Box> visible_cells_;  // world boxes of the cells the TF does not hide
-  bool resident_ = false;
-  BrickRendererOptions options_;
-  cl::Kernel eye_kernel_, light_kernel_, multiply_kernel_;
-  cl::Buffer voxels_;
-  cl::Buffer tf_sigma_, tf_r_, tf_g_, tf_b_;
-  int tf_size_ = 0;
-  // Pre-integrated classification: the mode in force, the host copy of the table its
-  // running integrals come from, and their device copies (sigma, then sigma-weighted r, g, b).
-  bool preintegrated_ = false;
-  TransferTable table_;
-  cl::Buffer cum_sigma_, cum_r_, cum_g_, cum_b_;
-  bool cumulative_uploaded_ = false;
-  std::string kernel_file_, kernel_defines_;
-  // A device buffer that grows on demand (contents not kept); capacity in bytes.
-  struct Scratch {
-    cl::Buffer buffer;
-    size_t capacity = 0;
-    cl::Buffer& at_least(cl::Context& ctx, size_t n, size_t element_bytes = 4);
-  };
-  bool half_buffers_ = false;
-  size_t plane_bytes() const { return half_buffers_ ? 2 : 4; }  // per eye/light value
-  void fill_plane(cl::Buffer& b, float value, size_t n);
-  void read_plane(cl::Buffer& b, size_t n, float* out);
-  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_, params_;
-  Scratch eye_prev_, light_prev_;  // pre-integration: previous sample's TF coordinate
-  int vector_width_ = 1;
+  BrickRendererOptions options_;  // with the device's tuning in place of the autos
+  SliceKernels kernels_;
+  BrickBuffers buffers_;
+  // Empty-space skipping, from set_transfer_function on when options_.skip_empty.
+  std::unique_ptr<SkipGrid> skip_;
 };
 
 }  // namespace dtvr

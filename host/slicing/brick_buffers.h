@@ -1,0 +1,93 @@
+// The device memory of one brick renderer: the brick's voxels (resident on demand, so a
+// device can stream more bricks than fit), the transfer-function tables the kernels look
+// up (and their running integrals for pre-integrated classification), the __constant
+// copy of the frame's parameters, and the per-pass planes: the light buffer, the
+// framelet's four channels, sample counts and pre-integration's previous samples. The
+// planes grow on demand (contents not kept) and hold float or IEEE half values
+// (kernels/buffer_storage.h).
+#pragma once
+#include <cstdint>
+
+#include <CL/opencl.hpp>
+
+#include "host/cl/cl_runtime.h"
+#include "host/core/transfer_function.h"
+#include "host/core/volume.h"
+#include "host/slicing/brick.h"
+#include "kernels/dtvr_shared.h"
+
+namespace dtvr {
+
+// A TF table on the device, one buffer per channel (kernels read structure of arrays).
+struct DeviceTable {
+  cl::Buffer sigma, r, g, b;
+};
+
+// The planes of one pass over `n` pixels (texels), filled with their start values.
+// `previous` (pre-integration's previous TF coordinate) is null without pre-integration.
+struct LightPlanes {
+  cl::Buffer* values = nullptr;  // transmittance, from 1
+  cl::Buffer* counts = nullptr;  // samples taken (int), from 0 when counted
+  cl::Buffer* previous = nullptr;
+  size_t n = 0;
+};
+struct EyePlanes {
+  cl::Buffer* rgba[4] = {};  // premultiplied colour and opacity, from 0
+  cl::Buffer* counts = nullptr;
+  cl::Buffer* previous = nullptr;
+  size_t n = 0;
+};
+
+class BrickBuffers {
+ public:
+  BrickBuffers(ClDevice& device, bool half_planes);
+
+  bool resident() const { return resident_; }
+  // Uploads the brick's buffer range unless resident. Throws dtvr::Error when the device
+  // cannot hold it.
+  void upload_voxels(const Volume& volume, const Brick& brick);
+  void release_voxels();
+  const cl::Buffer& voxels() const { return voxels_; }
+
+  void set_table(const TransferTable& table);
+  int table_size() const { return int(table_.sigma.size()); }
+  const DeviceTable& table() const { return lookup_; }
+  // The running integrals of the table (make_cumulative_table), computed and uploaded
+  // on the first call after set_table.
+  const DeviceTable& cumulative();
+
+  // The pass's planes; with `counted` the counts start from 0 (else they are only bound).
+  LightPlanes light_planes(size_t n, bool preintegrated, bool counted);
+  EyePlanes eye_planes(size_t n, bool preintegrated, bool counted);
+  void read_plane(cl::Buffer& plane, size_t n, float* out);
+  uint64_t sum_counts(cl::Buffer& counts, size_t n);  // on the host (stats only)
+  // The frame's parameters in a device buffer, for kernels that read them as __constant.
+  cl::Buffer& frame_params(const FrameParams& P);
+
+ private:
+  // A device buffer that grows on demand (contents not kept).
+  struct Scratch {
+    cl::Buffer buffer;
+    size_t capacity = 0;  // bytes
+    cl::Buffer& at_least(cl::Context& ctx, size_t n, size_t element_bytes);
+  };
+  struct PassScratch {
+    Scratch values[4], counts, previous;
+  };
+  size_t plane_bytes() const { return half_ ? 2 : 4; }  // per value
+  void fill_plane(cl::Buffer& b, float value, size_t n);
+  // Sizes `s`'s counts and `channels` value planes (and previous samples) for n values.
+  void size_pass(PassScratch& s, int channels, size_t n, bool preintegrated, bool counted);
+
+  ClDevice& device_;
+  bool half_;
+  cl::Buffer voxels_;
+  bool resident_ = false;
+  TransferTable table_;  // host copy, for the running integrals
+  DeviceTable lookup_, cumulative_;
+  bool cumulative_current_ = false;
+  PassScratch light_, eye_;
+  Scratch params_;
+};
+
+}  // namespace dtvr

@@ -1,0 +1,52 @@
+// The kernels a brick renderer launches, bound by argument name (host/cl/kernel_args.h):
+// eye_slice and light_slice for its vector width (1: kernels/slice.cl, what GPUs want;
+// 4, 8, 16: kernels/slice_vec.cl, explicit vectors for PoCL's SIMD) in the classification
+// mode in force, and kernels/shadow.cl's multiply_rect. The names are the kernels' own,
+// so a variant with another parameter list binds the same way.
+#pragma once
+#include <string>
+
+#include "host/cl/cl_runtime.h"
+#include "host/cl/kernel_args.h"
+#include "host/core/volume.h"
+#include "host/slicing/brick_buffers.h"
+#include "host/slicing/slice_geometry.h"
+#include "kernels/dtvr_shared.h"
+
+namespace dtvr {
+
+class SliceKernels {
+ public:
+  // Throws dtvr::Error for a vector width other than 1, 4, 8 or 16.
+  SliceKernels(ClDevice& device, VoxelType voxels, int vector_width, bool count_samples, bool half_buffers);
+  int vector_width() const { return vector_width_; }
+  // Pre-integrated classification (kernels built with -DPREINTEGRATED=1); rebuilds the
+  // slice kernels when the mode changes (the device caches each build).
+  void use_preintegration(bool on);
+  bool preintegrated() const { return preintegrated_; }
+
+  // The frame's parameters to both slice kernels: by value, or through a __constant
+  // buffer where the kernel takes a pointer (the buffer is `buffers`'s).
+  void bind_params(const FrameParams& P, BrickBuffers& buffers);
+  // The voxels, tables and planes of a pass (the light kernel reads and writes `light`;
+  // the eye kernel reads it and writes `eye`).
+  void bind_light(BrickBuffers& buffers, const LightPlanes& light);
+  void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
+  // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
+  void bind_multiply(cl::Buffer& light, int light_w, cl::Buffer& map, const Rect& at);
+
+  KernelArgs& eye() { return eye_; }
+  KernelArgs& light() { return light_; }
+  KernelArgs& multiply() { return multiply_; }
+
+ private:
+  void build();
+
+  ClDevice& device_;
+  std::string file_, defines_;
+  int vector_width_;
+  bool preintegrated_ = false;
+  KernelArgs eye_, light_, multiply_;
+};
+
+}  // namespace dtvr
