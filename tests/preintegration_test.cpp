@@ -156,7 +156,8 @@ namespace {
 
 // Two balls in opposite corners of a volume whose background varies but stays below what
 // the TF shows: rays that pass both are left out of the launches in between and keep a
-// previous sample older than the previous plane's (harmless, host/brick_renderer.cpp).
+// previous sample older than the previous plane's (harmless: preintegration_margin in
+// host/slicing/segment_length.h).
 Volume two_balls() {
   return float_volume({40, 36, 32}, glm::dvec3(1.0), [](int i, int j, int k) {
     auto bump = [&](double x, double y, double z) {

@@ -17,7 +17,7 @@ static double events_ms(const std::vector<cl::Event>& events) {
   return ms;
 }
 
-// Settings the user left at 0 (auto) come from the device's tuning (host/tuning.h); the
+// Settings the user left at 0 (auto) come from the device's tuning (host/cl/tuning.h); the
 // file is not read when every setting is given.
 static BrickRendererOptions with_tuning(BrickRendererOptions o, const DeviceInfo& device) {
   if (o.vector_width > 0 && o.local_x > 0 && o.local_y > 0) return o;

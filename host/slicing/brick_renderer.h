@@ -17,6 +17,10 @@
 // every segment with any opacity has both ends swept; the older previous sample a pixel
 // (texel) keeps where launches left it out only ends segments of opacity 0 (see
 // preintegration_margin in host/slicing/segment_length.h).
+//
+// Its parts, each in its own file: SliceKernels (the kernels, bound by argument name),
+// BrickBuffers (the device memory), SkipGrid (empty-space skipping's 8^3 cells) and
+// plan_sweep (the rectangles each slice's launches cover); this class runs the passes.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -40,7 +44,7 @@ struct BrickRendererOptions {
   // Work-group size of the slice kernels. Fixed rather than left to the runtime: PoCL
   // compiles the kernel anew for every local size it picks (60-250 ms each), and
   // per-slice launches of varying extent would make it pick many. In pixels; 0 = auto:
-  // the device's tuning (host/tuning.h; without an entry 16 x 8).
+  // the device's tuning (host/cl/tuning.h; without an entry 16 x 8).
   int local_x = 0, local_y = 0;
   // Pixels (texels) per work-item: 4, 8 or 16 run kernels/slice_vec.cl with explicit
   // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
