@@ -1,19 +1,16 @@
 #include "host/cl/kernel_args.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace dtvr {
 
 KernelArgs::KernelArgs(cl::Kernel kernel) : kernel_(std::move(kernel)) {
   kernel_name_ = kernel_.getInfo<CL_KERNEL_FUNCTION_NAME>();
-  // Some runtimes count the terminating zero in the name's length.
-  kernel_name_.erase(std::find(kernel_name_.begin(), kernel_name_.end(), '\0'), kernel_name_.end());
   const cl_uint n = kernel_.getInfo<CL_KERNEL_NUM_ARGS>();
   try {
     for (cl_uint i = 0; i < n; ++i) {
-      std::string name = kernel_.getArgInfo<CL_KERNEL_ARG_NAME>(i);
-      name.erase(std::find(name.begin(), name.end(), '\0'), name.end());
-      names_.push_back(name);
+      names_.push_back(kernel_.getArgInfo<CL_KERNEL_ARG_NAME>(i));
       spaces_.push_back(kernel_.getArgInfo<CL_KERNEL_ARG_ADDRESS_QUALIFIER>(i));
     }
   } catch (const cl::Error& e) {
