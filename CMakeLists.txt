@@ -60,7 +60,7 @@ dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::
 include(EmbedKernels)
 file(GLOB DTVR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl
      ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
-dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp ${DTVR_KERNEL_FILES})
+dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp embedded_kernel_files ${DTVR_KERNEL_FILES})
 dtvr_sources(CL_SOURCES host/cl)
 dtvr_layer(dtvr_cl SOURCES ${CL_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp
            LINKS dtvr_io OpenCL::OpenCL)

@@ -18,8 +18,11 @@ add_library(dtvr_native_baseline STATIC native_baseline.cpp)
 target_link_libraries(dtvr_native_baseline PUBLIC dtvr_cli PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(dtvr_native_baseline PRIVATE -O3 -march=native -mprefer-vector-width=512
                        -fno-trapping-math -fno-math-errno -Wall -Wextra -Wno-ignored-attributes)
+# The benchmarks' own kernels (bench/kernels) are a second embedded table (bench_kernels.h).
+file(GLOB DTVR_BENCH_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
+dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/bench_kernels_table.cpp bench_kernel_files ${DTVR_BENCH_KERNEL_FILES})
 add_library(dtvr_micro STATIC micro_slice.cpp micro_buffer_cases.cpp micro_slice_cases.cpp
-            micro_overhead.cpp micro_tune.cpp)
+            micro_overhead.cpp micro_tune.cpp bench_kernels.cpp ${CMAKE_CURRENT_BINARY_DIR}/bench_kernels_table.cpp)
 target_link_libraries(dtvr_micro PUBLIC dtvr_cli dtvr_native_baseline)
 target_compile_options(dtvr_micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 add_executable(dtvr-micro micro_bench.cpp)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "bench/bench_kernels.h"
 #include "bench/median.h"
 #include "bench/micro_cases.h"
 
@@ -61,7 +62,7 @@ void kernel_case(ClDevice& d, std::shared_ptr<MicroCase> c, const std::string& f
                  std::vector<std::shared_ptr<MicroCase>>& out) {
   auto s = std::make_shared<Buffers>();
   c->prepare = [&d, s, file, defines, kernel, sizes, args, global, local](MicroCase&) {
-    s->k = d.kernel(file, defines, kernel);
+    s->k = bench_kernel(d, file, defines, kernel);
     for (size_t bytes : sizes) {
       s->b.emplace_back(d.context(), CL_MEM_READ_WRITE, bytes);
       d.queue().enqueueFillBuffer(s->b.back(), 0.5f, 0, bytes / 4 * 4);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "bench/bench_kernels.h"
 #include "bench/median.h"
 #include "host/io/scene_file.h"
 #include "host/methods/render.h"
@@ -39,7 +40,7 @@ nlohmann::json measure_launch_overhead(ClDevice& device, int size, int frames) {
   // Empty launches of the eye kernel's shape at this size: vector_width pixels per
   // work-item, the tuned work-group, all queued, one wait (as BrickRenderer::sweep).
   const KernelTuning t = tuning_for(device.info());
-  cl::Kernel empty = device.kernel("peak.cl", "", "empty");
+  cl::Kernel empty = bench_kernel(device, "peak.cl", "", "empty");
   cl::Buffer dummy(device.context(), CL_MEM_READ_WRITE, 4);
   empty.setArg(0, dummy);
   const int lx = std::max(1, t.local_x / t.vector_width), ly = t.local_y;

@@ -97,13 +97,9 @@ Rect SliceFixture::light_rect_of(int k) const {
 cl::Kernel SliceFixture::kernel(const char* name, const KernelTuning& t, bool count) {
   check_tuning(t, "dtvr-micro");
   std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume_.type) +
-                        " -DCOUNT_SAMPLES=" + (count ? "1" : "0");
-  if (t.vector_width > 1) defines += " -DVW=" + std::to_string(t.vector_width);
-  cl::Kernel k = device_.kernel(t.vector_width == 1 ? "slice.cl" : "slice_vec.cl", defines, name);
-  if (t.vector_width == 1)
-    k.setArg(0, sizeof(FrameParams), &params_);
-  else
-    k.setArg(0, d_params_);
+                        " -DCOUNT_SAMPLES=" + (count ? "1" : "0") + " -DVW=" + std::to_string(t.vector_width);
+  cl::Kernel k = device_.kernel("slice.cl", defines, name);
+  k.setArg(0, d_params_);
   k.setArg(2, d_voxels_);
   k.setArg(3, d_sigma_);
   if (std::string(name) == "eye_slice") {

@@ -1,12 +1,17 @@
-# Embeds the OpenCL sources (kernels/*.cl and the shared headers they include) into the
-# binary as a generated table {name, text}, so the installed tool needs no kernel files.
-# DTVR_KERNEL_DIR at run time overrides the table to iterate on kernels without rebuilding.
-function(dtvr_embed_kernels OUT)
+# Embeds OpenCL sources into a binary as a generated table {name, text} returned by the
+# C++ function dtvr::FUNCTION(), so the installed tools need no kernel files:
+#   dtvr_embed_kernels(OUT FUNCTION files...)
+# The renderer's table (kernels/*.cl and the headers they include) is
+# embedded_kernel_files(); DTVR_KERNEL_DIR at run time overrides it to iterate on
+# kernels without rebuilding. The benchmarks embed their own kernels (bench/kernels) as a
+# second table (host/cl/kernel_source.h add_kernel_files).
+function(dtvr_embed_kernels OUT FUNCTION)
   string(REPLACE ";" "|" files "${ARGN}")  # a list would split into several arguments
+  set(script ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/EmbedKernelsScript.cmake)
   add_custom_command(
     OUTPUT ${OUT}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${OUT} -DFILES=${files} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernelsScript.cmake
-    DEPENDS ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedKernelsScript.cmake
-    COMMENT "Embedding OpenCL kernels"
+    COMMAND ${CMAKE_COMMAND} -DOUT=${OUT} -DFUNCTION=${FUNCTION} -DFILES=${files} -P ${script}
+    DEPENDS ${ARGN} ${script}
+    COMMENT "Embedding OpenCL kernels (${FUNCTION})"
     VERBATIM)
 endfunction()

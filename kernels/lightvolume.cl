@@ -6,8 +6,8 @@
  *                light grid (FrameParams light_u/light_v/light_u0/..., res_u x res_v
  *                texels over the volume box's projection along the light) times `nw`
  *                depth nodes w_k = w0 + k * dw along the propagation direction light_dir,
- *                from the box's nearest corner (w0) to its farthest. One work-item per
- *                texel marches its light ray once and writes T at every node: T(w_0) = 1,
+ *                from the box's nearest corner (w0) to its farthest. Each texel's light
+ *                ray is marched once, writing T at every node: T(w_0) = 1,
  *                T(w_k) = T(w_{k-1}) * exp(-sigma * len), len the part of [w_{k-1}, w_k]
  *                inside the box and sigma sampled at that part's midpoint (the reference's
  *                midpoint rule, exact in a homogeneous box). Why light-aligned rather than
@@ -16,9 +16,9 @@
  *                the transmittance at every slice, which smears shadows (numerical
  *                diffusion, first order in the grid spacing for oblique lights); here
  *                each texel is one exact light ray and only the final lookup interpolates.
- *   cast_rays:   one work-item per pixel: the eye ray of SPEC §3 clipped to the box, cut
- *                into n = ceil(length / step) equal segments (as the reference does),
- *                each sampled at its midpoint (trilinear, SPEC §1; TF table as the slicer),
+ *   cast_rays:   per pixel, the eye ray of SPEC §3 clipped to the box, cut into
+ *                n = ceil(length / step) equal segments (as the reference does), each
+ *                sampled at its midpoint (trilinear, SPEC §1; TF table as the slicer),
  *                lit by a trilinear lookup of the light volume at that point, composited
  *                front to back with the segment's exact opacity -expm1(-sigma h), and
  *                stopped once the opacity exceeds eye_termination.
@@ -26,141 +26,162 @@
  * Light early termination as in the slicer: a light ray whose transmittance fell below
  * light_termination is attenuated no further.
  *
+ * A work-item takes VW consecutive pixels (texels) of one row (lanes.h: VW = 1 on GPUs,
+ * 16 or 8 on CPU devices, whose OpenCL leaves a scalar work-item's per-pixel loop
+ * scalar); the launches' x ranges count groups of VW pixels (texels). A group marches
+ * until its last lane is done: lanes that are done (no hit, past their n segments,
+ * terminated, past the row's end) composite with opacity 0 and light lanes outside
+ * their ray's part of the box or below light_termination keep their transmittance by
+ * select(), which leaves their results bit-identical; they sample at finite points
+ * whose addresses are clamped into the buffers. Every light lane has the same nw nodes.
+ *
  * Light volume layout: node (i, j, k) at lv[(k * res_v + j) * res_u + i] (texels of one
- * depth contiguous, so neighbouring work-items write neighbouring floats).
- * FrameParams: the whole volume is the one brick (buf_origin 0, buf_dims = vol_dims),
- * brick_lo/brick_hi hold the volume box.
- * Defines: VOXEL_T (uchar, ushort, float).
- * On CPU devices the host runs lightvolume_vec.cl instead: these kernels with VW
- * explicit lanes per work-item (PoCL leaves these per-pixel loops scalar).
+ * depth contiguous, so neighbouring lanes and work-items write neighbouring floats); a
+ * float buffer, as are the image (RGBA per pixel) and the TF tables.
+ * FrameParams (in a __constant buffer): the whole volume is the one brick (buf_origin 0,
+ * buf_dims = vol_dims), brick_lo/brick_hi hold the volume box.
+ * Defines: VOXEL_T (uchar, ushort, float); VW (1, 4, 8, 16).
  */
+#include "dtvr_shared.h"
+#include "lanes.h"
 #include "sampling.h"
 
-/* Extinction at a world point inside the box. */
-inline float lv_sigma(const FrameParams* P, __global const VOXEL_T* vol,
-                      __global const float* tf_sigma, float x, float y, float z) {
-  int ti;
-  float tw;
-  tf_position(P, sample_volume(P, vol, x, y, z), &ti, &tw);
-  return tf_lookup(tf_sigma, ti, tw);
-}
+#if BUFFER_HALF
+#error "lightvolume.cl stores floats (store_row of buffer_storage.h with BUFFER_HALF 0)"
+#endif
 
-/* The parametric interval [*t0, *t1] of o + t * d inside the volume box (faces inside);
- * empty when *t0 > *t1. */
-inline void lv_clip_to_box(const FrameParams* P, float ox, float oy, float oz, float dx, float dy,
-                           float dz, float* t0, float* t1) {
-  *t0 = -INFINITY;
-  *t1 = INFINITY;
+/* The parametric intervals [*t0, *t1] of rays o + t * d inside the volume box (faces
+ * inside); empty where *t0 > *t1. */
+static inline void clip_to_box(__constant const FrameParams* P, FV ox, FV oy, FV oz, FV dx, FV dy,
+                               FV dz, FV* t0, FV* t1) {
+  *t0 = (FV)(-INFINITY);
+  *t1 = (FV)(INFINITY);
   clip_slab(ox, dx, P->brick_lo[0], P->brick_hi[0], t0, t1);
   clip_slab(oy, dy, P->brick_lo[1], P->brick_hi[1], t0, t1);
   clip_slab(oz, dz, P->brick_lo[2], P->brick_hi[2], t0, t1);
 }
 
-__kernel void light_sweep(FrameParams P, float w0, float dw, int nw, __global const VOXEL_T* vol,
-                          __global const float* tf_sigma, __global float* lv,
-                          __global int* counts) {
-  const int i = get_global_id(0), j = get_global_id(1);
-  if (i >= P.light_res_u || j >= P.light_res_v) return;
-  /* The texel's light ray: q + w * light_dir, q on the light plane through the origin. */
-  const float a = P.light_u0 + ((float)i + 0.5f) * P.light_du;
-  const float b = P.light_v0 + ((float)j + 0.5f) * P.light_dv;
-  const float qx = a * P.light_u[0] + b * P.light_v[0];
-  const float qy = a * P.light_u[1] + b * P.light_v[1];
-  const float qz = a * P.light_u[2] + b * P.light_v[2];
-  float wa, wb;
-  lv_clip_to_box(&P, qx, qy, qz, P.light_dir[0], P.light_dir[1], P.light_dir[2], &wa, &wb);
-  const int plane = P.light_res_u * P.light_res_v;
-  int idx = j * P.light_res_u + i;
-  float T = 1.0f;
-  int samples = 0;
-  lv[idx] = T;
-  for (int k = 1; k < nw; ++k) {
-    idx += plane;
-    const float lo = fmax(w0 + (float)(k - 1) * dw, wa);
-    const float hi = fmin(w0 + (float)k * dw, wb);
-    if (hi > lo && T >= P.light_termination) {
-      const float w = 0.5f * (lo + hi);
-      const float s = lv_sigma(&P, vol, tf_sigma, qx + w * P.light_dir[0], qy + w * P.light_dir[1],
-                               qz + w * P.light_dir[2]);
-      T *= exp(-s * (hi - lo));
-      ++samples;
-    }
-    lv[idx] = T;
-  }
-  counts[j * P.light_res_u + i] = samples;
+/* Extinction at world points inside the box. */
+static inline FV lv_sigma(__constant const FrameParams* P, __global const VOXEL_T* vol,
+                          __global const float* tf_sigma, FV x, FV y, FV z) {
+  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+  return tf_lookup(tf_sigma, ti, tw);
 }
 
-/* Trilinear transmittance from the light volume at world point (x, y, z); indices clamped
- * to the grid (points of the box lie inside it along w, and within half a texel of its
- * texel centres across). */
-inline float lv_lookup(const FrameParams* P, float w0, float dw, int nw, __global const float* lv,
-                       float x, float y, float z) {
-  const float lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
-  const float lvv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
-  const float lw = x * P->light_dir[0] + y * P->light_dir[1] + z * P->light_dir[2];
-  const float fu = (lu - P->light_u0) / P->light_du - 0.5f;
-  const float fv = (lvv - P->light_v0) / P->light_dv - 0.5f;
-  const float fw = (lw - w0) / dw;
-  const float flu = floor(fu), flv = floor(fv), flw = floor(fw);
-  const float au = fu - flu, av = fv - flv, aw = fw - flw;
+__kernel void light_sweep(__constant const FrameParams* P, float w0, float dw, int nw,
+                          __global const VOXEL_T* vol, __global const float* tf_sigma,
+                          __global float* lv, __global int* counts) {
+  const int i0 = get_global_id(0) * VW, j = get_global_id(1);
+  if (i0 >= P->light_res_u || j >= P->light_res_v) return;
+  const int count = min(VW, P->light_res_u - i0);
+  /* The texels' light rays: q + w * light_dir, q on the light plane through the origin. */
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(i0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)j + 0.5f) * P->light_dv;
+  const FV qx = a * P->light_u[0] + b * P->light_v[0];
+  const FV qy = a * P->light_u[1] + b * P->light_v[1];
+  const FV qz = a * P->light_u[2] + b * P->light_v[2];
+  FV wa, wb;
+  clip_to_box(P, qx, qy, qz, (FV)(P->light_dir[0]), (FV)(P->light_dir[1]), (FV)(P->light_dir[2]), &wa, &wb);
+  const int plane = P->light_res_u * P->light_res_v;
+  int idx = j * P->light_res_u + i0;
+  FV T = (FV)(1.0f);
+  IV samples = (IV)(0);
+  store_row(lv + idx, count, T);
+  for (int k = 1; k < nw; ++k) {
+    idx += plane;
+    const FV lo = fmax((FV)(w0 + (float)(k - 1) * dw), wa);
+    const FV hi = fmin((FV)(w0 + (float)k * dw), wb);
+    const IV live = (hi > lo) & (T >= P->light_termination);
+    if (ANY(live)) {
+      /* Lanes that are not live sample at q: finite (lo and hi may be infinite there). */
+      const FV w = select((FV)(0.0f), 0.5f * (lo + hi), live);
+      const FV sigma = lv_sigma(P, vol, tf_sigma, qx + w * P->light_dir[0], qy + w * P->light_dir[1],
+                                qz + w * P->light_dir[2]);
+      T = select(T, T * exp(-sigma * (hi - lo)), live);
+      samples += COUNT_OF(live);
+    }
+    store_row(lv + idx, count, T);
+  }
+  store_ints(counts + j * P->light_res_u + i0, count, samples);
+}
+
+/* Trilinear transmittance from the light volume at world points (x, y, z), indices
+ * clamped to the grid (points of the box lie inside it along w, and within half a texel
+ * of its texel centres across; a clamped coordinate's weight falls on the edge node). */
+static inline FV lv_lookup(__constant const FrameParams* P, float w0, float dw, int nw,
+                           __global const float* lv, FV x, FV y, FV z) {
+  const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
+  const FV lvv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
+  const FV lw = x * P->light_dir[0] + y * P->light_dir[1] + z * P->light_dir[2];
+  const FV fu = (lu - P->light_u0) / P->light_du - 0.5f;
+  const FV fv = (lvv - P->light_v0) / P->light_dv - 0.5f;
+  const FV fw = (lw - w0) / dw;
   const int ru = P->light_res_u, rv = P->light_res_v;
-  const int i0 = clamp((int)flu, 0, ru - 1), i1 = clamp((int)flu + 1, 0, ru - 1);
-  const int j0 = clamp((int)flv, 0, rv - 1), j1 = clamp((int)flv + 1, 0, rv - 1);
-  const int k0 = clamp((int)flw, 0, nw - 1), k1 = clamp((int)flw + 1, 0, nw - 1);
+  AXIS(fu, 0, ru, i0, i1, au)
+  AXIS(fv, 0, rv, j0, j1, av)
+  AXIS(fw, 0, nw, k0, k1, aw)
   const int plane = ru * rv;
-  const int r00 = k0 * plane + j0 * ru, r10 = k0 * plane + j1 * ru;
-  const int r01 = k1 * plane + j0 * ru, r11 = k1 * plane + j1 * ru;
-  const float c00 = mix(lv[r00 + i0], lv[r00 + i1], au);
-  const float c10 = mix(lv[r10 + i0], lv[r10 + i1], au);
-  const float c01 = mix(lv[r01 + i0], lv[r01 + i1], au);
-  const float c11 = mix(lv[r11 + i0], lv[r11 + i1], au);
+  const IV r00 = k0 * plane + j0 * ru, r10 = k0 * plane + j1 * ru;
+  const IV r01 = k1 * plane + j0 * ru, r11 = k1 * plane + j1 * ru;
+  const FV c00 = mix(gather_float(lv, r00 + i0), gather_float(lv, r00 + i1), au);
+  const FV c10 = mix(gather_float(lv, r10 + i0), gather_float(lv, r10 + i1), au);
+  const FV c01 = mix(gather_float(lv, r01 + i0), gather_float(lv, r01 + i1), au);
+  const FV c11 = mix(gather_float(lv, r11 + i0), gather_float(lv, r11 + i1), au);
   return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
 }
 
-__kernel void cast_rays(FrameParams P, float step, float w0, float dw, int nw,
+__kernel void cast_rays(__constant const FrameParams* P, float step, float w0, float dw, int nw,
                         __global const VOXEL_T* vol, __global const float* tf_sigma,
                         __global const float* tf_r, __global const float* tf_g,
                         __global const float* tf_b, __global const float* lv,
                         __global float* image, __global int* counts) {
-  const int x = get_global_id(0), y = get_global_id(1);
-  if (x >= P.image_w || y >= P.image_h) return;
-  const int pixel = y * P.image_w + x;
-  float ox, oy, oz, dx, dy, dz; /* the eye ray of SPEC §3 (unit direction: t is world distance) */
-  eye_ray(&P, x, y, &ox, &oy, &oz, &dx, &dy, &dz);
+  const int x0 = get_global_id(0) * VW, y = get_global_id(1);
+  if (x0 >= P->image_w || y >= P->image_h) return;
+  const int count = min(VW, P->image_w - x0);
+  /* The eye rays of SPEC §3 (unit directions: t is world distance). */
+  const FV px = 2.0f * (CONVERT_FV((IV)(x0)) + IOTA + 0.5f) / (float)P->image_w - 1.0f;
+  const float py = 1.0f - 2.0f * ((float)y + 0.5f) / (float)P->image_h;
+  FV ox, oy, oz, dx, dy, dz;
+  eye_rays(P, px, py, &ox, &oy, &oz, &dx, &dy, &dz);
 
-  float t0, t1;
-  lv_clip_to_box(&P, ox, oy, oz, dx, dy, dz, &t0, &t1);
+  FV t0, t1;
+  clip_to_box(P, ox, oy, oz, dx, dy, dz, &t0, &t1);
   t0 = fmax(t0, 0.0f); /* only t >= 0 counts (SPEC §3) */
-  float cr = 0.0f, cg = 0.0f, cb = 0.0f, T = 1.0f;
-  int samples = 0;
-  if (t1 > t0) {
-    const int n = max(1, (int)ceil((t1 - t0) / step));
-    const float h = (t1 - t0) / (float)n;
-    for (int s = 0; s < n; ++s) {
-      const float t = t0 + ((float)s + 0.5f) * h;
-      const float x3 = ox + t * dx, y3 = oy + t * dy, z3 = oz + t * dz;
-      int ti;
-      float tw;
-      tf_position(&P, sample_volume(&P, vol, x3, y3, z3), &ti, &tw);
-      const float sigma = tf_lookup(tf_sigma, ti, tw);
-      ++samples;
-      if (sigma <= 0.0f) continue;
-      /* -expm1, not 1 - exp: for sigma h near 1e-5 float exp lands within ulps of 1 (as
-       * in the slice kernels). */
-      const float alpha = -expm1(-sigma * h);
-      const float through = lv_lookup(&P, w0, dw, nw, lv, x3, y3, z3);
-      const float lit = P.ambient + (1.0f - P.ambient) * through;
-      const float w = T * alpha * lit;
-      cr += w * tf_lookup(tf_r, ti, tw) * P.light_color[0];
-      cg += w * tf_lookup(tf_g, ti, tw) * P.light_color[1];
-      cb += w * tf_lookup(tf_b, ti, tw) * P.light_color[2];
-      T *= 1.0f - alpha;
-      if (1.0f - T > P.eye_termination) break;
-    }
+  const IV hit = (t1 > t0) & (IOTA < (float)count);
+  /* Lanes that miss march from the ray's origin with h = 0: finite, and never live. */
+  const FV length = select((FV)(0.0f), t1 - t0, hit);
+  const FV start = select((FV)(0.0f), t0, hit);
+  const IV n = select((IV)(0), max((IV)(1), CONVERT_IV(ceil(length / step))), hit);
+  const FV h = length / CONVERT_FV(max(n, (IV)(1)));
+
+  FV cr = (FV)(0.0f), cg = (FV)(0.0f), cb = (FV)(0.0f), T = (FV)(1.0f);
+  IV samples = (IV)(0);
+  IV live = n > 0;
+  const int n_max = max_lane(n);
+  for (int s = 0; s < n_max && ANY(live); ++s) {
+    live &= (IV)(s) < n;
+    const FV t = start + ((float)s + 0.5f) * h;
+    const FV x3 = ox + t * dx, y3 = oy + t * dy, z3 = oz + t * dz;
+    TF_POSITION(P, sample_volume(P, vol, x3, y3, z3), ti, tw)
+    const FV sigma = tf_lookup(tf_sigma, ti, tw);
+    samples += COUNT_OF(live);
+    /* -expm1, not 1 - exp: for sigma h near 1e-5 float exp lands within ulps of 1 (as
+     * in the slice kernels). */
+    const FV alpha = select((FV)(0.0f), -expm1(-sigma * h), live);
+    const FV through = lv_lookup(P, w0, dw, nw, lv, x3, y3, z3);
+    const FV lit = P->ambient + (1.0f - P->ambient) * through;
+    const FV w = T * alpha * lit;
+    cr += w * tf_lookup(tf_r, ti, tw) * P->light_color[0];
+    cg += w * tf_lookup(tf_g, ti, tw) * P->light_color[1];
+    cb += w * tf_lookup(tf_b, ti, tw) * P->light_color[2];
+    T *= 1.0f - alpha;
+    live &= NOT((1.0f - T) > P->eye_termination);
   }
-  image[4 * pixel + 0] = cr;
-  image[4 * pixel + 1] = cg;
-  image[4 * pixel + 2] = cb;
-  image[4 * pixel + 3] = 1.0f - T;
-  counts[pixel] = samples;
+  const int pixel = y * P->image_w + x0;
+#define STORE_PIXEL(c, n)                                                                  \
+  if (n < count) {                                                                         \
+    vstore4((float4)(LANE(cr, c), LANE(cg, c), LANE(cb, c), 1.0f - LANE(T, c)), pixel + n, image); \
+    counts[pixel + n] = LANE(samples, c);                                                  \
+  }
+  LANES(STORE_PIXEL)
 }

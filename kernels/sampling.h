@@ -1,9 +1,14 @@
-/* sampling.h — per-sample building blocks of the slice kernels (OpenCL C 1.2):
- * brick ownership, trilinear sampling (SPEC §1), transfer-function lookup (SPEC §2) and
- * bilinear light-buffer lookup. Scalar code on purpose: PoCL vectorizes scalar kernels
- * across work-items, but not float3/float4 arithmetic inside one (../shared/POCL.md).
+/* sampling.h — per-sample building blocks of the per-pixel kernels (slice.cl,
+ * lightvolume.cl), for VW lanes at once (lanes.h; VW = 1 is one sample): eye rays
+ * (SPEC §3), brick ownership, trilinear sampling (SPEC §1), transfer-function lookup
+ * (SPEC §2), bilinear light-buffer lookup and the pre-integrated classification.
  *
- * Expects: VOXEL_T (uchar, ushort or float), the type of the brick buffer.
+ * Every lane's address is clamped into its buffer, so a lane that takes no sample (the
+ * kernels keep it and select its result away) may compute on any finite coordinates:
+ * the kernels move such lanes to finite points rather than branch, because a branch on
+ * one lane of a vector cannot skip the others.
+ *
+ * Expects: VOXEL_T (uchar, ushort or float), the type of the brick buffer; VW.
  * PREINTEGRATED (0/1) adds the pre-integrated classification helpers.
  */
 #ifndef DTVR_SAMPLING_H
@@ -13,120 +18,103 @@
 #endif
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
+#include "lanes.h"
 
-/* The eye ray of SPEC §3 through the centre of image pixel (x, y). Perspective: origin
- * `eye`, unit direction normalize(fwd + px tan_x right + py tan_y up); orthographic:
- * origin shifted on the view plane, direction fwd. */
-inline void eye_ray(const FrameParams* P, int x, int y, float* ox, float* oy, float* oz, float* dx,
-                    float* dy, float* dz) {
-  const float px = 2.0f * ((float)x + 0.5f) / (float)P->image_w - 1.0f;
-  const float py = 1.0f - 2.0f * ((float)y + 0.5f) / (float)P->image_h;
-  const float sx = px * P->tan_x, sy = py * P->tan_y;
-  *ox = P->eye[0], *oy = P->eye[1], *oz = P->eye[2];
-  *dx = P->fwd[0], *dy = P->fwd[1], *dz = P->fwd[2];
+DEFINE_GATHER(gather_float, float)
+DEFINE_GATHER(gather_voxel, VOXEL_T)
+
+/* The eye rays of SPEC §3 through the pixel centres at normalized device coordinates
+ * (px per lane, py). Perspective: origin `eye`, unit direction normalize(fwd + px tan_x
+ * right + py tan_y up); orthographic: origin shifted on the view plane, direction fwd. */
+static inline void eye_rays(__constant const FrameParams* P, FV px, float py, FV* o_x, FV* o_y,
+                            FV* o_z, FV* d_x, FV* d_y, FV* d_z) {
+  FV ox = (FV)(P->eye[0]), oy = (FV)(P->eye[1]), oz = (FV)(P->eye[2]);
+  FV dx = (FV)(P->fwd[0]), dy = (FV)(P->fwd[1]), dz = (FV)(P->fwd[2]);
+  const FV sx = px * P->tan_x;
+  const float sy = py * P->tan_y;
   if (P->perspective) {
-    *dx += sx * P->right[0] + sy * P->up[0];
-    *dy += sx * P->right[1] + sy * P->up[1];
-    *dz += sx * P->right[2] + sy * P->up[2];
-    const float inv = rsqrt(*dx * *dx + *dy * *dy + *dz * *dz);
-    *dx *= inv;
-    *dy *= inv;
-    *dz *= inv;
+    dx += sx * P->right[0] + sy * P->up[0];
+    dy += sx * P->right[1] + sy * P->up[1];
+    dz += sx * P->right[2] + sy * P->up[2];
+    const FV inv = rsqrt(dx * dx + dy * dy + dz * dz);
+    dx *= inv;
+    dy *= inv;
+    dz *= inv;
   } else {
-    *ox += sx * P->right[0] + sy * P->up[0];
-    *oy += sx * P->right[1] + sy * P->up[1];
-    *oz += sx * P->right[2] + sy * P->up[2];
+    ox += sx * P->right[0] + sy * P->up[0];
+    oy += sx * P->right[1] + sy * P->up[1];
+    oz += sx * P->right[2] + sy * P->up[2];
   }
+  *o_x = ox, *o_y = oy, *o_z = oz;
+  *d_x = dx, *d_y = dy, *d_z = dz;
 }
 
-/* Does world point (x, y, z) belong to this brick? Faces on the volume's max side are
- * inside; a face shared with a neighbour belongs to the brick above it. */
-inline int brick_owns(const FrameParams* P, float x, float y, float z) {
-  return x >= P->brick_lo[0] && y >= P->brick_lo[1] && z >= P->brick_lo[2] &&
-         (x < P->brick_hi[0] || (P->hi_inclusive[0] && x <= P->brick_hi[0])) &&
-         (y < P->brick_hi[1] || (P->hi_inclusive[1] && y <= P->brick_hi[1])) &&
-         (z < P->brick_hi[2] || (P->hi_inclusive[2] && z <= P->brick_hi[2]));
+/* Which lanes' world points (x, y, z) belong to this brick. Faces on the volume's max
+ * side are inside (hi_inclusive); a face shared with a neighbour belongs to the brick
+ * above it. */
+static inline IV brick_owns(__constant const FrameParams* P, FV x, FV y, FV z) {
+  return (x >= P->brick_lo[0]) & (y >= P->brick_lo[1]) & (z >= P->brick_lo[2]) &
+         ((x < P->brick_hi[0]) | ((x <= P->brick_hi[0]) & MASK_OF(P->hi_inclusive[0]))) &
+         ((y < P->brick_hi[1]) | ((y <= P->brick_hi[1]) & MASK_OF(P->hi_inclusive[1]))) &
+         ((z < P->brick_hi[2]) | ((z <= P->brick_hi[2]) & MASK_OF(P->hi_inclusive[2])));
 }
 
-inline int in_closed_box(const float* lo, const float* hi, float x, float y, float z) {
-  return x >= lo[0] && y >= lo[1] && z >= lo[2] && x <= hi[0] && y <= hi[1] && z <= hi[2];
+static inline IV in_closed_box(__constant const float* lo, __constant const float* hi, FV x, FV y, FV z) {
+  return (x >= lo[0]) & (y >= lo[1]) & (z >= lo[2]) & (x <= hi[0]) & (y <= hi[1]) & (z <= hi[2]);
 }
 
-/* Does the light kernel attenuate by the sample at (x, y, z)? See FrameParams. */
-inline int light_sweeps(const FrameParams* P, float x, float y, float z) {
-  return P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z);
+/* Slab test of rays o + t * d against one axis [lo, hi] of a box: narrows [tmin, tmax];
+ * a ray parallel to the slab and outside it gets tmin = INFINITY (an empty interval). */
+static inline void clip_slab(FV o, FV d, float lo, float hi, FV* tmin, FV* tmax) {
+  const IV parallel = fabs(d) < 1e-12f;
+  const FV safe_d = select(d, (FV)(1.0f), parallel);
+  const FV t1 = (lo - o) / safe_d, t2 = (hi - o) / safe_d;
+  const FV miss = select(*tmin, (FV)(INFINITY), (o < lo) | (o > hi));
+  *tmin = select(fmax(*tmin, fmin(t1, t2)), miss, parallel);
+  *tmax = select(fmin(*tmax, fmax(t1, t2)), *tmax, parallel);
 }
 
-/* Slab test of the light ray q + t * light_dir against one axis of the receiver's box. */
-inline void clip_slab(float o, float d, float lo, float hi, float* tmin, float* tmax) {
-  if (fabs(d) < 1e-12f) {
-    if (o < lo || o > hi) *tmin = INFINITY;
-    return;
-  }
-  const float t1 = (lo - o) / d, t2 = (hi - o) / d;
-  *tmin = fmax(*tmin, fmin(t1, t2));
-  *tmax = fmin(*tmax, fmax(t1, t2));
-}
+/* One axis of a trilinear or bilinear lookup: the coordinate clamped into the buffer
+ * [origin, origin + n), its lower index i0 and upper i1 relative to the buffer, and the
+ * weight frac of i1. Clamping the coordinate (not the indices) puts a clamped sample's
+ * whole weight on the edge voxel, which is SPEC §1's clamp to edge. */
+#define AXIS(coord, origin, n, i0, i1, frac)                                  \
+  const FV coord##_c = clamp(coord, (float)(origin), (float)((origin) + (n)-1)); \
+  const FV coord##_f = floor(coord##_c);                                        \
+  const FV frac = coord##_c - coord##_f;                                        \
+  const IV i0 = CONVERT_IV(coord##_f) - (origin);                               \
+  const IV i1 = min(i0 + 1, (IV)((n)-1));
 
-/* For pass 1's map towards one receiver: whether the sample on plane `position` of the
- * light ray through (qx, qy, qz) (its point on the light plane, slice coordinate qn)
- * lies before the ray enters the receiver's light box. Rays that miss the box are never
- * read by the receiver; they are left alone. */
-inline int before_receiver(const FrameParams* P, float qx, float qy, float qz, float qn, float ln,
-                           float position) {
-  float tmin = -INFINITY, tmax = INFINITY;
-  clip_slab(qx, P->light_dir[0], P->excl_lo[0], P->excl_hi[0], &tmin, &tmax);
-  clip_slab(qy, P->light_dir[1], P->excl_lo[1], P->excl_hi[1], &tmin, &tmax);
-  clip_slab(qz, P->light_dir[2], P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
-  return tmin <= tmax && position < qn + tmin * ln;
-}
-
-/* Trilinear sample of the raw value, clamp to edge of the whole volume (SPEC §1), read
- * from the brick buffer, which holds every voxel a point the brick owns can touch. */
-inline float sample_volume(const FrameParams* P, __global const VOXEL_T* vol, float x, float y,
-                           float z) {
-  const float u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
-  const float v = y * P->to_voxel_scale[1] + P->to_voxel_offset[1];
-  const float w = z * P->to_voxel_scale[2] + P->to_voxel_offset[2];
-  const float fu = floor(u), fv = floor(v), fw = floor(w);
-  const float au = u - fu, av = v - fv, aw = w - fw;
-  const int iu = (int)fu, iv = (int)fv, iw = (int)fw;
-  const int u0 = clamp(iu, 0, P->vol_dims[0] - 1) - P->buf_origin[0];
-  const int u1 = clamp(iu + 1, 0, P->vol_dims[0] - 1) - P->buf_origin[0];
-  const int v0 = clamp(iv, 0, P->vol_dims[1] - 1) - P->buf_origin[1];
-  const int v1 = clamp(iv + 1, 0, P->vol_dims[1] - 1) - P->buf_origin[1];
-  const int w0 = clamp(iw, 0, P->vol_dims[2] - 1) - P->buf_origin[2];
-  const int w1 = clamp(iw + 1, 0, P->vol_dims[2] - 1) - P->buf_origin[2];
+/* Trilinear samples of the raw value at world points (x, y, z) (SPEC §1), from the brick
+ * buffer, which holds every voxel a point the brick owns can touch. */
+static inline FV sample_volume(__constant const FrameParams* P, __global const VOXEL_T* vol, FV x,
+                               FV y, FV z) {
+  const FV u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
+  const FV v = y * P->to_voxel_scale[1] + P->to_voxel_offset[1];
+  const FV w = z * P->to_voxel_scale[2] + P->to_voxel_offset[2];
+  AXIS(u, P->buf_origin[0], P->buf_dims[0], u0, u1, au)
+  AXIS(v, P->buf_origin[1], P->buf_dims[1], v0, v1, av)
+  AXIS(w, P->buf_origin[2], P->buf_dims[2], w0, w1, aw)
   const int sx = P->buf_dims[0], sxy = P->buf_dims[0] * P->buf_dims[1];
-  const int r00 = v0 * sx + w0 * sxy, r10 = v1 * sx + w0 * sxy;
-  const int r01 = v0 * sx + w1 * sxy, r11 = v1 * sx + w1 * sxy;
-  const float c00 = mix((float)vol[r00 + u0], (float)vol[r00 + u1], au);
-  const float c10 = mix((float)vol[r10 + u0], (float)vol[r10 + u1], au);
-  const float c01 = mix((float)vol[r01 + u0], (float)vol[r01 + u1], au);
-  const float c11 = mix((float)vol[r11 + u0], (float)vol[r11 + u1], au);
+  const IV r00 = v0 * sx + w0 * sxy, r10 = v1 * sx + w0 * sxy;
+  const IV r01 = v0 * sx + w1 * sxy, r11 = v1 * sx + w1 * sxy;
+  const FV c00 = mix(gather_voxel(vol, r00 + u0), gather_voxel(vol, r00 + u1), au);
+  const FV c10 = mix(gather_voxel(vol, r10 + u0), gather_voxel(vol, r10 + u1), au);
+  const FV c01 = mix(gather_voxel(vol, r01 + u0), gather_voxel(vol, r01 + u1), au);
+  const FV c11 = mix(gather_voxel(vol, r11 + u0), gather_voxel(vol, r11 + u1), au);
   return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
 }
 
-/* Raw value to the TF coordinate x in [0, 1] (SPEC §1). */
-inline float tf_coordinate(const FrameParams* P, float value) {
-  return clamp((value - P->value_lo) * P->value_scale, 0.0f, 1.0f);
-}
+/* TF table position of raw values (SPEC §1: x = clamp((value - value_lo) * value_scale,
+ * 0, 1), tables at x = i / (tf_size - 1)): lower entry ti and weight tw. */
+#define TF_POSITION(P, value, ti, tw)                                                   \
+  const FV tx_ = clamp(((value) - (P)->value_lo) * (P)->value_scale, 0.0f, 1.0f) *       \
+                 (float)((P)->tf_size - 1);                                            \
+  const IV ti = min(CONVERT_IV(tx_), (IV)((P)->tf_size - 2));                           \
+  const FV tw = tx_ - CONVERT_FV(ti);
 
-/* TF coordinate to a fractional table position. */
-inline void tf_cell(const FrameParams* P, float x, int* i, float* w) {
-  const float t = x * (float)(P->tf_size - 1);
-  const int it = min((int)t, P->tf_size - 2);
-  *i = it;
-  *w = t - (float)it;
-}
-
-/* Raw value (SPEC §1) to a fractional table position. */
-inline void tf_position(const FrameParams* P, float value, int* i, float* w) {
-  tf_cell(P, tf_coordinate(P, value), i, w);
-}
-
-inline float tf_lookup(__global const float* table, int i, float w) {
-  return mix(table[i], table[i + 1], w);
+static inline FV tf_lookup(__global const float* table, IV i, FV w) {
+  return mix(gather_float(table, i), gather_float(table, i + 1), w);
 }
 
 #if PREINTEGRATED
@@ -147,100 +135,89 @@ inline float tf_lookup(__global const float* table, int i, float w) {
  * previous plane would put the medium up to a segment before the box face (on average
  * half a segment early) and the last segment would end up to a segment before the exit,
  * a bias of the same sign on every ray (measured: twice the post-classified error on a
- * smooth TF); the half on each side makes that error zero-mean again. */
+ * smooth TF); the half on each side makes that error zero-mean again.
+ *
+ * Both cases (point and segment) are computed for every lane and selected per lane. */
 #define PREV_OUTSIDE (-1.0f)     /* the previous plane lies outside the volume / behind the eye */
 #define PREV_UNREACHABLE (-2.0f) /* in the volume, but beyond this brick's ghost voxels */
 
-/* Whether the segment xf..xb is classified by the plain table at its middle value: when
- * there is no previous sample (then at xb), and when both ends lie within one table cell,
- * where the table is linear and its middle value is the segment's exact mean (and the
- * difference of running integrals would only add float cancellation). */
-inline int segment_is_point(const FrameParams* P, float xf, float xb) {
-  return xf < 0.0f || fabs(xb - xf) * (float)(P->tf_size - 1) < 1.0f;
+/* Raw values to TF coordinates x in [0, 1] (SPEC §1). */
+static inline FV tf_coordinate(__constant const FrameParams* P, FV value) {
+  return clamp((value - P->value_lo) * P->value_scale, 0.0f, 1.0f);
+}
+/* Table position of TF coordinates x: lower entry ti, weight tw. */
+#define TF_CELL(P, x, ti, tw)                                                         \
+  const FV ti##_t = (x) * (float)((P)->tf_size - 1);                                  \
+  const IV ti = min(CONVERT_IV(ti##_t), (IV)((P)->tf_size - 2));                      \
+  const FV tw = ti##_t - CONVERT_FV(ti);
+/* The lanes whose segment xf..xb is classified by the plain table at its middle value:
+ * when there is no previous sample (then at xb), and when both ends lie within one table
+ * cell, where the table is linear and its middle value is the segment's exact mean (and
+ * the difference of running integrals would only add float cancellation). */
+static inline IV segment_is_point(__constant const FrameParams* P, FV xf, FV xb) {
+  return (xf < 0.0f) | (fabs(xb - xf) * (float)(P->tf_size - 1) < 1.0f);
+}
+/* Declares, for segments xf..xb: `point` (segment_is_point), the table positions of the
+ * middle (pm, wm), of xb (pb, wb) and of xf (pf, wf), and `run`, the segment's extent in x
+ * (1 where the point case holds, so that every lane's division stays finite). */
+#define SEGMENT(P, xf, xb)                                                            \
+  const IV point = segment_is_point(P, xf, xb);                                       \
+  TF_CELL(P, select(0.5f * ((xf) + (xb)), (xb), (xf) < 0.0f), pm, wm)                 \
+  TF_CELL(P, (xb), pb, wb)                                                            \
+  TF_CELL(P, fmax((xf), 0.0f), pf, wf)                                                \
+  const FV run = select((xb) - (xf), (FV)(1.0f), point);
+/* A running integral's difference between the segment's ends. */
+static inline FV cumulative_diff(__global const float* integral, IV pb, FV wb, IV pf, FV wf) {
+  return tf_lookup(integral, pb, wb) - tf_lookup(integral, pf, wf);
 }
 
-inline float point_of_segment(float xf, float xb) { return xf < 0.0f ? xb : 0.5f * (xf + xb); }
-
-/* Whether continuous voxel coordinate u of one axis lies in the volume box, and whether
+/* Whether continuous voxel coordinates u of one axis lie in the volume box, and whether
  * a trilinear sample there reads only voxels the brick buffer holds. */
-inline int axis_in_volume(float u, int n) { return u >= -0.5f && u <= (float)n - 0.5f; }
-inline int axis_in_buffer(float u, int n, int origin, int dims) {
-  const int i = (int)floor(u);
-  return clamp(i, 0, n - 1) >= origin && clamp(i + 1, 0, n - 1) <= origin + dims - 1;
+static inline IV axis_in_volume(FV u, int n) { return (u >= -0.5f) & (u <= (float)n - 0.5f); }
+static inline IV axis_in_buffer(FV u, int n, int origin, int dims) {
+  const IV i = CONVERT_IV(floor(u));
+  return (clamp(i, 0, n - 1) >= origin) & (clamp(i + 1, 0, n - 1) <= origin + dims - 1);
 }
-
-inline int in_volume(const FrameParams* P, float x, float y, float z) {
-  return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &&
-         axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &&
+static inline IV in_volume(__constant const FrameParams* P, FV x, FV y, FV z) {
+  return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &
+         axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &
          axis_in_volume(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2]);
 }
-
-/* The TF coordinate at the previous plane's point (x, y, z) of a ray, when the brick
- * buffer can sample it there; else PREV_OUTSIDE or PREV_UNREACHABLE. */
-inline float previous_sample(const FrameParams* P, __global const VOXEL_T* vol, float x, float y,
-                             float z) {
-  if (!in_volume(P, x, y, z)) return PREV_OUTSIDE;
-  const int ok =
-      axis_in_buffer(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0], P->buf_origin[0], P->buf_dims[0]) &&
-      axis_in_buffer(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1], P->buf_origin[1], P->buf_dims[1]) &&
-      axis_in_buffer(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2], P->buf_origin[2], P->buf_dims[2]);
-  return ok ? tf_coordinate(P, sample_volume(P, vol, x, y, z)) : PREV_UNREACHABLE;
+/* For the lanes of `need`: the TF coordinate at the previous plane's point (x, y, z) of
+ * the ray when the brick buffer can sample it there, else PREV_OUTSIDE or
+ * PREV_UNREACHABLE; the other lanes keep `xf`. Only groups with such a lane (rays' first
+ * samples in this brick) pay for the extra sample. */
+static inline FV previous_sample(__constant const FrameParams* P, __global const VOXEL_T* vol, IV need,
+                                 FV xf, FV x, FV y, FV z) {
+  if (!ANY(need)) return xf;
+  const FV u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
+  const FV v = y * P->to_voxel_scale[1] + P->to_voxel_offset[1];
+  const FV w = z * P->to_voxel_scale[2] + P->to_voxel_offset[2];
+  const IV inside = need & in_volume(P, x, y, z);
+  const IV ok = inside & axis_in_buffer(u, P->vol_dims[0], P->buf_origin[0], P->buf_dims[0]) &
+                axis_in_buffer(v, P->vol_dims[1], P->buf_origin[1], P->buf_dims[1]) &
+                axis_in_buffer(w, P->vol_dims[2], P->buf_origin[2], P->buf_dims[2]);
+  const FV sx = select((FV)(0.0f), x, ok), sy = select((FV)(0.0f), y, ok), sz = select((FV)(0.0f), z, ok);
+  const FV marker = select(xf, select((FV)(PREV_OUTSIDE), (FV)(PREV_UNREACHABLE), inside), need);
+  return select(marker, tf_coordinate(P, sample_volume(P, vol, sx, sy, sz)), ok);
 }
-
 /* The sample's share of the segment behind it: half where the ray enters the volume
  * between the planes (see above), else all of it. */
-inline float entry_share(float xf) { return xf == PREV_OUTSIDE ? 0.5f : 1.0f; }
-
-inline float cumulative_at(const FrameParams* P, __global const float* integral, float x) {
-  int i;
-  float w;
-  tf_cell(P, x, &i, &w);
-  return tf_lookup(integral, i, w);
-}
-
-/* Mean extinction over the segment: optical depth / length. */
-inline float segment_sigma(const FrameParams* P, __global const float* tf_sigma,
-                           __global const float* cum_sigma, float xf, float xb) {
-  if (segment_is_point(P, xf, xb)) {
-    int i;
-    float w;
-    tf_cell(P, point_of_segment(xf, xb), &i, &w);
-    return tf_lookup(tf_sigma, i, w);
-  }
-  return fmax((cumulative_at(P, cum_sigma, xb) - cumulative_at(P, cum_sigma, xf)) / (xb - xf), 0.0f);
-}
-
-/* Sigma-weighted mean of one colour channel over the segment (colour weighted by the
- * extinction, not also by the attenuation inside the segment: see README). */
-inline float segment_colour(const FrameParams* P, __global const float* tf_c,
-                            __global const float* cum_sigma, __global const float* cum_c,
-                            float xf, float xb) {
-  if (segment_is_point(P, xf, xb)) {
-    int i;
-    float w;
-    tf_cell(P, point_of_segment(xf, xb), &i, &w);
-    return tf_lookup(tf_c, i, w);
-  }
-  const float ds = cumulative_at(P, cum_sigma, xb) - cumulative_at(P, cum_sigma, xf);
-  if (ds == 0.0f) return 0.0f; /* no extinction: the colour has no weight */
-  return fmax((cumulative_at(P, cum_c, xb) - cumulative_at(P, cum_c, xf)) / ds, 0.0f);
-}
+static inline FV entry_share(FV xf) { return select((FV)(1.0f), (FV)(0.5f), xf == PREV_OUTSIDE); }
 #endif
 
-/* Bilinear transmittance from the light buffer at world point (x, y, z). Texel indices are
- * clamped to this brick's light rectangle, which covers every texel its samples touch. */
-inline float light_lookup(const FrameParams* P, __global const BUF_T* light, float x, float y,
-                          float z) {
-  const float lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
-  const float lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
-  const float fu = (lu - P->light_u0) / P->light_du - 0.5f - (float)P->lrect_x0;
-  const float fv = (lv - P->light_v0) / P->light_dv - 0.5f - (float)P->lrect_y0;
-  const float flu = floor(fu), flv = floor(fv);
-  const float au = fu - flu, av = fv - flv;
-  const int i0 = clamp((int)flu, 0, P->lrect_w - 1), i1 = clamp((int)flu + 1, 0, P->lrect_w - 1);
-  const int j0 = clamp((int)flv, 0, P->lrect_h - 1), j1 = clamp((int)flv + 1, 0, P->lrect_h - 1);
-  const float t0 = mix(BUF_LOAD(light, j0 * P->lrect_w + i0), BUF_LOAD(light, j0 * P->lrect_w + i1), au);
-  const float t1 = mix(BUF_LOAD(light, j1 * P->lrect_w + i0), BUF_LOAD(light, j1 * P->lrect_w + i1), au);
+/* Bilinear transmittance from the light buffer at world points (x, y, z). Texel indices
+ * are clamped to this brick's light rectangle, which covers every texel its samples touch. */
+static inline FV light_lookup(__constant const FrameParams* P, __global const BUF_T* light, FV x, FV y,
+                              FV z) {
+  const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
+  const FV lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
+  const FV fu = (lu - P->light_u0) / P->light_du - 0.5f - (float)P->lrect_x0;
+  const FV fv = (lv - P->light_v0) / P->light_dv - 0.5f - (float)P->lrect_y0;
+  AXIS(fu, 0, P->lrect_w, i0, i1, au)
+  AXIS(fv, 0, P->lrect_h, j0, j1, av)
+  const FV t0 = mix(gather_buf(light, j0 * P->lrect_w + i0), gather_buf(light, j0 * P->lrect_w + i1), au);
+  const FV t1 = mix(gather_buf(light, j1 * P->lrect_w + i0), gather_buf(light, j1 * P->lrect_w + i1), au);
   return mix(t0, t1, av);
 }
 

@@ -7,29 +7,41 @@
  *   light_slice: attenuates the light buffer by the slice, in place (each texel reads and
  *                writes only itself, and runs after eye_slice of the same slice).
  *
- * Buffers (structure of arrays, see ../shared/POCL.md): the eye buffer is four float
- * planes R, G, B, A of frame_w x frame_h (premultiplied); the light buffer is one float
- * plane of lrect_w x lrect_h transmittance values; the TF is four float tables sigma, r,
- * g, b. Slices are processed in increasing dot(slice_normal, p): an eye ray whose
- * direction has a positive component along the normal meets its samples front to back
- * and composites "under", one with a negative component meets them back to front and
- * composites "over". Both orders are exact for premultiplied colour, so every ray of a
- * perspective view is consistent even where rays cross the planes in opposite directions.
+ * A work-item takes VW consecutive pixels (texels) of one row (lanes.h: VW = 1 on GPUs,
+ * 16 or 8 on CPU devices, whose OpenCL vectorizes only explicit lanes); the launch's x
+ * range counts groups of VW pixels (texels) from the buffer's start. Lanes that take no
+ * sample (outside the brick, behind the eye, terminated, past the row's end) compute
+ * with opacity 0 (eye) or extinction 0 (light), which leaves their accumulators
+ * bit-identical, and every lane's addresses are clamped into its buffers.
  *
- * Defines: VOXEL_T (uchar, ushort, float); COUNT_SAMPLES (0/1) adds one to a per-pixel
- * (per-texel) counter for every sample taken, for --stats; BUFFER_HALF (0/1) stores the
- * eye and light buffers as half (buffer_storage.h); PREINTEGRATED (0/1) classifies each
- * sample's ray segment from the previous plane by pre-integration (sampling.h), with one
- * more plane per buffer for the previous sample's TF coordinate and the running-integral
- * tables as extra arguments after `counts`.
+ * Buffers (structure of arrays: interleaved neighbouring loads get packed into pairs
+ * early, which blocks PoCL's vectorizer, ../shared/POCL.md): the eye buffer is four
+ * planes R, G, B, A of frame_w x frame_h (premultiplied); the light buffer is one plane
+ * of lrect_w x lrect_h transmittance values; the TF is four float tables sigma, r, g, b.
+ * The FrameParams come in a __constant buffer. Slices are processed in increasing
+ * dot(slice_normal, p): an eye ray whose direction has a positive component along the
+ * normal meets its samples front to back and composites "under", one with a negative
+ * component meets them back to front and composites "over". Both orders are exact for
+ * premultiplied colour, so every ray of a perspective view is consistent even where rays
+ * cross the planes in opposite directions.
+ *
+ * Defines: VOXEL_T (uchar, ushort, float); VW (1, 4, 8, 16); COUNT_SAMPLES (0/1) adds
+ * one to a per-pixel (per-texel) counter for every sample taken, for --stats;
+ * BUFFER_HALF (0/1) stores the eye and light buffers as half (buffer_storage.h);
+ * PREINTEGRATED (0/1) classifies each sample's ray segment from the previous plane by
+ * pre-integration (sampling.h), with one more plane per buffer for the previous sample's
+ * TF coordinate and the running-integral tables as extra arguments after `counts`.
  */
+#include "buffer_storage.h"
+#include "dtvr_shared.h"
+#include "lanes.h"
 #include "sampling.h"
 
 #ifndef COUNT_SAMPLES
 #define COUNT_SAMPLES 0
 #endif
 
-__kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* vol,
+__kernel void eye_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
                         __global const float* tf_g, __global const float* tf_b,
                         __global const BUF_T* light, __global BUF_T* eye_r,
@@ -41,55 +53,71 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
                         __global const float* cum_b
 #endif
                         ) {
-  const int lx = get_global_id(0), ly = get_global_id(1);
-  if (lx >= P.frame_w || ly >= P.frame_h) return;
-  float ox, oy, oz, dx, dy, dz; /* the eye ray of SPEC §3 */
-  eye_ray(&P, lx + P.frame_x0, ly + P.frame_y0, &ox, &oy, &oz, &dx, &dy, &dz);
+  const int lx0 = get_global_id(0) * VW, ly = get_global_id(1);
+  if (lx0 >= P->frame_w || ly >= P->frame_h) return;
+  const int count = min(VW, P->frame_w - lx0);
+  const FV px = 2.0f * (CONVERT_FV((IV)(lx0 + P->frame_x0)) + IOTA + 0.5f) / (float)P->image_w - 1.0f;
+  const float py = 1.0f - 2.0f * ((float)(ly + P->frame_y0) + 0.5f) / (float)P->image_h;
 
-  /* Where the ray meets this slice's plane. */
-  const float dn = dx * P.slice_normal[0] + dy * P.slice_normal[1] + dz * P.slice_normal[2];
-  const float on = ox * P.slice_normal[0] + oy * P.slice_normal[1] + oz * P.slice_normal[2];
-  if (fabs(dn) < 1e-7f) return;
-  const float t = (position - on) / dn;
-  if (t < 0.0f) return; /* behind the eye (SPEC §3) */
-  const float x = ox + t * dx, y = oy + t * dy, z = oz + t * dz;
-  if (!brick_owns(&P, x, y, z)) return;
+  /* The eye rays of SPEC §3, and where they meet this slice's plane. */
+  FV ox, oy, oz, dx, dy, dz;
+  eye_rays(P, px, py, &ox, &oy, &oz, &dx, &dy, &dz);
+  const FV dn = dx * P->slice_normal[0] + dy * P->slice_normal[1] + dz * P->slice_normal[2];
+  const FV on = ox * P->slice_normal[0] + oy * P->slice_normal[1] + oz * P->slice_normal[2];
+  const FV adn = fmax(fabs(dn), 1e-7f);
+  const FV t = (position - on) / select(adn, -adn, dn < 0.0f);
+  /* Rays parallel to the plane and samples behind the eye (SPEC §3) take none. */
+  IV active = (fabs(dn) >= 1e-7f) & (t >= 0.0f) & (IOTA < (float)count);
+  /* Lanes without a sample are moved to the origin so that every value stays finite. */
+  const FV x = select((FV)(0.0f), ox + t * dx, active);
+  const FV y = select((FV)(0.0f), oy + t * dy, active);
+  const FV z = select((FV)(0.0f), oz + t * dz, active);
+  active &= brick_owns(P, x, y, z);
 
-  const int idx = ly * P.frame_w + lx;
-  const int front_to_back = dn > 0.0f;
-  const float acc_a = BUF_LOAD(eye_a, idx);
-  if (front_to_back && acc_a > P.eye_termination) return;
+  const int idx = ly * P->frame_w + lx0;
+  const FV acc_r = load_row(eye_r + idx, count), acc_g = load_row(eye_g + idx, count);
+  const FV acc_b = load_row(eye_b + idx, count), acc_a = load_row(eye_a + idx, count);
+  const IV front_to_back = dn > 0.0f;
+  active &= NOT(front_to_back & (acc_a > P->eye_termination));
 
 #if PREINTEGRATED
   /* The segment from the previous plane's sample on this ray to this one. */
-  const float xb = tf_coordinate(&P, sample_volume(&P, vol, x, y, z));
-  float xf = BUF_LOAD(eye_prev, idx);
-  BUF_STORE(eye_prev, idx, xb);
-  const float t_prev = t - P.slice_spacing / dn; /* on the previous plane */
-  if (xf < 0.0f && t_prev >= 0.0f)
-    xf = previous_sample(&P, vol, ox + t_prev * dx, oy + t_prev * dy, oz + t_prev * dz);
-  const float sigma = segment_sigma(&P, tf_sigma, cum_sigma, xf, xb);
+  const FV xb = tf_coordinate(P, sample_volume(P, vol, x, y, z));
+  const FV stored = load_row(eye_prev + idx, count);
+  store_row(eye_prev + idx, count, select(stored, xb, active));
+  const FV t_prev = t - P->slice_spacing / select(adn, -adn, dn < 0.0f); /* on the previous plane */
+  const FV xf = previous_sample(P, vol, active & (stored < 0.0f) & (t_prev >= 0.0f), stored,
+                                ox + t_prev * dx, oy + t_prev * dy, oz + t_prev * dz);
+  SEGMENT(P, xf, xb)
+  const FV ds = cumulative_diff(cum_sigma, pb, wb, pf, wf);
+  /* Mean extinction over the segment: optical depth / length. */
+  const FV sigma = select(fmax(ds / run, 0.0f), tf_lookup(tf_sigma, pm, wm), point);
+  const FV inv_ds = select(1.0f / ds, (FV)(0.0f), ds == 0.0f); /* no extinction: no colour weight */
+/* A channel's sigma-weighted mean over the segment (colour weighted by the extinction,
+ * not also by the attenuation inside the segment: see README). */
+#define SAMPLE_COLOUR(tf_c, cum_c)                                                       \
+  select(fmax(cumulative_diff(cum_c, pb, wb, pf, wf) * inv_ds, 0.0f), tf_lookup(tf_c, pm, wm), point)
 #else
-  int ti;
-  float tw;
-  tf_position(&P, sample_volume(&P, vol, x, y, z), &ti, &tw);
-  const float sigma = tf_lookup(tf_sigma, ti, tw);
+  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+  const FV sigma = tf_lookup(tf_sigma, ti, tw);
+#define SAMPLE_COLOUR(tf_c, cum_c) tf_lookup(tf_c, ti, tw)
 #endif
-  /* The sample stands for the ray length between neighbouring planes (SPEC §2's
-   * opacity correction, written with the extinction coefficient). */
+  /* The sample stands for the ray length between neighbouring planes (SPEC §2's opacity
+   * correction, written with the extinction coefficient). -expm1, not 1 - exp: for
+   * sigma h near 1e-5 float exp lands within ulps of 1 and fine slicing of a thin medium
+   * then loses its opacity (tests/stability_cases_test.cpp). */
 #if PREINTEGRATED
   /* Halves where the ray enters or leaves the volume between planes (sampling.h). */
-  const float t_next = t + P.slice_spacing / dn;
-  const float share = entry_share(xf) +
-                      (in_volume(&P, ox + t_next * dx, oy + t_next * dy, oz + t_next * dz) ? 0.0f : 0.5f);
-  const float alpha = -expm1(-sigma * share * P.slice_spacing / fabs(dn));
+  const FV t_next = t + P->slice_spacing / select(adn, -adn, dn < 0.0f);
+  const FV share = entry_share(xf) + select((FV)(0.5f), (FV)(0.0f),
+                                            in_volume(P, ox + t_next * dx, oy + t_next * dy, oz + t_next * dz));
+  const FV alpha = select((FV)(0.0f), -expm1(-sigma * share * P->slice_spacing / adn), active);
 #else
-  const float alpha = -expm1(-sigma * P.slice_spacing / fabs(dn));  /* not 1 - exp: see slice_vec.cl */
+  const FV alpha = select((FV)(0.0f), -expm1(-sigma * P->slice_spacing / adn), active);
 #endif
 #if COUNT_SAMPLES
-  counts[idx] += 1;
+  add_ints(counts + idx, count, COUNT_OF(active));
 #endif
-  if (alpha <= 0.0f) return;
   /* The light buffer holds the transmittance up to the near face of this slice's slab;
    * the sample sits at the slab's middle, so the light also crosses half of the slab's
    * own medium (the midpoint rule; without it the light lags half a slice). */
@@ -100,87 +128,87 @@ __kernel void eye_slice(FrameParams P, float position, __global const VOXEL_T* v
    * middle. A sample without a segment behind it is lit where it stands, and so is one
    * whose middle lies outside the region this brick's light buffer is right for (a first
    * sample whose previous one came from the ghost voxels). */
-  const float tm = 0.5f * (t + t_prev);
-  float mx = ox + tm * dx, my = oy + tm * dy, mz = oz + tm * dz;
-  if (xf < 0.0f || !in_closed_box(P.light_lo, P.light_hi, mx, my, mz)) mx = x, my = y, mz = z;
-  const float through = light_lookup(&P, light, mx, my, mz) * exp(-sigma * P.light_half_step);
-  const float lit = P.ambient + (1.0f - P.ambient) * through;
-  const float cr = alpha * segment_colour(&P, tf_r, cum_sigma, cum_r, xf, xb) * P.light_color[0] * lit;
-  const float cg = alpha * segment_colour(&P, tf_g, cum_sigma, cum_g, xf, xb) * P.light_color[1] * lit;
-  const float cb = alpha * segment_colour(&P, tf_b, cum_sigma, cum_b, xf, xb) * P.light_color[2] * lit;
+  const FV tm = 0.5f * (t + t_prev);
+  const IV mid = active & (xf >= 0.0f) & in_closed_box(P->light_lo, P->light_hi, ox + tm * dx, oy + tm * dy, oz + tm * dz);
+  const FV mx = select(x, ox + tm * dx, mid);
+  const FV my = select(y, oy + tm * dy, mid);
+  const FV mz = select(z, oz + tm * dz, mid);
+  const FV through = light_lookup(P, light, mx, my, mz) * exp(-sigma * P->light_half_step);
 #else
-  const float through = light_lookup(&P, light, x, y, z) * exp(-sigma * P.light_half_step);
-  const float lit = P.ambient + (1.0f - P.ambient) * through;
-  const float cr = alpha * tf_lookup(tf_r, ti, tw) * P.light_color[0] * lit;
-  const float cg = alpha * tf_lookup(tf_g, ti, tw) * P.light_color[1] * lit;
-  const float cb = alpha * tf_lookup(tf_b, ti, tw) * P.light_color[2] * lit;
+  const FV through = light_lookup(P, light, x, y, z) * exp(-sigma * P->light_half_step);
 #endif
-  const float acc_r = BUF_LOAD(eye_r, idx), acc_g = BUF_LOAD(eye_g, idx), acc_b = BUF_LOAD(eye_b, idx);
-  if (front_to_back) {
-    const float rest = 1.0f - acc_a;
-    BUF_STORE(eye_r, idx, acc_r + rest * cr);
-    BUF_STORE(eye_g, idx, acc_g + rest * cg);
-    BUF_STORE(eye_b, idx, acc_b + rest * cb);
-    BUF_STORE(eye_a, idx, acc_a + rest * alpha);
-  } else {
-    const float keep = 1.0f - alpha;
-    BUF_STORE(eye_r, idx, cr + keep * acc_r);
-    BUF_STORE(eye_g, idx, cg + keep * acc_g);
-    BUF_STORE(eye_b, idx, cb + keep * acc_b);
-    BUF_STORE(eye_a, idx, alpha + keep * acc_a);
-  }
+  const FV lit = P->ambient + (1.0f - P->ambient) * through;
+  const FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit;
+  const FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit;
+  const FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit;
+  const FV rest = 1.0f - acc_a, keep = 1.0f - alpha;
+  store_row(eye_r + idx, count, select(cr + keep * acc_r, acc_r + rest * cr, front_to_back));
+  store_row(eye_g + idx, count, select(cg + keep * acc_g, acc_g + rest * cg, front_to_back));
+  store_row(eye_b + idx, count, select(cb + keep * acc_b, acc_b + rest * cb, front_to_back));
+  store_row(eye_a + idx, count, select(alpha + keep * acc_a, acc_a + rest * alpha, front_to_back));
 }
 
-__kernel void light_slice(FrameParams P, float position, __global const VOXEL_T* vol,
+__kernel void light_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
                           __global const float* tf_sigma, __global BUF_T* light,
                           __global int* counts
 #if PREINTEGRATED
                           , __global BUF_T* light_prev, __global const float* cum_sigma
 #endif
                           ) {
-  const int li = get_global_id(0), lj = get_global_id(1);
-  if (li >= P.lrect_w || lj >= P.lrect_h) return;
-  const int idx = lj * P.lrect_w + li;
-  const float trans = BUF_LOAD(light, idx);
-  if (trans < P.light_termination) return;
+  const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
+  if (li0 >= P->lrect_w || lj >= P->lrect_h) return;
+  const int count = min(VW, P->lrect_w - li0);
+  const int idx = lj * P->lrect_w + li0;
+  const FV trans = load_row(light + idx, count);
 
-  /* The light ray through this texel's centre, and where it meets the slice's plane. */
-  const float a = P.light_u0 + ((float)(li + P.lrect_x0) + 0.5f) * P.light_du;
-  const float b = P.light_v0 + ((float)(lj + P.lrect_y0) + 0.5f) * P.light_dv;
-  const float qx = a * P.light_u[0] + b * P.light_v[0];
-  const float qy = a * P.light_u[1] + b * P.light_v[1];
-  const float qz = a * P.light_u[2] + b * P.light_v[2];
-  const float qn = qx * P.slice_normal[0] + qy * P.slice_normal[1] + qz * P.slice_normal[2];
-  const float ln = P.light_dir[0] * P.slice_normal[0] + P.light_dir[1] * P.slice_normal[1] +
-                   P.light_dir[2] * P.slice_normal[2];
-  const float lambda = (position - qn) / ln;
-  const float x = qx + lambda * P.light_dir[0];
-  const float y = qy + lambda * P.light_dir[1];
-  const float z = qz + lambda * P.light_dir[2];
-  if (!light_sweeps(&P, x, y, z)) return;
-  if (P.has_exclusion && !before_receiver(&P, qx, qy, qz, qn, ln, position)) return;
-
-#if PREINTEGRATED
-  const float xb = tf_coordinate(&P, sample_volume(&P, vol, x, y, z));
-  float xf = BUF_LOAD(light_prev, idx);
-  BUF_STORE(light_prev, idx, xb);
-  if (xf < 0.0f) { /* on the previous plane, from the ghost voxels (sampling.h) */
-    const float lp = (position - P.slice_spacing - qn) / ln;
-    xf = previous_sample(&P, vol, qx + lp * P.light_dir[0], qy + lp * P.light_dir[1], qz + lp * P.light_dir[2]);
+  /* The light rays through the texels' centres, and where they meet the slice's plane. */
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(li0 + P->lrect_x0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)(lj + P->lrect_y0) + 0.5f) * P->light_dv;
+  const FV qx = a * P->light_u[0] + b * P->light_v[0];
+  const FV qy = a * P->light_u[1] + b * P->light_v[1];
+  const FV qz = a * P->light_u[2] + b * P->light_v[2];
+  const FV qn = qx * P->slice_normal[0] + qy * P->slice_normal[1] + qz * P->slice_normal[2];
+  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
+                   P->light_dir[2] * P->slice_normal[2];
+  const FV lambda = (position - qn) / ln;
+  const FV x = qx + lambda * P->light_dir[0];
+  const FV y = qy + lambda * P->light_dir[1];
+  const FV z = qz + lambda * P->light_dir[2];
+  /* The samples this sweep attenuates by (FrameParams light_grown), at the texels that
+   * still carry light. */
+  IV active = (IOTA < (float)count) & (trans >= P->light_termination);
+  active &= P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z);
+  if (P->has_exclusion) {
+    /* Pass 1's map for one receiver: only samples before the light ray enters the
+     * receiver's light box (FrameParams has_exclusion). Rays that miss the box are never
+     * read by the receiver; they are left alone. */
+    FV tmin = (FV)(-INFINITY), tmax = (FV)(INFINITY);
+    clip_slab(qx, (FV)(P->light_dir[0]), P->excl_lo[0], P->excl_hi[0], &tmin, &tmax);
+    clip_slab(qy, (FV)(P->light_dir[1]), P->excl_lo[1], P->excl_hi[1], &tmin, &tmax);
+    clip_slab(qz, (FV)(P->light_dir[2]), P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
+    active &= (tmin <= tmax) & (position < qn + tmin * ln);
   }
-  const float sigma = segment_sigma(&P, tf_sigma, cum_sigma, xf, xb);
+#if PREINTEGRATED
+  const FV xb = tf_coordinate(P, sample_volume(P, vol, x, y, z));
+  const FV stored = load_row(light_prev + idx, count);
+  store_row(light_prev + idx, count, select(stored, xb, active));
+  const FV lp = (position - P->slice_spacing - qn) / ln; /* on the previous plane */
+  const FV xf = previous_sample(P, vol, active & (stored < 0.0f), stored, qx + lp * P->light_dir[0],
+                                qy + lp * P->light_dir[1], qz + lp * P->light_dir[2]);
+  SEGMENT(P, xf, xb)
+  const FV mean = select(fmax(cumulative_diff(cum_sigma, pb, wb, pf, wf) / run, 0.0f),
+                         tf_lookup(tf_sigma, pm, wm), point);
+  const FV sigma = select((FV)(0.0f), mean, active);
 #else
-  int ti;
-  float tw;
-  tf_position(&P, sample_volume(&P, vol, x, y, z), &ti, &tw);
-  const float sigma = tf_lookup(tf_sigma, ti, tw);
+  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+  const FV sigma = select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), active);
 #endif
 #if COUNT_SAMPLES
-  counts[idx] += 1;
+  add_ints(counts + idx, count, COUNT_OF(active));
 #endif
 #if PREINTEGRATED
-  BUF_STORE(light, idx, trans * exp(-sigma * entry_share(xf) * P.light_step));
+  store_row(light + idx, count, trans * exp(-sigma * entry_share(xf) * P->light_step));
 #else
-  BUF_STORE(light, idx, trans * exp(-sigma * P.light_step));
+  store_row(light + idx, count, trans * exp(-sigma * P->light_step));
 #endif
 }

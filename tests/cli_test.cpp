@@ -524,10 +524,10 @@ TEST_CASE("a kernel that does not compile fails with its build log", "[cli]") {
   ScratchDir dir;
   ScratchDir kernels("dtvr_cli_kernels_");
   fs::copy(fs::path(DTVR_SOURCE_DIR) / "kernels", kernels.path(), fs::copy_options::recursive);
-  // Both the scalar and the vector slice kernels (which one a device uses depends on it).
-  for (const char* name : {"slice.cl", "slice_vec.cl"}) {
-    REQUIRE(fs::exists(kernels.path() / name));
-    std::ofstream out(kernels.path() / name, std::ios::app);
+  // The slice kernels, which every device and vector width builds.
+  {
+    REQUIRE(fs::exists(kernels.path() / "slice.cl"));
+    std::ofstream out(kernels.path() / "slice.cl", std::ios::app);
     out << "\ndtvr_deliberate_syntax_error here is not OpenCL C;\n";
   }
   const auto before = listing(dir.path());

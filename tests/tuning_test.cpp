@@ -16,6 +16,7 @@
 #include "host/slicing/brick_renderer.h"
 #include "host/cl/cl_runtime.h"
 #include "host/core/error.h"
+#include "bench/bench_kernels.h"
 #include "bench/micro_slice.h"
 #include "host/io/procedural.h"
 #include "host/cl/tuning.h"
@@ -181,7 +182,7 @@ TEST_CASE("conversion kernels: RGBA8 quantisation and half round trip", "[micro]
   for (int c = 0; c < 4; ++c) in[c] = upload(d, planes[c].data(), n * 4);
   std::vector<uint8_t> sentinel(round_up(n, 64) * 4, 77);
   cl::Buffer rgba = upload(d, sentinel.data(), sentinel.size());
-  cl::Kernel k = d.kernel("convert.cl", "", "planes_to_rgba8");
+  cl::Kernel k = bench_kernel(d, "convert.cl", "", "planes_to_rgba8");
   for (int c = 0; c < 4; ++c) k.setArg(c, in[c]);
   k.setArg(4, rgba);
   k.setArg(5, n);
@@ -204,12 +205,12 @@ TEST_CASE("conversion kernels: RGBA8 quantisation and half round trip", "[micro]
   cl::Buffer f = upload(d, values.data(), n * 4);
   cl::Buffer h(d.context(), CL_MEM_READ_WRITE, n * 2);
   cl::Buffer back(d.context(), CL_MEM_READ_WRITE, n * 4);
-  cl::Kernel to_half = d.kernel("convert.cl", "", "float_to_half");
+  cl::Kernel to_half = bench_kernel(d, "convert.cl", "", "float_to_half");
   to_half.setArg(0, f);
   to_half.setArg(1, h);
   to_half.setArg(2, n);
   run1d(d, to_half, n);
-  cl::Kernel from_half = d.kernel("convert.cl", "", "half_to_float");
+  cl::Kernel from_half = bench_kernel(d, "convert.cl", "", "half_to_float");
   from_half.setArg(0, h);
   from_half.setArg(1, back);
   from_half.setArg(2, n);
@@ -230,7 +231,7 @@ TEST_CASE("conversion kernels: voxels to float", "[micro][device]") {
   for (int i = 0; i < n; ++i) v[i] = uint16_t(i * 217);
   cl::Buffer in = upload(d, v.data(), n * 2);
   cl::Buffer out(d.context(), CL_MEM_READ_WRITE, n * 4);
-  cl::Kernel k = d.kernel("convert.cl", "-DVOXEL_T=ushort", "voxels_to_float");
+  cl::Kernel k = bench_kernel(d, "convert.cl", "-DVOXEL_T=ushort", "voxels_to_float");
   k.setArg(0, in);
   k.setArg(1, out);
   k.setArg(2, 0.5f);
@@ -301,7 +302,7 @@ TEST_CASE("peak probes compute what they claim", "[micro][device]") {
   std::vector<float> a = random_floats(n * 4, -1.0f, 1.0f, 1), b = random_floats(n * 4, -1.0f, 1.0f, 2);
   cl::Buffer ba = upload(d, a.data(), a.size() * 4), bb = upload(d, b.data(), b.size() * 4);
   cl::Buffer bc(d.context(), CL_MEM_READ_WRITE, a.size() * 4);
-  cl::Kernel triad = d.kernel("peak.cl", "-DT=float4", "triad");
+  cl::Kernel triad = bench_kernel(d, "peak.cl", "-DT=float4", "triad");
   triad.setArg(0, ba);
   triad.setArg(1, bb);
   triad.setArg(2, bc);
@@ -311,14 +312,14 @@ TEST_CASE("peak probes compute what they claim", "[micro][device]") {
   double worst = 0;
   for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, double(std::abs(c[i] - (a[i] + 3.0f * b[i]))));
   CHECK(worst < 1e-6);
-  cl::Kernel copy = d.kernel("peak.cl", "-DT=float4", "copy");
+  cl::Kernel copy = bench_kernel(d, "peak.cl", "-DT=float4", "copy");
   copy.setArg(0, bb);
   copy.setArg(1, bc);
   run1d(d, copy, n);
   CHECK(download<float>(d, bc, a.size()) == b);
 
   // 8 chains x = x * m + c, 16 iterations, summed; work-item i starts at i .. i + 7.
-  cl::Kernel fma = d.kernel("peak.cl", "-DT=float -DFMA_ITERATIONS=16", "fma_chain");
+  cl::Kernel fma = bench_kernel(d, "peak.cl", "-DT=float -DFMA_ITERATIONS=16", "fma_chain");
   fma.setArg(0, bc);
   fma.setArg(1, 0.5f);
   fma.setArg(2, 1.0f);

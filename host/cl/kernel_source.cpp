@@ -1,5 +1,6 @@
 #include "host/cl/kernel_source.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -10,7 +11,21 @@
 
 namespace dtvr {
 
+// The tables add_kernel_files() added (a function's static: filled before any use).
+static std::vector<const std::vector<KernelFile>*>& added_tables() {
+  static std::vector<const std::vector<KernelFile>*> tables;
+  return tables;
+}
+
+void add_kernel_files(const std::vector<KernelFile>& table) {
+  std::vector<const std::vector<KernelFile>*>& tables = added_tables();
+  if (std::find(tables.begin(), tables.end(), &table) == tables.end()) tables.push_back(&table);
+}
+
 static std::string raw_file(const std::string& name) {
+  for (const std::vector<KernelFile>* table : added_tables())
+    for (const KernelFile& f : *table)
+      if (f.name == name) return f.text;
   if (const char* dir = std::getenv("DTVR_KERNEL_DIR")) {
     std::ifstream in(std::string(dir) + "/" + name);
     if (!in) throw Error(std::string("DTVR_KERNEL_DIR: cannot read ") + dir + "/" + name);

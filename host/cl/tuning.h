@@ -1,5 +1,5 @@
-// Per-device launch tuning of the slice kernels: pixels per work-item (the vector width of
-// kernels/slice_vec.cl, 1 = scalar kernels/slice.cl) and the work-group shape in pixels.
+// Per-device launch tuning of the slice kernels: pixels per work-item (the vector width VW
+// of kernels/slice.cl, 1 = a scalar work-item) and the work-group shape in pixels.
 // `dtvr-micro tune` measures the best setting of a device and stores it in a JSON file
 // keyed by device name and driver version; the renderer reads it when the user gave no
 // setting, and falls back to the measured defaults of ../shared/POCL.md otherwise.

@@ -71,12 +71,24 @@ LightVolumeGrid make_light_volume_grid(const Scene& scene, const Volume& volume,
   return g;
 }
 
+// The device memory one frame needs and the grid it uses, checked against the device.
+struct FrameBudget {
+  LightVolumeGrid grid;
+  size_t texels = 0, pixels = 0, device_bytes = 0;
+};
+
+// Device time and samples of one frame.
+struct FrameTimes {
+  double sweep_ms = 0, cast_ms = 0, frame_ms = 0;
+  uint64_t light_samples = 0, eye_samples = 0;
+};
+
 struct LightVolumeRenderer::Impl {
   const Volume& volume;
   LightVolumeOptions options;
   ClDevice device;
   cl::Kernel sweep, cast;
-  int vector_width = 1;  // of both kernels (1: lightvolume.cl, else lightvolume_vec.cl)
+  int vector_width = 1;  // the VW of both kernels of lightvolume.cl
   cl::Buffer voxels, tf_sigma, tf_r, tf_g, tf_b;
   size_t voxel_bytes = 0;
   // The TF the tables hold (uploaded again only when it changes).
@@ -95,181 +107,215 @@ struct LightVolumeRenderer::Impl {
       return buffer;
     }
   };
-  Scratch light, light_counts, image, eye_counts, params;  // params: FrameParams for the vector kernels
+  Scratch light, light_counts, image, eye_counts, params;  // params: the kernels' FrameParams
 
   Impl(const Volume& v, const LightVolumeOptions& o)
       : volume(v), options(o), device(select_devices(o.devices).front()) {}
+
+  void build_kernels();
+  void upload_voxels();
+  FrameBudget budget(const Scene& scene) const;
+  FrameParams frame_params(const Scene& scene, const LightVolumeGrid& grid) const;
+  void upload_transfer_table(const Scene& scene);
+  void bind_arguments(const FrameParams& P, const FrameBudget& b, float step);
+  void run_frame(const FrameParams& P, const FrameBudget& b, float step, Image& image, FrameTimes& times);
+  nlohmann::json stats(const Scene& scene, const FrameBudget& b, const FrameTimes& times) const;
 };
+
+// Both kernels of lightvolume.cl at the vector width the slicer picks
+// (host/slicing/brick_renderer.cpp): given, else tuned.
+void LightVolumeRenderer::Impl::build_kernels() {
+  vector_width = options.vector_width > 0 ? options.vector_width : tuning_for(device.info()).vector_width;
+  if (vector_width != 1 && vector_width != 4 && vector_width != 8 && vector_width != 16)
+    throw Error("lightvolume: vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width));
+  const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
+                              " -DVW=" + std::to_string(vector_width);
+  sweep = device.kernel("lightvolume.cl", defines, "light_sweep");
+  cast = device.kernel("lightvolume.cl", defines, "cast_rays");
+}
+
+void LightVolumeRenderer::Impl::upload_voxels() {
+  const Brick whole = make_bricks(volume, {1, 1, 1}).front();
+  std::vector<uint8_t> bytes = brick_voxels(volume, whole);
+  voxel_bytes = bytes.size();
+  const DeviceInfo& info = device.info();
+  if (voxel_bytes > info.max_alloc)
+    throw Error("lightvolume: the volume (" + mib(voxel_bytes) + ") exceeds the largest allocation of " +
+                info.name + " (" + mib(info.max_alloc) + ")");
+  try {
+    voxels = cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes.size(), bytes.data());
+  } catch (const cl::Error& e) {
+    throw Error("lightvolume: cannot upload the volume (" + mib(voxel_bytes) + ") to " + info.name + ": " +
+                cl_error_text(e));
+  }
+}
 
 LightVolumeRenderer::LightVolumeRenderer(const Volume& volume, const LightVolumeOptions& options)
     : impl_(std::make_unique<Impl>(volume, options)) {
-  Impl& I = *impl_;
   if (options.local_x < 1 || options.local_y < 1)
     throw Error("lightvolume: work-group size must be positive, got " + std::to_string(options.local_x) + "x" +
                 std::to_string(options.local_y));
-  // The vector width as the slicer picks it (host/brick_renderer.cpp): given, else tuned.
-  I.vector_width = options.vector_width > 0 ? options.vector_width : tuning_for(I.device.info()).vector_width;
-  if (I.vector_width != 1 && I.vector_width != 4 && I.vector_width != 8 && I.vector_width != 16)
-    throw Error("lightvolume: vector width must be 1, 4, 8 or 16, got " + std::to_string(I.vector_width));
-  const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type);
-  const std::string file = I.vector_width == 1 ? "lightvolume.cl" : "lightvolume_vec.cl";
-  const std::string lanes = I.vector_width == 1 ? "" : " -DVW=" + std::to_string(I.vector_width);
-  I.sweep = I.device.kernel(file, defines + lanes, "light_sweep");
-  I.cast = I.device.kernel(file, defines + lanes, "cast_rays");
-  const Brick whole = make_bricks(volume, {1, 1, 1}).front();
-  std::vector<uint8_t> voxels = brick_voxels(volume, whole);
-  I.voxel_bytes = voxels.size();
-  if (I.voxel_bytes > I.device.info().max_alloc)
-    throw Error("lightvolume: the volume (" + mib(I.voxel_bytes) + ") exceeds the largest allocation of " +
-                I.device.info().name + " (" + mib(I.device.info().max_alloc) + ")");
-  try {
-    I.voxels = cl::Buffer(I.device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, voxels.size(),
-                          voxels.data());
-  } catch (const cl::Error& e) {
-    throw Error("lightvolume: cannot upload the volume (" + mib(I.voxel_bytes) + ") to " +
-                I.device.info().name + ": " + cl_error_text(e));
-  }
+  impl_->build_kernels();
+  impl_->upload_voxels();
 }
 
 LightVolumeRenderer::~LightVolumeRenderer() = default;
 
 const DeviceInfo& LightVolumeRenderer::device() const { return impl_->device.info(); }
 
-Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
-  Impl& I = *impl_;
-  const DeviceInfo& info = I.device.info();
+FrameBudget LightVolumeRenderer::Impl::budget(const Scene& scene) const {
+  const DeviceInfo& info = device.info();
   const int W = scene.image.width, H = scene.image.height;
   if (W <= 0 || H <= 0) throw Error("image: width and height must be positive");
   if (!(scene.quality.slice_spacing > 0)) throw Error("internal: scene not resolved (slice spacing)");
-  const int res = I.options.resolution;
-  const LightVolumeGrid grid = make_light_volume_grid(scene, I.volume, res);
-  const size_t lv_bytes = grid.bytes();
-  const size_t texels = size_t(grid.light.res_u) * grid.light.res_v;
-  const size_t pixels = size_t(W) * H;
+  FrameBudget b;
+  b.grid = make_light_volume_grid(scene, volume, options.resolution);
+  const size_t lv_bytes = b.grid.bytes();
+  b.texels = size_t(b.grid.light.res_u) * b.grid.light.res_v;
+  b.pixels = size_t(W) * H;
   if (lv_bytes > info.max_alloc)
-    throw Error("lightvolume: the light volume of " + std::to_string(grid.light.res_u) + "x" +
-                std::to_string(grid.light.res_v) + "x" + std::to_string(grid.depth) + " floats (" +
+    throw Error("lightvolume: the light volume of " + std::to_string(b.grid.light.res_u) + "x" +
+                std::to_string(b.grid.light.res_v) + "x" + std::to_string(b.grid.depth) + " floats (" +
                 mib(lv_bytes) + ") exceeds the largest allocation of " + info.name + " (" +
                 mib(info.max_alloc) + "); lower the light volume resolution");
   const size_t tf_bytes = size_t(16) * scene.quality.tf_table_size;
-  const size_t device_bytes = I.voxel_bytes + tf_bytes + lv_bytes + texels * 4 + pixels * 5 * 4;
-  if (device_bytes > info.global_mem)
-    throw Error("lightvolume: the frame needs " + mib(device_bytes) + " of device memory, " + info.name +
+  b.device_bytes = voxel_bytes + tf_bytes + lv_bytes + b.texels * 4 + b.pixels * 5 * 4;
+  if (b.device_bytes > info.global_mem)
+    throw Error("lightvolume: the frame needs " + mib(b.device_bytes) + " of device memory, " + info.name +
                 " has " + mib(info.global_mem) + "; lower the light volume resolution");
+  return b;
+}
 
-  FrameSetup frame = make_frame_setup(scene, I.volume);
+// The frame's parameters with the whole volume as the one brick and the light volume's
+// own grid as the light grid (kernels/lightvolume.cl).
+FrameParams LightVolumeRenderer::Impl::frame_params(const Scene& scene, const LightVolumeGrid& grid) const {
+  const FrameSetup frame = make_frame_setup(scene, volume);
   FrameParams P = frame.params;
-  const LightGrid& g = grid.light;
   for (int a = 0; a < 3; ++a) {
     P.light_dir[a] = float(-scene.light.direction[a] / glm::length(scene.light.direction));
     P.brick_lo[a] = float(frame.volume_box.lo[a]);
     P.brick_hi[a] = float(frame.volume_box.hi[a]);
     P.hi_inclusive[a] = 1;
     P.buf_origin[a] = 0;
-    P.buf_dims[a] = I.volume.dims[a];
+    P.buf_dims[a] = volume.dims[a];
   }
-  set_light_grid(P, g);  // the light volume's own grid
+  set_light_grid(P, grid.light);
   P.lrect_x0 = P.lrect_y0 = 0;
-  P.lrect_w = g.res_u;
-  P.lrect_h = g.res_v;
+  P.lrect_w = grid.light.res_u;
+  P.lrect_h = grid.light.res_v;
+  return P;
+}
 
-  Image image(W, H);
-  double sweep_ms = 0, cast_ms = 0;
-  uint64_t light_samples = 0, eye_samples = 0;
+void LightVolumeRenderer::Impl::upload_transfer_table(const Scene& scene) {
+  const TransferFunction& tf = scene.transfer_function;
+  if (tf.points == tf_points && tf.reference_distance == tf_reference && scene.quality.tf_table_size == tf_size)
+    return;
+  const TransferTable t = make_transfer_table(tf, scene.quality.tf_table_size);
+  auto upload = [&](const std::vector<float>& v) {
+    return cl::Buffer(device.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
+                      const_cast<float*>(v.data()));
+  };
+  tf_sigma = upload(t.sigma);
+  tf_r = upload(t.r);
+  tf_g = upload(t.g);
+  tf_b = upload(t.b);
+  tf_points = tf.points;
+  tf_reference = tf.reference_distance;
+  tf_size = scene.quality.tf_table_size;
+}
+
+void LightVolumeRenderer::Impl::bind_arguments(const FrameParams& P, const FrameBudget& b, float step) {
+  cl::Context& ctx = device.context();
+  // lightvolume.cl reads the parameters from a __constant buffer.
+  cl::Buffer& p = params.at_least(ctx, sizeof(FrameParams));
+  device.queue().enqueueWriteBuffer(p, CL_TRUE, 0, sizeof(FrameParams), &P);
+  cl::Buffer& lv = light.at_least(ctx, b.grid.bytes());
+  const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
+  const cl_int depth = b.grid.depth;
+  sweep.setArg(0, p);
+  sweep.setArg(1, w0);
+  sweep.setArg(2, dw);
+  sweep.setArg(3, depth);
+  sweep.setArg(4, voxels);
+  sweep.setArg(5, tf_sigma);
+  sweep.setArg(6, lv);
+  sweep.setArg(7, light_counts.at_least(ctx, b.texels * 4));
+  cast.setArg(0, p);
+  cast.setArg(1, step);
+  cast.setArg(2, w0);
+  cast.setArg(3, dw);
+  cast.setArg(4, depth);
+  cast.setArg(5, voxels);
+  cast.setArg(6, tf_sigma);
+  cast.setArg(7, tf_r);
+  cast.setArg(8, tf_g);
+  cast.setArg(9, tf_b);
+  cast.setArg(10, lv);
+  cast.setArg(11, image.at_least(ctx, b.pixels * 16));
+  cast.setArg(12, eye_counts.at_least(ctx, b.pixels * 4));
+}
+
+// Queues the light sweep and the ray cast, reads the image back and the device times.
+void LightVolumeRenderer::Impl::run_frame(const FrameParams& P, const FrameBudget& b, float step, Image& out,
+                                          FrameTimes& times) {
+  bind_arguments(P, b, step);
+  cl::CommandQueue& q = device.queue();
+  const int vw = vector_width, lx = options.local_x, ly = options.local_y;
+  const LightGrid& g = b.grid.light;
+  const int W = out.width, H = out.height;
+  cl::Event sweep_done, cast_done;
+  // A work-item of vw lanes covers vw pixels (texels): keep the work-group's pixel width.
+  const int lanes_x = std::max(1, lx / vw);
+  q.enqueueNDRangeKernel(sweep, cl::NullRange,
+                         cl::NDRange(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
+                         cl::NDRange(lanes_x, ly), nullptr, &sweep_done);
+  q.enqueueNDRangeKernel(cast, cl::NullRange, cl::NDRange(round_up((W + vw - 1) / vw, lanes_x), round_up(H, ly)),
+                         cl::NDRange(lanes_x, ly), nullptr, &cast_done);
+  q.enqueueReadBuffer(image.buffer, CL_TRUE, 0, b.pixels * 16, out.rgba.data());
+  times.sweep_ms = event_span_ms(sweep_done, sweep_done);
+  times.cast_ms = event_span_ms(cast_done, cast_done);
+  times.light_samples = sum_counts(q, light_counts.buffer, b.texels);
+  times.eye_samples = sum_counts(q, eye_counts.buffer, b.pixels);
+}
+
+Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
+  Impl& I = *impl_;
+  const FrameBudget b = I.budget(scene);
+  FrameParams P = I.frame_params(scene, b.grid);
+  Image image(scene.image.width, scene.image.height);
+  FrameTimes times;
   const auto t0 = Clock::now();
-  cl::CommandQueue& q = I.device.queue();
-  cl::Context& ctx = I.device.context();
   try {
-    const TransferFunction& tf = scene.transfer_function;
-    if (tf.points != I.tf_points || tf.reference_distance != I.tf_reference ||
-        scene.quality.tf_table_size != I.tf_size) {
-      const TransferTable t = make_transfer_table(tf, scene.quality.tf_table_size);
-      auto upload = [&](const std::vector<float>& v) {
-        return cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * 4,
-                          const_cast<float*>(v.data()));
-      };
-      I.tf_sigma = upload(t.sigma);
-      I.tf_r = upload(t.r);
-      I.tf_g = upload(t.g);
-      I.tf_b = upload(t.b);
-      I.tf_points = tf.points;
-      I.tf_reference = tf.reference_distance;
-      I.tf_size = scene.quality.tf_table_size;
-    }
+    I.upload_transfer_table(scene);
     P.tf_size = I.tf_size;
-    cl::Buffer& lv = I.light.at_least(ctx, lv_bytes);
-    cl::Buffer& lcounts = I.light_counts.at_least(ctx, texels * 4);
-    cl::Buffer& out = I.image.at_least(ctx, pixels * 16);
-    cl::Buffer& ecounts = I.eye_counts.at_least(ctx, pixels * 4);
-    const float w0 = float(grid.w0), dw = float(grid.dw), step = float(scene.quality.slice_spacing);
-    const cl_int depth = grid.depth;
-
-    I.sweep.setArg(1, w0);
-    I.sweep.setArg(2, dw);
-    I.sweep.setArg(3, depth);
-    I.sweep.setArg(4, I.voxels);
-    I.sweep.setArg(5, I.tf_sigma);
-    I.sweep.setArg(6, lv);
-    I.sweep.setArg(7, lcounts);
-    const int vw = I.vector_width;
-    if (vw == 1) {
-      I.sweep.setArg(0, sizeof(FrameParams), &P);
-      I.cast.setArg(0, sizeof(FrameParams), &P);
-    } else {  // lightvolume_vec.cl reads the parameters from a __constant buffer
-      cl::Buffer& params = I.params.at_least(ctx, sizeof(FrameParams));
-      q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
-      I.sweep.setArg(0, params);
-      I.cast.setArg(0, params);
-    }
-    I.cast.setArg(1, step);
-    I.cast.setArg(2, w0);
-    I.cast.setArg(3, dw);
-    I.cast.setArg(4, depth);
-    I.cast.setArg(5, I.voxels);
-    I.cast.setArg(6, I.tf_sigma);
-    I.cast.setArg(7, I.tf_r);
-    I.cast.setArg(8, I.tf_g);
-    I.cast.setArg(9, I.tf_b);
-    I.cast.setArg(10, lv);
-    I.cast.setArg(11, out);
-    I.cast.setArg(12, ecounts);
-    const int lx = I.options.local_x, ly = I.options.local_y;
-    cl::Event sweep_done, cast_done;
-    // A work-item of vw lanes covers vw pixels (texels): keep the work-group's pixel width.
-    const int lanes_x = std::max(1, lx / vw);
-    q.enqueueNDRangeKernel(I.sweep, cl::NullRange,
-                           cl::NDRange(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
-                           cl::NDRange(lanes_x, ly), nullptr, &sweep_done);
-    q.enqueueNDRangeKernel(I.cast, cl::NullRange,
-                           cl::NDRange(round_up((W + vw - 1) / vw, lanes_x), round_up(H, ly)),
-                           cl::NDRange(lanes_x, ly), nullptr, &cast_done);
-    q.enqueueReadBuffer(out, CL_TRUE, 0, pixels * 16, image.rgba.data());
-    sweep_ms = event_span_ms(sweep_done, sweep_done);
-    cast_ms = event_span_ms(cast_done, cast_done);
-    light_samples = sum_counts(q, lcounts, texels);
-    eye_samples = sum_counts(q, ecounts, pixels);
+    I.run_frame(P, b, float(scene.quality.slice_spacing), image, times);
   } catch (const cl::Error& e) {
-    throw Error("lightvolume render failed on " + info.name + ": " + cl_error_text(e));
+    throw Error("lightvolume render failed on " + I.device.info().name + ": " + cl_error_text(e));
   }
-  const double frame_ms = ms_between(t0, Clock::now());
-  if (stats)
-    *stats = {{"method", "lightvolume"},
-              {"device", info.name},
-              {"ranks", 1},
-              {"vector_width", I.vector_width},
-              {"step", scene.quality.slice_spacing},
-              {"light_volume", {{"resolution", {g.res_u, g.res_v, grid.depth}},
-                                {"texel", {g.du, g.dv}},
-                                {"depth_spacing", grid.dw},
-                                {"bytes", lv_bytes}}},
-              {"device_bytes", device_bytes},
-              {"device_ms_light_sweep", sweep_ms},
-              {"device_ms_ray_cast", cast_ms},
-              {"light_samples", light_samples},
-              {"eye_samples", eye_samples},
-              {"samples", light_samples + eye_samples},
-              {"wall_ms", {{"frame", frame_ms}}}};
+  times.frame_ms = ms_between(t0, Clock::now());
+  if (stats) *stats = I.stats(scene, b, times);
   return image;
+}
+
+nlohmann::json LightVolumeRenderer::Impl::stats(const Scene& scene, const FrameBudget& b,
+                                                const FrameTimes& times) const {
+  const LightGrid& g = b.grid.light;
+  return {{"method", "lightvolume"},
+          {"device", device.info().name},
+          {"ranks", 1},
+          {"vector_width", vector_width},
+          {"step", scene.quality.slice_spacing},
+          {"light_volume", {{"resolution", {g.res_u, g.res_v, b.grid.depth}},
+                            {"texel", {g.du, g.dv}},
+                            {"depth_spacing", b.grid.dw},
+                            {"bytes", b.grid.bytes()}}},
+          {"device_bytes", b.device_bytes},
+          {"device_ms_light_sweep", times.sweep_ms},
+          {"device_ms_ray_cast", times.cast_ms},
+          {"light_samples", times.light_samples},
+          {"eye_samples", times.eye_samples},
+          {"samples", times.light_samples + times.eye_samples},
+          {"wall_ms", {{"frame", times.frame_ms}}}};
 }
 
 }  // namespace dtvr

@@ -1,10 +1,10 @@
 // The second rendering method (`--method lightvolume`): ray casting with a precomputed 3D
 // light attenuation volume, on one OpenCL device, with the same optical model as the
-// slicer and the reference integrator (SPEC §2). Per frame, kernels/lightvolume.cl (on
-// CPUs kernels/lightvolume_vec.cl: VW pixels or texels of a row per work-item) runs
+// slicer and the reference integrator (SPEC §2). Per frame, kernels/lightvolume.cl (VW
+// pixels or texels of a row per work-item: 16 on CPUs, 1 on GPUs) runs
 //   1. light_sweep: one pass along the light fills a light-aligned grid of transmittance
 //      (the slicer's light grid across, `depth` nodes along the light);
-//   2. cast_rays: one work-item per pixel marches its eye ray at the scene's slice
+//   2. cast_rays: every pixel marches its eye ray at the scene's slice
 //      spacing, lighting every sample by a trilinear lookup of that grid.
 // What it costs against half-angle slicing: a 3D light grid (res_u * res_v * depth floats)
 // instead of a 2D light buffer, and no slicing geometry or per-slice launches.
@@ -31,9 +31,9 @@ struct LightVolumeOptions {
   // quality.light_resolution.
   int resolution = 0;
   int local_x = 16, local_y = 8;  // work-group size in pixels of both kernels (fixed: PoCL compiles per size)
-  // Pixels (texels) per work-item of both kernels: 4, 8 or 16 (explicit vectors,
-  // kernels/lightvolume_vec.cl) or 1 (scalar, kernels/lightvolume.cl); 0: the device's
-  // tuning (host/tuning.h: 16 on CPUs, 1 on GPUs), as the slicer's kernels.
+  // Pixels (texels) per work-item of both kernels, the VW of kernels/lightvolume.cl: 4,
+  // 8 or 16 (explicit vector lanes) or 1 (scalar); 0: the device's tuning
+  // (host/cl/tuning.h: 16 on CPUs, 1 on GPUs), as the slicer's kernels.
   int vector_width = 0;
 };
 

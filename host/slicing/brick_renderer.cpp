@@ -64,12 +64,11 @@ BrickRenderer::BrickRenderer(ClDevice& device, const Volume& volume, const Brick
   if (vector_width_ != 1 && vector_width_ != 4 && vector_width_ != 8 && vector_width_ != 16)
     throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width_));
   std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
-                        " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0");
-  const std::string file = vector_width_ == 1 ? "slice.cl" : "slice_vec.cl";
-  if (vector_width_ > 1) defines += " -DVW=" + std::to_string(vector_width_);
+                        " -DCOUNT_SAMPLES=" + (options.count_samples ? "1" : "0") +
+                        " -DVW=" + std::to_string(vector_width_);
   half_buffers_ = options.half_buffers;
   const std::string storage = half_buffers_ ? " -DBUFFER_HALF=1" : "";
-  kernel_file_ = file;
+  kernel_file_ = "slice.cl";
   kernel_defines_ = defines + storage;
   build_kernels();
   multiply_kernel_ = device_.kernel("shadow.cl", storage, "multiply_rect");
@@ -341,15 +340,11 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   cl::CommandQueue& q = device_.queue();
   const Rect frame{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
-  if (vector_width_ == 1) {
-    eye_kernel_.setArg(0, sizeof(FrameParams), &P);
-    light_kernel_.setArg(0, sizeof(FrameParams), &P);
-  } else {  // slice_vec.cl reads the parameters from a __constant buffer
-    cl::Buffer& params = params_.at_least(device_.context(), (sizeof(FrameParams) + 3) / 4);
-    q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
-    eye_kernel_.setArg(0, params);
-    light_kernel_.setArg(0, params);
-  }
+  // slice.cl reads the parameters from a __constant buffer.
+  cl::Buffer& params = params_.at_least(device_.context(), (sizeof(FrameParams) + 3) / 4);
+  q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
+  eye_kernel_.setArg(0, params);
+  light_kernel_.setArg(0, params);
   const int vw = vector_width_;
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;

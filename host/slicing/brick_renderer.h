@@ -37,9 +37,9 @@ struct BrickRendererOptions {
   // per-slice launches of varying extent would make it pick many. In pixels; 0 = auto:
   // the device's tuning (host/tuning.h; without an entry 16 x 8).
   int local_x = 0, local_y = 0;
-  // Pixels (texels) per work-item: 4, 8 or 16 run kernels/slice_vec.cl with explicit
-  // vectors (what PoCL needs to use SIMD), 1 the scalar kernels/slice.cl (what GPUs
-  // want); 0 = auto: the device's tuning, without an entry 16 on CPU devices, else 1.
+  // Pixels (texels) per work-item, the VW of kernels/slice.cl: 4, 8 or 16 explicit
+  // vector lanes (what PoCL needs to use SIMD), 1 a scalar work-item (what GPUs want);
+  // 0 = auto: the device's tuning, without an entry 16 on CPU devices, else 1.
   int vector_width = 0;
   // Empty-space skipping by 8^3 cells (exact: it leaves out only samples of opacity 0;
   // with pre-integrated classification, only segments of opacity 0, see above).

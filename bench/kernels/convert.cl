@@ -1,6 +1,7 @@
-/* convert.cl — format conversions on device memory, for dtvr-micro (bench/) and for any
- * output path that wants them on the device. Core OpenCL 1.2 only: half values are
- * stored and loaded with vstore_half / vload_half, which need no cl_khr_fp16.
+/* convert.cl — format conversions on device memory, for dtvr-micro (bench/; embedded in
+ * the benchmark binaries, not in dtvr, which converts on the host). Core OpenCL 1.2
+ * only: half values are stored and loaded with vstore_half / vload_half, which need no
+ * cl_khr_fp16.
  *
  *   planes_to_rgba8: premultiplied float planes R, G, B, A (n each) to interleaved 8-bit
  *                    RGBA, each value clamped to [0, 1], scaled by 255 and rounded to

@@ -1,6 +1,7 @@
-/* peak.cl — probes of what the device can do at best, for dtvr-micro (bench/): memory
- * bandwidth (copy and STREAM triad) and arithmetic throughput (chains of fused
- * multiply-adds, as clpeak measures it), plus an empty kernel for launch overhead.
+/* peak.cl — probes of what the device can do at best, for dtvr-micro (bench/; embedded in
+ * the benchmark binaries only): memory bandwidth (copy and STREAM triad) and arithmetic
+ * throughput (chains of fused multiply-adds, as clpeak measures it), plus an empty
+ * kernel for launch overhead.
  *
  * Defines: T (float, float4, float16: the type each work-item moves or computes with);
  * FMA_ITERATIONS (loop trips of the FMA kernel, default 64).
