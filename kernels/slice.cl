@@ -79,6 +79,10 @@ __kernel void eye_slice(__constant const FrameParams* P, float position, __globa
   const FV acc_b = load_row(eye_b + idx, count), acc_a = load_row(eye_a + idx, count);
   const IV front_to_back = dn > 0.0f;
   active &= NOT(front_to_back & (acc_a > P->eye_termination));
+  /* A group none of whose lanes takes a sample would only store back what it loaded:
+   * it stops here (with VW = 1, the scalar kernel's early return; at every width
+   * faster, bench/results/kernel_unification.json). */
+  if (!ANY(active)) return;
 
 #if PREINTEGRATED
   /* The segment from the previous plane's sample on this ray to this one. */
@@ -188,6 +192,7 @@ __kernel void light_slice(__constant const FrameParams* P, float position, __glo
     clip_slab(qz, (FV)(P->light_dir[2]), P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
     active &= (tmin <= tmax) & (position < qn + tmin * ln);
   }
+  if (!ANY(active)) return; /* nothing to attenuate: see eye_slice */
 #if PREINTEGRATED
   const FV xb = tf_coordinate(P, sample_volume(P, vol, x, y, z));
   const FV stored = load_row(light_prev + idx, count);
