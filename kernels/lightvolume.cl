@@ -123,11 +123,7 @@ static inline FV lv_lookup(__constant const FrameParams* P, float w0, float dw, 
   const int plane = ru * rv;
   const IV r00 = k0 * plane + j0 * ru, r10 = k0 * plane + j1 * ru;
   const IV r01 = k1 * plane + j0 * ru, r11 = k1 * plane + j1 * ru;
-  const FV c00 = mix(gather_float(lv, r00 + i0), gather_float(lv, r00 + i1), au);
-  const FV c10 = mix(gather_float(lv, r10 + i0), gather_float(lv, r10 + i1), au);
-  const FV c01 = mix(gather_float(lv, r01 + i0), gather_float(lv, r01 + i1), au);
-  const FV c11 = mix(gather_float(lv, r11 + i0), gather_float(lv, r11 + i1), au);
-  return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
+  return TRILINEAR(gather_float, lv, r00, r10, r01, r11, i0, i1, au, av, aw);
 }
 
 __kernel void cast_rays(__constant const FrameParams* P, float step, float w0, float dw, int nw,

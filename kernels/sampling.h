@@ -85,6 +85,17 @@ static inline void clip_slab(FV o, FV d, float lo, float hi, FV* tmin, FV* tmax)
   const IV i0 = CONVERT_IV(coord##_f) - (origin);                               \
   const IV i1 = min(i0 + 1, (IV)((n)-1));
 
+/* Trilinear interpolation in a 3D buffer read through gather(p, index): rows r00 (lower
+ * second and third index), r10 (upper second), r01 (upper third), r11 (both upper),
+ * columns i0, i1 within each row; au, av, aw are the weights of the upper index of the
+ * first, second and third axis. */
+#define TRILINEAR(gather, p, r00, r10, r01, r11, i0, i1, au, av, aw)                        \
+  mix(mix(mix(gather(p, (r00) + (i0)), gather(p, (r00) + (i1)), au),                       \
+          mix(gather(p, (r10) + (i0)), gather(p, (r10) + (i1)), au), av),                  \
+      mix(mix(gather(p, (r01) + (i0)), gather(p, (r01) + (i1)), au),                       \
+          mix(gather(p, (r11) + (i0)), gather(p, (r11) + (i1)), au), av),                  \
+      aw)
+
 /* Trilinear samples of the raw value at world points (x, y, z) (SPEC §1), from the brick
  * buffer, which holds every voxel a point the brick owns can touch. */
 static inline FV sample_volume(__constant const FrameParams* P, __global const VOXEL_T* vol, FV x,
@@ -98,11 +109,7 @@ static inline FV sample_volume(__constant const FrameParams* P, __global const V
   const int sx = P->buf_dims[0], sxy = P->buf_dims[0] * P->buf_dims[1];
   const IV r00 = v0 * sx + w0 * sxy, r10 = v1 * sx + w0 * sxy;
   const IV r01 = v0 * sx + w1 * sxy, r11 = v1 * sx + w1 * sxy;
-  const FV c00 = mix(gather_voxel(vol, r00 + u0), gather_voxel(vol, r00 + u1), au);
-  const FV c10 = mix(gather_voxel(vol, r10 + u0), gather_voxel(vol, r10 + u1), au);
-  const FV c01 = mix(gather_voxel(vol, r01 + u0), gather_voxel(vol, r01 + u1), au);
-  const FV c11 = mix(gather_voxel(vol, r11 + u0), gather_voxel(vol, r11 + u1), au);
-  return mix(mix(c00, c10, av), mix(c01, c11, av), aw);
+  return TRILINEAR(gather_voxel, vol, r00, r10, r01, r11, u0, u1, au, av, aw);
 }
 
 /* TF table position of raw values (SPEC §1: x = clamp((value - value_lo) * value_scale,

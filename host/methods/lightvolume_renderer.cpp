@@ -37,6 +37,13 @@ uint64_t sum_counts(cl::CommandQueue& q, cl::Buffer& b, size_t n) {
   return s;
 }
 
+// Binds `args` to the kernel's arguments 0, 1, ... in the order of its parameter list.
+template <typename... Args>
+void set_args(cl::Kernel& k, const Args&... args) {
+  cl_uint i = 0;
+  (k.setArg(i++, args), ...);
+}
+
 }  // namespace
 
 LightVolumeGrid make_light_volume_grid(const Scene& scene, const Volume& volume, int resolution) {
@@ -232,27 +239,9 @@ void LightVolumeRenderer::Impl::bind_arguments(const FrameParams& P, const Frame
   cl::Buffer& lv = light.at_least(ctx, b.grid.bytes());
   const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
   const cl_int depth = b.grid.depth;
-  sweep.setArg(0, p);
-  sweep.setArg(1, w0);
-  sweep.setArg(2, dw);
-  sweep.setArg(3, depth);
-  sweep.setArg(4, voxels);
-  sweep.setArg(5, tf_sigma);
-  sweep.setArg(6, lv);
-  sweep.setArg(7, light_counts.at_least(ctx, b.texels * 4));
-  cast.setArg(0, p);
-  cast.setArg(1, step);
-  cast.setArg(2, w0);
-  cast.setArg(3, dw);
-  cast.setArg(4, depth);
-  cast.setArg(5, voxels);
-  cast.setArg(6, tf_sigma);
-  cast.setArg(7, tf_r);
-  cast.setArg(8, tf_g);
-  cast.setArg(9, tf_b);
-  cast.setArg(10, lv);
-  cast.setArg(11, image.at_least(ctx, b.pixels * 16));
-  cast.setArg(12, eye_counts.at_least(ctx, b.pixels * 4));
+  set_args(sweep, p, w0, dw, depth, voxels, tf_sigma, lv, light_counts.at_least(ctx, b.texels * 4));
+  set_args(cast, p, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, image.at_least(ctx, b.pixels * 16),
+           eye_counts.at_least(ctx, b.pixels * 4));
 }
 
 // Queues the light sweep and the ray cast, reads the image back and the device times.
