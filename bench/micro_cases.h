@@ -43,7 +43,7 @@ void add_buffer_cases(ClDevice& device, const MicroOptions& o, std::vector<std::
 // eye_slice and light_slice with the native baseline of each beside it.
 void add_slice_cases(ClDevice& device, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out);
 
-// Flops of one sample of the per-slice kernels, counted from kernels/slice_vec.cl (an FMA
+// Flops of one sample of the per-slice kernels, counted from kernels/slice.cl (an FMA
 // or mix counts 2, every other arithmetic operation and each exp 1; address arithmetic
 // and comparisons are not counted).
 extern const double kEyeSampleFlops, kLightSampleFlops;

@@ -21,7 +21,7 @@ namespace {
 inline float mixf(float a, float b, float t) { return a + (b - a) * t; }
 inline float clampf(float v, float lo, float hi) { return std::min(std::max(v, lo), hi); }
 
-// AXIS_V of slice_vec.cl: the coordinate clamped into [origin, origin + n - 1], its two
+// AXIS of kernels/sampling.h: the coordinate clamped into [origin, origin + n - 1], its two
 // buffer indices and the fraction.
 inline void axis(float coord, int origin, int n, int& i0, int& i1, float& frac) {
   const float c = clampf(coord, float(origin), float(origin + n - 1));

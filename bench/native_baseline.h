@@ -1,5 +1,5 @@
 // The per-sample work of the slice kernels as native C++ on the host's cores: the yardstick
-// the OpenCL kernels are measured against (issue #5). Same maths as kernels/slice_vec.cl,
+// the OpenCL kernels are measured against (issue #5). Same maths as kernels/slice.cl,
 // sample for sample (trilinear voxel sample with clamped coordinates, linear TF lookup of
 // the SoA tables, bilinear light-buffer lookup, opacity from the extinction coefficient,
 // front-to-back "under" or back-to-front "over" compositing), written branch-free so

@@ -164,8 +164,8 @@ TEST_CASE("lightvolume: early termination stops within its thresholds and takes 
   CHECK(on.stats["light_samples"].get<double>() < 0.9 * off.stats["light_samples"].get<double>());
 }
 
-// The explicit-vector kernels (kernels/lightvolume_vec.cl, the CPU default) against the
-// scalar ones: same maths lane by lane, so the same image up to float rounding and the
+// kernels/lightvolume.cl with explicit-vector lanes (VW > 1, the CPU default) against one
+// lane (VW = 1): same maths lane by lane, so the same image up to float rounding and the
 // same sample counts. 37x29 pixels and 21 light texels end every row mid-vector; the
 // opaque TF makes early termination stop eye and light lanes at different samples, so
 // finished lanes must keep their results while others march on.

@@ -1,6 +1,6 @@
 // Pre-integrated classification in the slicer (quality.preintegrated; kernels/sampling.h):
 // off leaves the image as it was, on converges to the reference integral of SPEC §2 and
-// beats point sampling on a narrow TF spike, both kernels (scalar and VW lanes) agree,
+// beats point sampling on a narrow TF spike, every vector width (1 and 16 lanes) agrees,
 // and a brick split stays within the bound that the point-classified first sample of
 // every ray in every brick allows.
 #include <catch2/catch.hpp>

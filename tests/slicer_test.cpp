@@ -117,8 +117,8 @@ TEST_CASE("slicer: converges to the reference integral in every view/light confi
   }
 }
 
-// The scalar kernels (slice.cl, what GPUs run) and the explicit-vector kernels
-// (slice_vec.cl, what CPU devices run) compute the same samples.
+// kernels/slice.cl built for one lane (VW = 1, what GPUs run) and for 4, 8 and 16
+// explicit-vector lanes (what CPU devices run) computes the same samples.
 TEST_CASE("slicer: every vector width renders the same image", "[device]") {
   const Volume volume = blob_volume(20);
   for (const ViewLight& vl : view_light_cases()) {

@@ -135,7 +135,7 @@ TEST_CASE("stability: near-transparent transfer function with very fine slicing"
   // 0.5), 1.4e-4 (0.05), then it GROWS as slices get finer: 6.1e-4 (0.01, ~3400 slices),
   // 3.1e-3 (0.0025). The two accumulation orders agree to 2.3e-6 at 0.01, so the order
   // is not the cause: alpha = 1 - exp(-sigma * h) cancels in float32 when sigma * h ~ 1e-5
-  // (kernels/slice_vec.cl and slice.cl; -expm1() there measured 1.6e-5 at 0.01, see the
+  // (kernels/slice.cl at every vector width; -expm1() there measured 1.6e-5 at 0.01, see the
   // README). Bounds: the finest error no worse than the coarse one, and the orders within
   // 1e-5 of each other.
   const Volume volume = stability_blobs(24);
