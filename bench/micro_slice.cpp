@@ -59,7 +59,6 @@ SliceFixture::SliceFixture(ClDevice& device, const SliceCaseSpec& spec)
   auto upload = [&](const void* data, size_t bytes) {
     return cl::Buffer(ctx, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data));
   };
-  d_params_ = upload(&params_, sizeof(params_));
   d_voxels_ = upload(voxels_.data(), voxels_.size());
   d_sigma_ = upload(table_.sigma.data(), table_.sigma.size() * 4);
   d_r_ = upload(table_.r.data(), table_.r.size() * 4);
@@ -99,7 +98,7 @@ cl::Kernel SliceFixture::kernel(const char* name, const KernelTuning& t, bool co
   std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume_.type) +
                         " -DCOUNT_SAMPLES=" + (count ? "1" : "0") + " -DVW=" + std::to_string(t.vector_width);
   cl::Kernel k = device_.kernel("slice.cl", defines, name);
-  k.setArg(0, d_params_);
+  k.setArg(0, sizeof(FrameParams), &params_);
   k.setArg(2, d_voxels_);
   k.setArg(3, d_sigma_);
   if (std::string(name) == "eye_slice") {

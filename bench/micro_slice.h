@@ -75,7 +75,7 @@ class SliceFixture {
   FrameParams params_{};
   TransferTable table_;
   std::vector<uint8_t> voxels_;
-  cl::Buffer d_params_, d_voxels_, d_sigma_, d_r_, d_g_, d_b_, d_light_, d_eye_[4], d_counts_;
+  cl::Buffer d_voxels_, d_sigma_, d_r_, d_g_, d_b_, d_light_, d_eye_[4], d_counts_;
   cl::Buffer d_zero_, d_ones_;
   std::vector<float> host_eye_[4], host_light_;
 };

@@ -11,6 +11,13 @@
  * float16 lanes 244-264 M). So CPUs run VW = 16 (AVX-512) or 8 (AVX2); GPUs run VW = 1,
  * one pixel per work-item, their threads being the lanes.
  *
+ * The kernels take their FrameParams by value, a private copy, not from a __constant
+ * buffer: measured on PoCL, the one-lane light_slice ran 1.06-1.12x slower with the
+ * buffer and within 1% of the old scalar kernel by value, the other widths alike either
+ * way (bench/results/kernel_unification.json). A likely reason: the compiler must read
+ * a buffer's fields again after every store to a __global buffer that might alias it,
+ * once per work-item, while a private copy cannot alias anything.
+ *
  * Lane masks are what comparisons return: -1 / 0 per lane for vectors, but 1 / 0 for
  * scalars. Masks combine with & and | in both forms; select() reads the sign bit of a
  * vector mask and a scalar's truth, so it takes either. Everything else that reads a mask

@@ -38,7 +38,7 @@
  * Light volume layout: node (i, j, k) at lv[(k * res_v + j) * res_u + i] (texels of one
  * depth contiguous, so neighbouring lanes and work-items write neighbouring floats); a
  * float buffer, as are the image (RGBA per pixel) and the TF tables.
- * FrameParams (in a __constant buffer): the whole volume is the one brick (buf_origin 0,
+ * FrameParams (by value, as in slice.cl): the whole volume is the one brick (buf_origin 0,
  * buf_dims = vol_dims), brick_lo/brick_hi hold the volume box.
  * Defines: VOXEL_T (uchar, ushort, float); VW (1, 4, 8, 16).
  */
@@ -52,7 +52,7 @@
 
 /* The parametric intervals [*t0, *t1] of rays o + t * d inside the volume box (faces
  * inside); empty where *t0 > *t1. */
-static inline void clip_to_box(__constant const FrameParams* P, FV ox, FV oy, FV oz, FV dx, FV dy,
+static inline void clip_to_box(const FrameParams* P, FV ox, FV oy, FV oz, FV dx, FV dy,
                                FV dz, FV* t0, FV* t1) {
   *t0 = (FV)(-INFINITY);
   *t1 = (FV)(INFINITY);
@@ -62,15 +62,16 @@ static inline void clip_to_box(__constant const FrameParams* P, FV ox, FV oy, FV
 }
 
 /* Extinction at world points inside the box. */
-static inline FV lv_sigma(__constant const FrameParams* P, __global const VOXEL_T* vol,
+static inline FV lv_sigma(const FrameParams* P, __global const VOXEL_T* vol,
                           __global const float* tf_sigma, FV x, FV y, FV z) {
   TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
   return tf_lookup(tf_sigma, ti, tw);
 }
 
-__kernel void light_sweep(__constant const FrameParams* P, float w0, float dw, int nw,
+__kernel void light_sweep(FrameParams params, float w0, float dw, int nw,
                           __global const VOXEL_T* vol, __global const float* tf_sigma,
                           __global float* lv, __global int* counts) {
+  const FrameParams* P = &params;
   const int i0 = get_global_id(0) * VW, j = get_global_id(1);
   if (i0 >= P->light_res_u || j >= P->light_res_v) return;
   const int count = min(VW, P->light_res_u - i0);
@@ -108,7 +109,7 @@ __kernel void light_sweep(__constant const FrameParams* P, float w0, float dw, i
 /* Trilinear transmittance from the light volume at world points (x, y, z), indices
  * clamped to the grid (points of the box lie inside it along w, and within half a texel
  * of its texel centres across; a clamped coordinate's weight falls on the edge node). */
-static inline FV lv_lookup(__constant const FrameParams* P, float w0, float dw, int nw,
+static inline FV lv_lookup(const FrameParams* P, float w0, float dw, int nw,
                            __global const float* lv, FV x, FV y, FV z) {
   const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
   const FV lvv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
@@ -126,11 +127,12 @@ static inline FV lv_lookup(__constant const FrameParams* P, float w0, float dw, 
   return TRILINEAR(gather_float, lv, r00, r10, r01, r11, i0, i1, au, av, aw);
 }
 
-__kernel void cast_rays(__constant const FrameParams* P, float step, float w0, float dw, int nw,
+__kernel void cast_rays(FrameParams params, float step, float w0, float dw, int nw,
                         __global const VOXEL_T* vol, __global const float* tf_sigma,
                         __global const float* tf_r, __global const float* tf_g,
                         __global const float* tf_b, __global const float* lv,
                         __global float* image, __global int* counts) {
+  const FrameParams* P = &params;
   const int x0 = get_global_id(0) * VW, y = get_global_id(1);
   if (x0 >= P->image_w || y >= P->image_h) return;
   const int count = min(VW, P->image_w - x0);

@@ -26,7 +26,7 @@ DEFINE_GATHER(gather_voxel, VOXEL_T)
 /* The eye rays of SPEC §3 through the pixel centres at normalized device coordinates
  * (px per lane, py). Perspective: origin `eye`, unit direction normalize(fwd + px tan_x
  * right + py tan_y up); orthographic: origin shifted on the view plane, direction fwd. */
-static inline void eye_rays(__constant const FrameParams* P, FV px, float py, FV* o_x, FV* o_y,
+static inline void eye_rays(const FrameParams* P, FV px, float py, FV* o_x, FV* o_y,
                             FV* o_z, FV* d_x, FV* d_y, FV* d_z) {
   FV ox = (FV)(P->eye[0]), oy = (FV)(P->eye[1]), oz = (FV)(P->eye[2]);
   FV dx = (FV)(P->fwd[0]), dy = (FV)(P->fwd[1]), dz = (FV)(P->fwd[2]);
@@ -52,14 +52,14 @@ static inline void eye_rays(__constant const FrameParams* P, FV px, float py, FV
 /* Which lanes' world points (x, y, z) belong to this brick. Faces on the volume's max
  * side are inside (hi_inclusive); a face shared with a neighbour belongs to the brick
  * above it. */
-static inline IV brick_owns(__constant const FrameParams* P, FV x, FV y, FV z) {
+static inline IV brick_owns(const FrameParams* P, FV x, FV y, FV z) {
   return (x >= P->brick_lo[0]) & (y >= P->brick_lo[1]) & (z >= P->brick_lo[2]) &
          ((x < P->brick_hi[0]) | ((x <= P->brick_hi[0]) & MASK_OF(P->hi_inclusive[0]))) &
          ((y < P->brick_hi[1]) | ((y <= P->brick_hi[1]) & MASK_OF(P->hi_inclusive[1]))) &
          ((z < P->brick_hi[2]) | ((z <= P->brick_hi[2]) & MASK_OF(P->hi_inclusive[2])));
 }
 
-static inline IV in_closed_box(__constant const float* lo, __constant const float* hi, FV x, FV y, FV z) {
+static inline IV in_closed_box(const float* lo, const float* hi, FV x, FV y, FV z) {
   return (x >= lo[0]) & (y >= lo[1]) & (z >= lo[2]) & (x <= hi[0]) & (y <= hi[1]) & (z <= hi[2]);
 }
 
@@ -98,7 +98,7 @@ static inline void clip_slab(FV o, FV d, float lo, float hi, FV* tmin, FV* tmax)
 
 /* Trilinear samples of the raw value at world points (x, y, z) (SPEC §1), from the brick
  * buffer, which holds every voxel a point the brick owns can touch. */
-static inline FV sample_volume(__constant const FrameParams* P, __global const VOXEL_T* vol, FV x,
+static inline FV sample_volume(const FrameParams* P, __global const VOXEL_T* vol, FV x,
                                FV y, FV z) {
   const FV u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
   const FV v = y * P->to_voxel_scale[1] + P->to_voxel_offset[1];
@@ -149,7 +149,7 @@ static inline FV tf_lookup(__global const float* table, IV i, FV w) {
 #define PREV_UNREACHABLE (-2.0f) /* in the volume, but beyond this brick's ghost voxels */
 
 /* Raw values to TF coordinates x in [0, 1] (SPEC §1). */
-static inline FV tf_coordinate(__constant const FrameParams* P, FV value) {
+static inline FV tf_coordinate(const FrameParams* P, FV value) {
   return clamp((value - P->value_lo) * P->value_scale, 0.0f, 1.0f);
 }
 /* Table position of TF coordinates x: lower entry ti, weight tw. */
@@ -161,7 +161,7 @@ static inline FV tf_coordinate(__constant const FrameParams* P, FV value) {
  * when there is no previous sample (then at xb), and when both ends lie within one table
  * cell, where the table is linear and its middle value is the segment's exact mean (and
  * the difference of running integrals would only add float cancellation). */
-static inline IV segment_is_point(__constant const FrameParams* P, FV xf, FV xb) {
+static inline IV segment_is_point(const FrameParams* P, FV xf, FV xb) {
   return (xf < 0.0f) | (fabs(xb - xf) * (float)(P->tf_size - 1) < 1.0f);
 }
 /* Declares, for segments xf..xb: `point` (segment_is_point), the table positions of the
@@ -185,7 +185,7 @@ static inline IV axis_in_buffer(FV u, int n, int origin, int dims) {
   const IV i = CONVERT_IV(floor(u));
   return (clamp(i, 0, n - 1) >= origin) & (clamp(i + 1, 0, n - 1) <= origin + dims - 1);
 }
-static inline IV in_volume(__constant const FrameParams* P, FV x, FV y, FV z) {
+static inline IV in_volume(const FrameParams* P, FV x, FV y, FV z) {
   return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &
          axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &
          axis_in_volume(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2]);
@@ -194,7 +194,7 @@ static inline IV in_volume(__constant const FrameParams* P, FV x, FV y, FV z) {
  * the ray when the brick buffer can sample it there, else PREV_OUTSIDE or
  * PREV_UNREACHABLE; the other lanes keep `xf`. Only groups with such a lane (rays' first
  * samples in this brick) pay for the extra sample. */
-static inline FV previous_sample(__constant const FrameParams* P, __global const VOXEL_T* vol, IV need,
+static inline FV previous_sample(const FrameParams* P, __global const VOXEL_T* vol, IV need,
                                  FV xf, FV x, FV y, FV z) {
   if (!ANY(need)) return xf;
   const FV u = x * P->to_voxel_scale[0] + P->to_voxel_offset[0];
@@ -215,7 +215,7 @@ static inline FV entry_share(FV xf) { return select((FV)(1.0f), (FV)(0.5f), xf =
 
 /* Bilinear transmittance from the light buffer at world points (x, y, z). Texel indices
  * are clamped to this brick's light rectangle, which covers every texel its samples touch. */
-static inline FV light_lookup(__constant const FrameParams* P, __global const BUF_T* light, FV x, FV y,
+static inline FV light_lookup(const FrameParams* P, __global const BUF_T* light, FV x, FV y,
                               FV z) {
   const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
   const FV lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];

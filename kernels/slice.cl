@@ -18,7 +18,7 @@
  * early, which blocks PoCL's vectorizer, ../shared/POCL.md): the eye buffer is four
  * planes R, G, B, A of frame_w x frame_h (premultiplied); the light buffer is one plane
  * of lrect_w x lrect_h transmittance values; the TF is four float tables sigma, r, g, b.
- * The FrameParams come in a __constant buffer. Slices are processed in increasing
+ * The FrameParams come by value (lanes.h says why). Slices are processed in increasing
  * dot(slice_normal, p): an eye ray whose direction has a positive component along the
  * normal meets its samples front to back and composites "under", one with a negative
  * component meets them back to front and composites "over". Both orders are exact for
@@ -41,7 +41,7 @@
 #define COUNT_SAMPLES 0
 #endif
 
-__kernel void eye_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
+__kernel void eye_slice(FrameParams params, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
                         __global const float* tf_g, __global const float* tf_b,
                         __global const BUF_T* light, __global BUF_T* eye_r,
@@ -53,6 +53,7 @@ __kernel void eye_slice(__constant const FrameParams* P, float position, __globa
                         __global const float* cum_b
 #endif
                         ) {
+  const FrameParams* P = &params;
   const int lx0 = get_global_id(0) * VW, ly = get_global_id(1);
   if (lx0 >= P->frame_w || ly >= P->frame_h) return;
   const int count = min(VW, P->frame_w - lx0);
@@ -152,13 +153,14 @@ __kernel void eye_slice(__constant const FrameParams* P, float position, __globa
   store_row(eye_a + idx, count, select(alpha + keep * acc_a, acc_a + rest * alpha, front_to_back));
 }
 
-__kernel void light_slice(__constant const FrameParams* P, float position, __global const VOXEL_T* vol,
+__kernel void light_slice(FrameParams params, float position, __global const VOXEL_T* vol,
                           __global const float* tf_sigma, __global BUF_T* light,
                           __global int* counts
 #if PREINTEGRATED
                           , __global BUF_T* light_prev, __global const float* cum_sigma
 #endif
                           ) {
+  const FrameParams* P = &params;
   const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
   if (li0 >= P->lrect_w || lj >= P->lrect_h) return;
   const int count = min(VW, P->lrect_w - li0);

@@ -114,7 +114,7 @@ struct LightVolumeRenderer::Impl {
       return buffer;
     }
   };
-  Scratch light, light_counts, image, eye_counts, params;  // params: the kernels' FrameParams
+  Scratch light, light_counts, image, eye_counts;
 
   Impl(const Volume& v, const LightVolumeOptions& o)
       : volume(v), options(o), device(select_devices(o.devices).front()) {}
@@ -233,14 +233,11 @@ void LightVolumeRenderer::Impl::upload_transfer_table(const Scene& scene) {
 
 void LightVolumeRenderer::Impl::bind_arguments(const FrameParams& P, const FrameBudget& b, float step) {
   cl::Context& ctx = device.context();
-  // lightvolume.cl reads the parameters from a __constant buffer.
-  cl::Buffer& p = params.at_least(ctx, sizeof(FrameParams));
-  device.queue().enqueueWriteBuffer(p, CL_TRUE, 0, sizeof(FrameParams), &P);
   cl::Buffer& lv = light.at_least(ctx, b.grid.bytes());
   const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
   const cl_int depth = b.grid.depth;
-  set_args(sweep, p, w0, dw, depth, voxels, tf_sigma, lv, light_counts.at_least(ctx, b.texels * 4));
-  set_args(cast, p, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, image.at_least(ctx, b.pixels * 16),
+  set_args(sweep, P, w0, dw, depth, voxels, tf_sigma, lv, light_counts.at_least(ctx, b.texels * 4));
+  set_args(cast, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, image.at_least(ctx, b.pixels * 16),
            eye_counts.at_least(ctx, b.pixels * 4));
 }
 

@@ -340,11 +340,8 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   cl::CommandQueue& q = device_.queue();
   const Rect frame{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
-  // slice.cl reads the parameters from a __constant buffer.
-  cl::Buffer& params = params_.at_least(device_.context(), (sizeof(FrameParams) + 3) / 4);
-  q.enqueueWriteBuffer(params, CL_TRUE, 0, sizeof(FrameParams), &P);
-  eye_kernel_.setArg(0, params);
-  light_kernel_.setArg(0, params);
+  eye_kernel_.setArg(0, sizeof(FrameParams), &P);
+  light_kernel_.setArg(0, sizeof(FrameParams), &P);
   const int vw = vector_width_;
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;

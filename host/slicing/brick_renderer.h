@@ -155,7 +155,7 @@ class BrickRenderer {
   size_t plane_bytes() const { return half_buffers_ ? 2 : 4; }  // per eye/light value
   void fill_plane(cl::Buffer& b, float value, size_t n);
   void read_plane(cl::Buffer& b, size_t n, float* out);
-  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_, params_;
+  Scratch light_, eye_r_, eye_g_, eye_b_, eye_a_, eye_counts_, light_counts_;
   Scratch eye_prev_, light_prev_;  // pre-integration: previous sample's TF coordinate
   int vector_width_ = 1;
 };
