@@ -163,6 +163,10 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
     TF_POSITION(P, sample_volume(P, vol, x3, y3, z3), ti, tw)
     const FV sigma = tf_lookup(tf_sigma, ti, tw);
     samples += COUNT_OF(live);
+    /* Where no live lane has any extinction, the opacity is 0: lighting and compositing
+     * would add 0 and keep T, so they are skipped (with VW = 1, a skip of every empty
+     * sample, which made the one-lane ray cast 2x faster on PoCL than computing them). */
+    if (!ANY(live & (sigma > 0.0f))) continue;
     /* -expm1, not 1 - exp: for sigma h near 1e-5 float exp lands within ulps of 1 (as
      * in the slice kernels). */
     const FV alpha = select((FV)(0.0f), -expm1(-sigma * h), live);
