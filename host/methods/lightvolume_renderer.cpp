@@ -78,6 +78,8 @@ LightVolumeGrid make_light_volume_grid(const Scene& scene, const Volume& volume,
   return g;
 }
 
+namespace {
+
 // The device memory one frame needs and the grid it uses, checked against the device.
 struct FrameBudget {
   LightVolumeGrid grid;
@@ -89,6 +91,8 @@ struct FrameTimes {
   double sweep_ms = 0, cast_ms = 0, frame_ms = 0;
   uint64_t light_samples = 0, eye_samples = 0;
 };
+
+}  // namespace
 
 struct LightVolumeRenderer::Impl {
   const Volume& volume;
