@@ -120,10 +120,4 @@ EyePlanes BrickBuffers::eye_planes(size_t n, bool preintegrated, bool counted) {
   return e;
 }
 
-cl::Buffer& BrickBuffers::frame_params(const FrameParams& P) {
-  cl::Buffer& b = params_.at_least(device_.context(), 1, sizeof(FrameParams));
-  device_.queue().enqueueWriteBuffer(b, CL_TRUE, 0, sizeof(FrameParams), &P);
-  return b;
-}
-
 }  // namespace dtvr

@@ -61,8 +61,6 @@ class BrickBuffers {
   EyePlanes eye_planes(size_t n, bool preintegrated, bool counted);
   void read_plane(cl::Buffer& plane, size_t n, float* out);
   uint64_t sum_counts(cl::Buffer& counts, size_t n);  // on the host (stats only)
-  // The frame's parameters in a device buffer, for kernels that read them as __constant.
-  cl::Buffer& frame_params(const FrameParams& P);
 
  private:
   // A device buffer that grows on demand (contents not kept).
@@ -87,7 +85,6 @@ class BrickBuffers {
   DeviceTable lookup_, cumulative_;
   bool cumulative_current_ = false;
   PassScratch light_, eye_;
-  Scratch params_;
 };
 
 }  // namespace dtvr

@@ -125,7 +125,7 @@ static Rect lanes(const Rect& r, int ox, int vw) {
 
 void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
                           const Box& light_region, PassStats& stats) {
-  kernels_.bind_params(P, buffers_);
+  kernels_.bind_params(P);
   SweepRegions s;
   s.eye_pass = eye_pass;
   s.eye = visible_part();

@@ -10,9 +10,9 @@ SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width,
     : device_(device), vector_width_(vector_width) {
   if (vector_width != 1 && vector_width != 4 && vector_width != 8 && vector_width != 16)
     throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width));
-  file_ = vector_width == 1 ? "slice.cl" : "slice_vec.cl";
-  defines_ = std::string("-DVOXEL_T=") + device_voxel_type(voxels) + " -DCOUNT_SAMPLES=" + (count_samples ? "1" : "0");
-  if (vector_width > 1) defines_ += " -DVW=" + std::to_string(vector_width);
+  file_ = "slice.cl";
+  defines_ = std::string("-DVOXEL_T=") + device_voxel_type(voxels) + " -DCOUNT_SAMPLES=" +
+             (count_samples ? "1" : "0") + " -DVW=" + std::to_string(vector_width);
   const std::string storage = half_buffers ? " -DBUFFER_HALF=1" : "";
   defines_ += storage;
   build();
@@ -31,15 +31,11 @@ void SliceKernels::use_preintegration(bool on) {
   build();
 }
 
-void SliceKernels::bind_params(const FrameParams& P, BrickBuffers& buffers) {
-  if (eye_.is_constant("P")) {  // both come from one file, so they take P alike
-    cl::Buffer& params = buffers.frame_params(P);
-    eye_.set("P", params);
-    light_.set("P", params);
-  } else {
-    eye_.set_bytes("P", sizeof(FrameParams), &P);
-    light_.set_bytes("P", sizeof(FrameParams), &P);
-  }
+void SliceKernels::bind_params(const FrameParams& P) {
+  // By value at every width: from a __constant buffer the one-lane light kernel was
+  // 1.06-1.12x slower (bench/results/kernel_unification.json).
+  eye_.set_bytes("params", sizeof(FrameParams), &P);
+  light_.set_bytes("params", sizeof(FrameParams), &P);
 }
 
 void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {

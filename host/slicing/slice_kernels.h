@@ -1,6 +1,6 @@
 // The kernels a brick renderer launches, bound by argument name (host/cl/kernel_args.h):
-// eye_slice and light_slice for its vector width (1: kernels/slice.cl, what GPUs want;
-// 4, 8, 16: kernels/slice_vec.cl, explicit vectors for PoCL's SIMD) in the classification
+// eye_slice and light_slice of kernels/slice.cl for its vector width (1: a scalar
+// work-item, what GPUs want; 4, 8, 16: explicit vectors for PoCL's SIMD) in the classification
 // mode in force, and kernels/shadow.cl's multiply_rect. The names are the kernels' own,
 // so a variant with another parameter list binds the same way.
 #pragma once
@@ -27,7 +27,7 @@ class SliceKernels {
 
   // The frame's parameters to both slice kernels: by value, or through a __constant
   // buffer where the kernel takes a pointer (the buffer is `buffers`'s).
-  void bind_params(const FrameParams& P, BrickBuffers& buffers);
+  void bind_params(const FrameParams& P);
   // The voxels, tables and planes of a pass (the light kernel reads and writes `light`;
   // the eye kernel reads it and writes `eye`).
   void bind_light(BrickBuffers& buffers, const LightPlanes& light);
