@@ -191,26 +191,21 @@ void add_conversion_cases(ClDevice& d, int side, std::vector<std::shared_ptr<Mic
                 s.k.setArg(5, int(n));
               },
               cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
-  auto to_half = make_case("float_to_half" + px, "convert", "elements", 20);
-  to_half->items = double(n);
-  to_half->bytes = 6.0 * n;
-  kernel_case(d, to_half, "convert.cl", "", "float_to_half", {n * 4, n * 2},
-              [n](Buffers& s) {
-                s.k.setArg(0, s.b[0]);
-                s.k.setArg(1, s.b[1]);
-                s.k.setArg(2, int(n));
-              },
-              cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
-  auto from_half = make_case("half_to_float" + px, "convert", "elements", 20);
-  from_half->items = double(n);
-  from_half->bytes = 6.0 * n;
-  kernel_case(d, from_half, "convert.cl", "", "half_to_float", {n * 2, n * 4},
-              [n](Buffers& s) {
-                s.k.setArg(0, s.b[0]);
-                s.k.setArg(1, s.b[1]);
-                s.k.setArg(2, int(n));
-              },
-              cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+  // float <-> half: n elements in, n out, 6 bytes each way in all.
+  const std::pair<const char*, std::vector<size_t>> halves[] = {{"float_to_half", {n * 4, n * 2}},
+                                                                {"half_to_float", {n * 2, n * 4}}};
+  for (const auto& [name, sizes] : halves) {
+    auto c = make_case(name + px, "convert", "elements", 20);
+    c->items = double(n);
+    c->bytes = 6.0 * n;
+    kernel_case(d, c, "convert.cl", "", name, sizes,
+                [n](Buffers& s) {
+                  s.k.setArg(0, s.b[0]);
+                  s.k.setArg(1, s.b[1]);
+                  s.k.setArg(2, int(n));
+                },
+                cl::NDRange(round_up(n, kGroup)), cl::NDRange(kGroup), out);
+  }
 }
 
 // Voxel conversions over whole volumes.
