@@ -83,6 +83,13 @@ typedef struct {
   /* Early termination (the paper's thresholds): eye pixels stop above eye_termination
    * opacity, light texels below light_termination transmittance. Off: 2 and -1. */
   float eye_termination, light_termination;
+
+  /* Translucency (SPEC §2b; kernels built with SCATTERING=1, scattering.h): the albedo,
+   * each channel's indirect attenuation k_c, and the sideways weight of one spread step
+   * per unit sigma along light_u and light_v (spread^2 light_step / (2 steps du^2)). */
+  float albedo;
+  float scatter_k[3];
+  float spread_u, spread_v;
   dtvr_int pad_[1];
 } FrameParams;
 

@@ -30,12 +30,16 @@
  * BUFFER_HALF (0/1) stores the eye and light buffers as half (buffer_storage.h);
  * PREINTEGRATED (0/1) classifies each sample's ray segment from the previous plane by
  * pre-integration (sampling.h), with one more plane per buffer for the previous sample's
- * TF coordinate and the running-integral tables as extra arguments after `counts`.
+ * TF coordinate and the running-integral tables as extra arguments after `counts`;
+ * SCATTERING (0/1) adds translucency (scattering.h): three planes of scattered light
+ * beside the light buffer's transmittance, the light kernel's extinction plane, and
+ * spread_slice, which spreads the scattered light sideways after each light slice.
  */
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
 #include "lanes.h"
 #include "sampling.h"
+#include "scattering.h"
 
 #ifndef COUNT_SAMPLES
 #define COUNT_SAMPLES 0
@@ -51,6 +55,10 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
                         , __global BUF_T* eye_prev, __global const float* cum_sigma,
                         __global const float* cum_r, __global const float* cum_g,
                         __global const float* cum_b
+#endif
+#if SCATTERING
+                        , __global const BUF_T* scat_r, __global const BUF_T* scat_g,
+                        __global const BUF_T* scat_b
 #endif
                         ) {
   const FrameParams* P = &params;
@@ -138,14 +146,28 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV mx = select(x, ox + tm * dx, mid);
   const FV my = select(y, oy + tm * dy, mid);
   const FV mz = select(z, oz + tm * dz, mid);
-  const FV through = light_lookup(P, light, mx, my, mz) * exp(-sigma * P->light_half_step);
+#define LIGHT_POINT mx, my, mz
 #else
-  const FV through = light_lookup(P, light, x, y, z) * exp(-sigma * P->light_half_step);
+#define LIGHT_POINT x, y, z
 #endif
+#if SCATTERING
+  /* T and each channel's scattered light at the slab's middle: half a slab of react(). */
+  const FV entering = light_lookup(P, light, LIGHT_POINT);
+  const FV half_depth = sigma * P->light_half_step;
+  const FV through = entering * exp(-half_depth);
+  const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_r, LIGHT_POINT), half_depth, 0));
+  const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_g, LIGHT_POINT), half_depth, 1));
+  const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_b, LIGHT_POINT), half_depth, 2));
+#else
+  const FV through = light_lookup(P, light, LIGHT_POINT) * exp(-sigma * P->light_half_step);
   const FV lit = P->ambient + (1.0f - P->ambient) * through;
-  const FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit;
-  const FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit;
-  const FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit;
+#define lit_r lit
+#define lit_g lit
+#define lit_b lit
+#endif
+  const FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit_r;
+  const FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit_g;
+  const FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit_b;
   const FV rest = 1.0f - acc_a, keep = 1.0f - alpha;
   store_row(eye_r + idx, count, select(cr + keep * acc_r, acc_r + rest * cr, front_to_back));
   store_row(eye_g + idx, count, select(cg + keep * acc_g, acc_g + rest * cg, front_to_back));
@@ -158,6 +180,10 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
                           __global int* counts
 #if PREINTEGRATED
                           , __global BUF_T* light_prev, __global const float* cum_sigma
+#endif
+#if SCATTERING
+                          , __global BUF_T* scat_r, __global BUF_T* scat_g, __global BUF_T* scat_b,
+                          __global float* light_sigma
 #endif
                           ) {
   const FrameParams* P = &params;
@@ -182,7 +208,14 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
   const FV z = qz + lambda * P->light_dir[2];
   /* The samples this sweep attenuates by (FrameParams light_grown), at the texels that
    * still carry light. */
+#if SCATTERING
+  /* Early termination once direct and scattered light are both spent. */
+  const FV s_r = load_row(scat_r + idx, count), s_g = load_row(scat_g + idx, count);
+  const FV s_b = load_row(scat_b + idx, count);
+  IV active = (IOTA < (float)count) & (trans + s_r + s_g + s_b >= P->light_termination);
+#else
   IV active = (IOTA < (float)count) & (trans >= P->light_termination);
+#endif
   active &= P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z);
   if (P->has_exclusion) {
     /* Pass 1's map for one receiver: only samples before the light ray enters the
@@ -194,7 +227,14 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
     clip_slab(qz, (FV)(P->light_dir[2]), P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
     active &= (tmin <= tmax) & (position < qn + tmin * ln);
   }
+#if SCATTERING
+  if (!ANY(active)) { /* nothing to attenuate, and nothing for spread_slice to spread */
+    store_floats(light_sigma + idx, count, (FV)(0.0f));
+    return;
+  }
+#else
   if (!ANY(active)) return; /* nothing to attenuate: see eye_slice */
+#endif
 #if PREINTEGRATED
   const FV xb = tf_coordinate(P, sample_volume(P, vol, x, y, z));
   const FV stored = load_row(light_prev + idx, count);
@@ -214,8 +254,51 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
   add_ints(counts + idx, count, COUNT_OF(active));
 #endif
 #if PREINTEGRATED
-  store_row(light + idx, count, trans * exp(-sigma * entry_share(xf) * P->light_step));
+  const FV depth = sigma * entry_share(xf) * P->light_step;
 #else
-  store_row(light + idx, count, trans * exp(-sigma * P->light_step));
+  const FV depth = sigma * P->light_step;
 #endif
+#if SCATTERING
+  store_row(scat_r + idx, count, react(P, trans, s_r, depth, 0));
+  store_row(scat_g + idx, count, react(P, trans, s_g, depth, 1));
+  store_row(scat_b + idx, count, react(P, trans, s_b, depth, 2));
+  /* The slab's mean extinction, the spread's coefficient (0 where nothing was sampled). */
+  store_floats(light_sigma + idx, count, depth / P->light_step);
+#endif
+  store_row(light + idx, count, trans * exp(-depth));
 }
+
+#if SCATTERING
+/* One explicit step of the sideways spread (scattering.h) of the scattered planes, from
+ * in_* to out_*, over the texels [x0, x1) x [y0, y1) (of the light buffer) that this
+ * slice's light_slice swept; launched one texel wider on every side, where it only
+ * copies, so that the next step finds a whole neighbourhood in out_*. A neighbour past
+ * the buffer's edge is the texel itself (no flux through the border). Where sigma is 0
+ * nothing spreads: the texel is copied. */
+#define SPREAD_CHANNEL(in, out)                                                           \
+  {                                                                                       \
+    const FV s = load_row(in + idx, count);                                               \
+    const FV lap_u = gather_buf(in, row + left) + gather_buf(in, row + right) - 2.0f * s; \
+    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;    \
+    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v)); \
+  }
+__kernel void spread_slice(FrameParams params, int x0, int y0, int x1, int y1,
+                           __global const float* light_sigma, __global const BUF_T* in_r,
+                           __global const BUF_T* in_g, __global const BUF_T* in_b,
+                           __global BUF_T* out_r, __global BUF_T* out_g, __global BUF_T* out_b) {
+  const FrameParams* P = &params;
+  const int i0 = get_global_id(0) * VW, j = get_global_id(1);
+  const int w = P->lrect_w;
+  if (i0 >= w || j >= P->lrect_h) return;
+  const int count = min(VW, w - i0);
+  const int row = j * w, idx = row + i0;
+  const IV col = CONVERT_IV(IOTA) + i0;
+  const IV swept = (col >= x0) & (col < x1) & MASK_OF(j >= y0 && j < y1);
+  const FV sigma = select((FV)(0.0f), load_floats(light_sigma + idx, count), swept);
+  const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
+  const int up = max(j - 1, 0) * w + i0, down = min(j + 1, P->lrect_h - 1) * w + i0;
+  SPREAD_CHANNEL(in_r, out_r)
+  SPREAD_CHANNEL(in_g, out_g)
+  SPREAD_CHANNEL(in_b, out_b)
+}
+#endif

@@ -58,6 +58,10 @@ void BrickBuffers::set_table(const TransferTable& table) {
   cumulative_current_ = false;
 }
 
+double BrickBuffers::max_sigma() const {
+  return table_.sigma.empty() ? 0.0 : double(*std::max_element(table_.sigma.begin(), table_.sigma.end()));
+}
+
 const DeviceTable& BrickBuffers::cumulative() {
   if (!cumulative_current_) {
     cumulative_ = upload_table(device_.context(), make_cumulative_table(table_));
@@ -100,11 +104,23 @@ void BrickBuffers::size_pass(PassScratch& s, int channels, size_t n, bool preint
   fill_plane(s.previous.at_least(ctx, n, plane_bytes()), kNoPrevious, n);
 }
 
-LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counted) {
+LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counted, bool scattering) {
   size_pass(light_, 1, n, preintegrated, counted);
   fill_plane(light_.values[0].buffer, 1.0f, n);
-  return LightPlanes{&light_.values[0].buffer, &light_.counts.buffer,
-                     preintegrated ? &light_.previous.buffer : nullptr, n};
+  LightPlanes l;
+  l.values = &light_.values[0].buffer;
+  l.counts = &light_.counts.buffer;
+  l.previous = preintegrated ? &light_.previous.buffer : nullptr;
+  l.n = n;
+  if (!scattering) return l;
+  cl::Context& ctx = device_.context();
+  for (int c = 0; c < 6; ++c) fill_plane(scattered_[c].at_least(ctx, n, plane_bytes()), 0.0f, n);
+  for (int c = 0; c < 3; ++c) {
+    l.scattered[c] = &scattered_[c].buffer;
+    l.spread_to[c] = &scattered_[3 + c].buffer;
+  }
+  l.sigma = &sigma_.at_least(ctx, n, 4);
+  return l;
 }
 
 EyePlanes BrickBuffers::eye_planes(size_t n, bool preintegrated, bool counted) {

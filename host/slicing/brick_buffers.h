@@ -1,8 +1,8 @@
 // The device memory of one brick renderer: the brick's voxels (resident on demand, so a
 // device can stream more bricks than fit), the transfer-function tables the kernels look
-// up (and their running integrals for pre-integrated classification), the __constant
-// copy of the frame's parameters, and the per-pass planes: the light buffer, the
-// framelet's four channels, sample counts and pre-integration's previous samples. The
+// up (and their running integrals for pre-integrated classification), and the per-pass
+// planes: the light buffer (with translucency its scattered light too), the framelet's
+// four channels, sample counts and pre-integration's previous samples. The
 // planes grow on demand (contents not kept) and hold float or IEEE half values
 // (kernels/buffer_storage.h).
 #pragma once
@@ -25,10 +25,16 @@ struct DeviceTable {
 
 // The planes of one pass over `n` pixels (texels), filled with their start values.
 // `previous` (pre-integration's previous TF coordinate) is null without pre-integration.
+// With translucency (SPEC §2b, kernels/scattering.h) also the scattered light of each
+// channel, in two sets that the spread steps alternate between (`scattered` is where
+// each slice starts and ends), and the light kernel's extinction per texel.
 struct LightPlanes {
   cl::Buffer* values = nullptr;  // transmittance, from 1
   cl::Buffer* counts = nullptr;  // samples taken (int), from 0 when counted
   cl::Buffer* previous = nullptr;
+  cl::Buffer* scattered[3] = {};  // S_r, S_g, S_b, from 0; null without translucency
+  cl::Buffer* spread_to[3] = {};  // the other set
+  cl::Buffer* sigma = nullptr;    // float extinction of the last light slice
   size_t n = 0;
 };
 struct EyePlanes {
@@ -51,13 +57,14 @@ class BrickBuffers {
 
   void set_table(const TransferTable& table);
   int table_size() const { return int(table_.sigma.size()); }
+  double max_sigma() const;  // the table's largest extinction (0 for an empty table)
   const DeviceTable& table() const { return lookup_; }
   // The running integrals of the table (make_cumulative_table), computed and uploaded
   // on the first call after set_table.
   const DeviceTable& cumulative();
 
   // The pass's planes; with `counted` the counts start from 0 (else they are only bound).
-  LightPlanes light_planes(size_t n, bool preintegrated, bool counted);
+  LightPlanes light_planes(size_t n, bool preintegrated, bool counted, bool scattering = false);
   EyePlanes eye_planes(size_t n, bool preintegrated, bool counted);
   void read_plane(cl::Buffer& plane, size_t n, float* out);
   uint64_t sum_counts(cl::Buffer& counts, size_t n);  // on the host (stats only)
@@ -85,6 +92,7 @@ class BrickBuffers {
   DeviceTable lookup_, cumulative_;
   bool cumulative_current_ = false;
   PassScratch light_, eye_;
+  Scratch scattered_[6], sigma_;  // translucency: two sets of S_rgb, the extinction
 };
 
 }  // namespace dtvr

@@ -80,6 +80,7 @@ Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) {
 
 void BrickRenderer::use_frame_modes(const FrameSetup& f) {
   kernels_.use_preintegration(f.scene->quality.preintegrated);
+  kernels_.use_scattering(f.scene->light.scattering.on());
   if (skip_) skip_->set_margin(kernels_.preintegrated() ? preintegration_margin(f) : 0.0);
 }
 
@@ -100,9 +101,23 @@ void BrickRenderer::ensure_ghost(int ghost) {
   if (skip_) skip_->retile(brick_);  // the cells tile the buffer, which just grew
 }
 
+SpreadSteps BrickRenderer::frame_spread(const FrameSetup& f) const {
+  if (!kernels_.scattering()) return SpreadSteps{};
+  return spread_steps(f.scene->light.scattering.spread, f.slices.light_step(), f.light.du, f.light.dv,
+                      buffers_.max_sigma());
+}
+
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
   if (buffers_.table_size() < 2) throw Error("internal: transfer table not set");
-  return brick_frame_params(f, brick_, fr, lr, buffers_.table_size());
+  FrameParams P = brick_frame_params(f, brick_, fr, lr, buffers_.table_size());
+  const Scattering& s = f.scene->light.scattering;
+  if (!kernels_.scattering()) return P;
+  P.albedo = float(s.albedo);
+  for (int c = 0; c < 3; ++c) P.scatter_k[c] = float(s.indirect_attenuation[c]);
+  const SpreadSteps steps = frame_spread(f);
+  P.spread_u = float(steps.weight_u);
+  P.spread_v = float(steps.weight_v);
+  return P;
 }
 
 // Launch range for `r` inside a buffer whose origin is (ox, oy), rounded up to the
@@ -123,8 +138,23 @@ static Rect lanes(const Rect& r, int ox, int vw) {
   return Rect{first, r.y0, end - first, r.h};
 }
 
+void BrickRenderer::spread(const FrameParams& P, const LightPlanes& light, const Rect& swept, int steps,
+                           std::vector<cl::Event>& events) {
+  const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
+  // One texel wider: the steps after the first read the swept texels' neighbours there.
+  const Rect grown = intersect(Rect{swept.x0 - 1, swept.y0 - 1, swept.w + 2, swept.h + 2}, lrect);
+  const int vw = kernels_.vector_width();
+  const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
+  for (int k = 0; k < steps; ++k) {
+    const bool forth = k % 2 == 0;  // scattered -> spread_to, then back
+    kernels_.bind_spread(P, light, forth ? light.scattered : light.spread_to,
+                         forth ? light.spread_to : light.scattered, swept);
+    launch(device_.queue(), kernels_.spread().kernel(), lanes(grown, lrect.x0, vw), 0, lrect.y0, lx, ly, events);
+  }
+}
+
 void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
-                          const Box& light_region, PassStats& stats) {
+                          const Box& light_region, const LightPlanes& light, PassStats& stats) {
   kernels_.bind_params(P);
   SweepRegions s;
   s.eye_pass = eye_pass;
@@ -133,6 +163,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   s.frame = Rect{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   s.lrect = Rect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
   s.visible_cells = skip_ ? &skip_->visible_cells() : nullptr;
+  const int spread_count = frame_spread(f).steps;
   const int vw = kernels_.vector_width();
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
@@ -149,6 +180,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       kernels_.light().set("position", l.position);
       launch(q, kernels_.light().kernel(), lanes(l.light, s.lrect.x0, vw), 0, s.lrect.y0, lx, ly, light_events);
       stats.light_work_items += uint64_t(l.light.w) * l.light.h;
+      if (spread_count > 0) spread(P, light, l.light, spread_count, light_events);
     }
   }
   q.finish();
@@ -195,7 +227,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) set_exclusion(P, *exclude);
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, false, brick_.box, stats);
+    sweep(f, P, false, brick_.box, light, stats);
     buffers_.read_plane(*light.values, n, map.values.data());
     if (options_.count_samples) stats.light_samples += buffers_.sum_counts(*light.counts, n);
   } catch (const cl::Error& e) {
@@ -244,7 +276,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
   upload_voxels();
   try {
     const bool preintegrated = kernels_.preintegrated(), counted = options_.count_samples;
-    const LightPlanes light = buffers_.light_planes(nl, preintegrated, counted);
+    const LightPlanes light = buffers_.light_planes(nl, preintegrated, counted, kernels_.scattering());
     const EyePlanes eye = buffers_.eye_planes(n, preintegrated, counted);
     multiply_incoming(incoming, lrect, *light.values, stats);
     FrameParams P = brick_params(f, out.rect, lrect);
@@ -252,7 +284,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     set_light_region(P, region, !(region == brick_.box));
     kernels_.bind_eye(buffers_, light, eye);
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, true, region, stats);
+    sweep(f, P, true, region, light, stats);
     float* channels[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
     for (int c = 0; c < 4; ++c) buffers_.read_plane(*eye.rgba[c], n, channels[c]);
     if (counted) {

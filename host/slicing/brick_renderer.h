@@ -36,6 +36,7 @@
 #include "host/slicing/pass_results.h"
 #include "host/slicing/skip_grid.h"
 #include "host/slicing/slice_kernels.h"
+#include "host/slicing/spread_steps.h"
 
 namespace dtvr {
 
@@ -106,15 +107,19 @@ class BrickRenderer {
 
  private:
   FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
-  // The kernels, tables and skipping margin for the frame's quality.preintegrated (no
-  // work when nothing changes).
+  // The kernels, tables and skipping margin for the frame's quality.preintegrated and
+  // light.scattering (no work when nothing changes).
   void use_frame_modes(const FrameSetup& frame);
   // Widens the ghost layer (dropping the device copy) when `ghost` exceeds the current one.
   void ensure_ghost(int ghost);
   // Queues the slices and waits for them: the eye kernel on this brick's box (eye_pass),
   // the light kernel on `light_region`, both only where the TF can show anything.
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
-             PassStats& stats);
+             const LightPlanes& light, PassStats& stats);
+  // Translucency: the spread steps after one slice's light launch over `swept`.
+  void spread(const FrameParams& P, const LightPlanes& light, const Rect& swept, int steps,
+              std::vector<cl::Event>& events);
+  SpreadSteps frame_spread(const FrameSetup& frame) const;  // none without translucency
   // Pass 2's start: multiplies the received maps into the light buffer over `lrect`.
   void multiply_incoming(const std::vector<Plane>& incoming, const Rect& lrect, cl::Buffer& light,
                          PassStats& stats);

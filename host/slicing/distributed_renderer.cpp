@@ -208,6 +208,11 @@ void DistributedRenderer::place_local_bricks() {
 }
 
 Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
+  // Translucency's scattered light is not a product of per-brick maps (SPEC §2b): pass 1
+  // cannot carry it yet, so a split is refused rather than rendered with seams.
+  if (scene.light.scattering.on() && bricks_.size() > 1)
+    throw Error("light.scattering: rendering with more than one brick is not implemented yet (distribution.bricks " +
+                std::to_string(bricks_.size()) + " bricks; use 1,1,1)");
   use_transfer_function(scene);
   Frame f(scene, volume_);
   f.plan = make_frame_plan(f.setup, bricks_,

@@ -50,7 +50,7 @@ static void extent_along(const glm::dvec3& n, const Box& box, double& lo, double
 }
 
 SliceSetup make_slice_setup(const glm::dvec3& view_dir, const glm::dvec3& light_direction,
-                            const Box& volume_box, double spacing) {
+                            const Box& volume_box, double spacing, SliceOrientation orientation) {
   SliceSetup s;
   s.view_dir = glm::normalize(view_dir);
   s.light_dir = -glm::normalize(light_direction);
@@ -59,6 +59,13 @@ SliceSetup make_slice_setup(const glm::dvec3& view_dir, const glm::dvec3& light_
   // so neither the eye nor the light ray's step exceeds spacing * sqrt(2).
   s.normal = glm::normalize(s.front_to_back ? s.view_dir + s.light_dir : s.light_dir - s.view_dir);
   s.spacing = spacing;
+  const double cos_view = std::abs(glm::dot(s.view_dir, s.light_dir));
+  if (orientation == SliceOrientation::AlongLight && cos_view >= kAlongLightMinCos) {
+    const double cos_half = std::abs(glm::dot(s.view_dir, s.normal));
+    s.normal = s.light_dir;
+    s.spacing = spacing * std::min(cos_view / cos_half, 1.0);
+  }
+  spacing = s.spacing;
   double lo, hi;
   extent_along(s.normal, volume_box, lo, hi);
   // Planes centred on the box's extent, at the exact requested spacing, covering it.

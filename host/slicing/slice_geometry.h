@@ -30,10 +30,27 @@ struct SliceSetup {
   double light_step() const { return spacing / glm::dot(normal, light_dir); }
 };
 
+// How the planes are oriented.
+//  - HalfAngle: halfway between the eye and the light (Kniss et al.), the default.
+//  - AlongLight: perpendicular to the light, for translucency's sideways spread (SPEC
+//    §2b), whose Laplacian is taken across the light at equal distance along it. On
+//    planes tilted against the light (half-angle ones), neighbouring texels of the light
+//    buffer stand at different distances along the light, and an explicit spread between
+//    them is consistent with another equation (an oblique sweep of a parabolic one): the
+//    error stops falling with refinement (tests/scattering_slicer_test.cpp measured
+//    1-2e-3 RMS at 45-90 degrees). The eye then crosses the planes at the angle between
+//    view and light, so the spacing shrinks by |cos| of it over the half-angle cosine
+//    to keep the eye's samples as close as half-angle slicing keeps them. Beyond
+//    kAlongLightMinCos (66 degrees from the light's axis) the eye would meet the planes
+//    too obliquely (none at all at 90) and the planes stay half-angle ones.
+enum class SliceOrientation { HalfAngle, AlongLight };
+constexpr double kAlongLightMinCos = 0.4;  // at most 2.1x the half-angle planes
+
 // Slices for the whole volume box (all bricks share these planes). Processing in
 // increasing k follows the light; for the eye it is front to back when front_to_back.
 SliceSetup make_slice_setup(const glm::dvec3& view_dir, const glm::dvec3& light_direction,
-                            const Box& volume_box, double spacing);
+                            const Box& volume_box, double spacing,
+                            SliceOrientation orientation = SliceOrientation::HalfAngle);
 // Planes [k0, k1] (inclusive) that can meet `box`; k0 > k1 when none does.
 void slice_range(const SliceSetup& s, const Box& box, int& k0, int& k1);
 

@@ -20,9 +20,17 @@ SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width,
 }
 
 void SliceKernels::build() {
-  const std::string mode = preintegrated_ ? " -DPREINTEGRATED=1" : "";
+  const std::string mode = std::string(preintegrated_ ? " -DPREINTEGRATED=1" : "") +
+                           (scattering_ ? " -DSCATTERING=1" : "");
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
+  if (scattering_) spread_ = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_slice"));
+}
+
+void SliceKernels::use_scattering(bool on) {
+  if (on == scattering_) return;
+  scattering_ = on;
+  build();
 }
 
 void SliceKernels::use_preintegration(bool on) {
@@ -43,9 +51,31 @@ void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
   light_.set("tf_sigma", buffers.table().sigma);
   light_.set("light", *light.values);
   light_.set("counts", *light.counts);
+  if (scattering_) {
+    light_.set("scat_r", *light.scattered[0]);
+    light_.set("scat_g", *light.scattered[1]);
+    light_.set("scat_b", *light.scattered[2]);
+    light_.set("light_sigma", *light.sigma);
+  }
   if (!preintegrated_) return;
   light_.set("light_prev", *light.previous);
   light_.set("cum_sigma", buffers.cumulative().sigma);
+}
+
+void SliceKernels::bind_spread(const FrameParams& P, const LightPlanes& light, cl::Buffer* const from[3],
+                               cl::Buffer* const to[3], const Rect& swept) {
+  spread_.set_bytes("params", sizeof(FrameParams), &P);
+  spread_.set("x0", swept.x0 - P.lrect_x0);
+  spread_.set("y0", swept.y0 - P.lrect_y0);
+  spread_.set("x1", swept.x0 + swept.w - P.lrect_x0);
+  spread_.set("y1", swept.y0 + swept.h - P.lrect_y0);
+  spread_.set("light_sigma", *light.sigma);
+  const char* in[3] = {"in_r", "in_g", "in_b"};
+  const char* out[3] = {"out_r", "out_g", "out_b"};
+  for (int c = 0; c < 3; ++c) {
+    spread_.set(in[c], *from[c]);
+    spread_.set(out[c], *to[c]);
+  }
 }
 
 void SliceKernels::bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye) {
@@ -61,6 +91,11 @@ void SliceKernels::bind_eye(BrickBuffers& buffers, const LightPlanes& light, con
   eye_.set("eye_b", *eye.rgba[2]);
   eye_.set("eye_a", *eye.rgba[3]);
   eye_.set("counts", *eye.counts);
+  if (scattering_) {
+    eye_.set("scat_r", *light.scattered[0]);
+    eye_.set("scat_g", *light.scattered[1]);
+    eye_.set("scat_b", *light.scattered[2]);
+  }
   if (!preintegrated_) return;
   const DeviceTable& cumulative = buffers.cumulative();
   eye_.set("eye_prev", *eye.previous);

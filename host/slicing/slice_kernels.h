@@ -24,6 +24,10 @@ class SliceKernels {
   // slice kernels when the mode changes (the device caches each build).
   void use_preintegration(bool on);
   bool preintegrated() const { return preintegrated_; }
+  // Translucency (SPEC §2b; -DSCATTERING=1, kernels/scattering.h): the scattered planes
+  // in both slice kernels, and spread_slice. Rebuilds when the mode changes.
+  void use_scattering(bool on);
+  bool scattering() const { return scattering_; }
 
   // The frame's parameters to both slice kernels: by value, or through a __constant
   // buffer where the kernel takes a pointer (the buffer is `buffers`'s).
@@ -34,10 +38,15 @@ class SliceKernels {
   void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
   // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
   void bind_multiply(cl::Buffer& light, int light_w, cl::Buffer& map, const Rect& at);
+  // One spread step from `from` to `to` over the texels `swept` (light-buffer coordinates)
+  // of `light`'s sigma plane.
+  void bind_spread(const FrameParams& P, const LightPlanes& light, cl::Buffer* const from[3],
+                   cl::Buffer* const to[3], const Rect& swept);
 
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
+  KernelArgs& spread() { return spread_; }
 
  private:
   void build();
@@ -45,8 +54,8 @@ class SliceKernels {
   ClDevice& device_;
   std::string file_, defines_;
   int vector_width_;
-  bool preintegrated_ = false;
-  KernelArgs eye_, light_, multiply_;
+  bool preintegrated_ = false, scattering_ = false;
+  KernelArgs eye_, light_, multiply_, spread_;
 };
 
 }  // namespace dtvr

@@ -1,0 +1,63 @@
+/* scattering.h — translucency on the slicer's light buffer (kernels built with
+ * SCATTERING=1; the model of SPEC §2b, host/core/scene.h). Besides the direct
+ * transmittance T, the light buffer carries the forward-scattered light S_c of each
+ * channel, which along the light obeys
+ *
+ *   dT/dq = -sigma T,   dS_c/dq = albedo sigma T - k_c sigma S_c + (s^2 sigma / 2) Lap S_c.
+ *
+ * Each slice's slab is crossed in two steps (operator splitting):
+ *  - react(): source and absorption over the slab's optical depth y, exact for sigma held
+ *    at the slice's sample: T' = T e^{-y}, S_c' = S_c e^{-k_c y} + albedo T f(y, k_c) with
+ *    f(y, k) = (e^{-k y} - e^{-y}) / (1 - k) (light_slice, and half a slab in eye_slice
+ *    for the midpoint rule);
+ *  - spread_slice: the sideways term by explicit five-point steps on the light grid, as
+ *    many a slice as keep every weight sum 2 (mu_u + mu_v) sigma <= 1 (the host counts
+ *    them from the TF's largest sigma): each new value is then a convex combination of
+ *    old ones, a discrete maximum principle, so the steps are stable and cannot
+ *    overshoot; being consistent with the Laplacian they converge as the slice spacing
+ *    and the texel size go to 0. Alternating react and spread slice after slice is Strang
+ *    splitting but for its first and last half steps, so the splitting error stays
+ *    second order.
+ */
+#ifndef DTVR_SCATTERING_H
+#define DTVR_SCATTERING_H
+
+#ifndef SCATTERING
+#define SCATTERING 0
+#endif
+
+#include "buffer_storage.h"
+#include "dtvr_shared.h"
+#include "lanes.h"
+
+/* f(y, k) = (e^{-k y} - e^{-y}) / (1 - k) for y >= 0, written e^{-k y} y phi((1 - k) y)
+ * with phi(z) = (1 - e^{-z}) / z, which keeps it exact as k goes to 1 (f = y e^{-y}). */
+static inline FV scattered_fraction(FV y, float k) {
+  const FV z = (1.0f - k) * y;
+  const FV phi = select(-expm1(-z) / z, 1.0f - 0.5f * z, z < 1e-4f);
+  return exp(-k * y) * y * phi;
+}
+
+/* Channel c's scattered light after optical depth y, from T and S on entry. */
+static inline FV react(const FrameParams* P, FV t, FV s, FV y, int c) {
+  return s * exp(-P->scatter_k[c] * y) + P->albedo * t * scattered_fraction(y, P->scatter_k[c]);
+}
+
+/* Rows of float planes that may end after `count` lanes (the extinction plane). */
+#define STORE_FLOAT_LANE(c, n) if (n < count) p[n] = LANE(v, c);
+static inline void store_floats(__global float* p, int count, FV v) {
+  if (count >= VW) {
+    VSTORE(v, 0, p);
+    return;
+  }
+  LANES(STORE_FLOAT_LANE)
+}
+#define LOAD_FLOAT_LANE(c, n) if (n < count) LANE(out, c) = p[n];
+static inline FV load_floats(__global const float* p, int count) {
+  if (count >= VW) return VLOAD(0, p);
+  FV out = (FV)(0.0f);
+  LANES(LOAD_FLOAT_LANE)
+  return out;
+}
+
+#endif

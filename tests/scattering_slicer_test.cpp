@@ -1,0 +1,203 @@
+// Device tests of translucency in the half-angle slicer (SPEC §2b; kernels/scattering.h):
+// convergence to the reference's independent solver (host/methods/scattered_light.h) in
+// every view/light configuration, the 90-degree switch of slicing order included; every
+// vector width alike; albedo 0 the shadows-only image bit for bit; the spread steps'
+// count and weights; and the splits and methods that do not render it yet refused.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "host/core/error.h"
+#include "host/slicing/frame_setup.h"
+#include "host/slicing/spread_steps.h"
+#include "tests/test_scenes.h"
+#include "tests/test_volumes.h"
+
+using namespace dtvr;
+using namespace dtvr::testing;
+
+namespace {
+
+Volume blob_volume(int n) {
+  Volume v = make_procedural("blobs", {n, n, n});
+  v.min_max(v.range_lo, v.range_hi);
+  return v;
+}
+
+void turn_on_scattering(Scene& s, double spread) {
+  s.light.scattering.given = true;
+  s.light.scattering.albedo = 0.8;
+  s.light.scattering.indirect_attenuation = {0.3, 0.5, 0.8};
+  s.light.scattering.spread = spread;
+  s.light.scattering.spread_given = true;
+}
+
+struct Errors {
+  double effect, e1, e2, e3;  // scattering's own change; slicer errors coarse to fine
+};
+
+// The slicer against the reference at spacing 1/0.5/0.25 voxel and light 32/64/128.
+Errors slicer_errors(const Volume& volume, const ViewLight& vl, double spread) {
+  ReferenceOptions ro;
+  ro.eye_step = 0.1;
+  ro.light_step = 0.1;
+  ro.scattering.step = 0.25;
+  Scene scene = make_case_scene(volume, vl, 40, 40);
+  turn_on_scattering(scene, spread);
+  const Image ref = render_reference(scene, volume, ro);
+  Scene plain = scene;
+  plain.light.scattering = Scattering{};
+  Errors e;
+  e.effect = image_difference(render_reference(plain, volume, ro), ref).rms;
+  e.e1 = image_difference(render_slicing(scene, volume, 1.0, 32), ref).rms;
+  e.e2 = image_difference(render_slicing(scene, volume, 0.5, 64), ref).rms;
+  e.e3 = image_difference(render_slicing(scene, volume, 0.25, 128), ref).rms;
+  WARN(vl.name << ", spread " << spread << ": scattering changes the image by RMS " << e.effect
+               << "; slicer RMS error at spacing 1/0.5/0.25, light 32/64/128: " << e.e1 << " " << e.e2 << " "
+               << e.e3);
+  return e;
+}
+
+void check_converges(const Errors& e) {
+  CHECK(e.effect > 10 * e.e3);  // scattering matters here, or the test would pass without it
+  CHECK(e.e2 < 0.75 * e.e1);
+  CHECK(e.e3 < 0.75 * e.e2);
+  CHECK(e.e3 < 1e-3);
+}
+
+bool planes_follow_light(const Volume& volume, const ViewLight& vl) {
+  Scene s = make_case_scene(volume, vl, 8, 8);
+  turn_on_scattering(s, 2.0);
+  const FrameSetup f = make_frame_setup(s, volume);
+  return glm::dot(f.slices.normal, f.slices.light_dir) > 1.0 - 1e-12;
+}
+
+}  // namespace
+
+TEST_CASE("spread steps: convex weights, an even count, none without spread", "[scattering]") {
+  const SpreadSteps none = spread_steps(0.0, 0.5, 0.3, 0.3, 1.0);
+  CHECK(none.steps == 0);
+  CHECK(spread_steps(2.0, 0.5, 0.3, 0.3, 0.0).steps == 0);
+  for (double sigma : {0.01, 0.4, 3.0, 13.8})
+    for (double du : {0.2, 0.5, 1.3}) {
+      const SpreadSteps s = spread_steps(2.0, 0.5, du, 0.7 * du, sigma);
+      INFO("sigma " << sigma << " du " << du);
+      CHECK(s.steps >= 2);
+      CHECK(s.steps % 2 == 0);
+      CHECK(2.0 * sigma * (s.weight_u + s.weight_v) <= 1.0 + 1e-12);  // every step convex
+      // The steps add up to the whole slice's sideways variance: spread^2 light_step sigma.
+      CHECK(2.0 * s.steps * s.weight_u * du * du == Approx(4.0 * 0.5));
+      // and no more steps than needed (halving them would break convexity)
+      if (s.steps > 2) CHECK(2.0 * sigma * 2.0 * (s.weight_u + s.weight_v) > 1.0);
+    }
+}
+
+// Without spread (chromatic, forward-scattered light only) every configuration converges,
+// the half-angle planes and the 90-degree switch included.
+TEST_CASE("slicer with scattering, no spread: converges to the reference in every view/light configuration",
+          "[device][convergence][scattering]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases())
+    SECTION(vl.name) { check_converges(slicer_errors(volume, vl, 0.0)); }
+}
+
+// With spread the planes turn perpendicular to the light wherever the eye still crosses
+// them well (slice_geometry.h, SliceOrientation): there the slicer converges; within 24
+// degrees of the view's perpendicular the planes stay half-angle ones, and the spread
+// between texels at different depths along the light leaves a bias (measured up to
+// 2.2e-3 RMS, 5% of scattering's effect), bounded here.
+TEST_CASE("slicer with scattering and spread: converges where the planes follow the light, bounded elsewhere",
+          "[device][convergence][scattering]") {
+  const Volume volume = blob_volume(20);
+  std::vector<ViewLight> cases = view_light_cases();
+  cases.push_back({"side light 40deg", glm::dvec3(0.3, 1.0, -0.2), at_angle(-glm::dvec3(0.3, 1.0, -0.2), {0, 0, 1}, 40)});
+  cases.push_back({"backlit 30deg", glm::dvec3(0.3, 1.0, -0.2), at_angle(glm::dvec3(0.3, 1.0, -0.2), {1, 0, 0}, 30)});
+  // Six of them have planes along the light: the light in front, behind, and 30-60
+  // degrees off the view's axis, orthographic and perspective.
+  const std::set<std::string> along = {"headlight", "side light 60deg", "backlit", "perspective far",
+                                       "side light 40deg", "backlit 30deg"};
+  for (const ViewLight& vl : cases)
+    SECTION(vl.name) {
+      REQUIRE(planes_follow_light(volume, vl) == (along.count(vl.name) == 1));
+      const Errors e = slicer_errors(volume, vl, 2.0);
+      if (along.count(vl.name)) {
+        check_converges(e);
+      } else {
+        CHECK(e.effect > 10 * e.e3);
+        CHECK(e.e3 < 3e-3);
+      }
+    }
+}
+
+TEST_CASE("slicer with scattering: every vector width renders the same image", "[device][scattering]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases()) {
+    Scene s = make_case_scene(volume, vl, 37, 29);  // widths that end rows mid-vector
+    turn_on_scattering(s, 2.0);
+    s.quality.early_termination = true;
+    Image images[4];
+    const int widths[4] = {1, 4, 8, 16};
+    for (int i = 0; i < 4; ++i) {
+      RenderOptions o;
+      o.distributed.brick.vector_width = widths[i];
+      images[i] = render(s, volume, o).image;
+    }
+    INFO(vl.name);
+    for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
+  }
+}
+
+TEST_CASE("slicer with scattering: albedo 0 is the shadows-only image, bit for bit", "[device][scattering]") {
+  const Volume volume = blob_volume(20);
+  const Scene plain = make_case_scene(volume, view_light_cases()[1], 40, 40);
+  Scene zero = plain;
+  turn_on_scattering(zero, 2.0);
+  zero.light.scattering.albedo = 0.0;
+  Scene on = zero;
+  on.light.scattering.albedo = 0.8;
+  RenderOptions o;
+  const Image a = render(plain, volume, o).image, b = render(zero, volume, o).image;
+  CHECK(a.rgba == b.rgba);
+  CHECK(image_difference(a, render(on, volume, o).image).max_abs > 1e-3);
+}
+
+TEST_CASE("slicer with scattering: the 90-degree switch of slicing order is continuous",
+          "[device][scattering]") {
+  // Light at 89 and 91 degrees from the view: the slices are swept front to back for the
+  // eye on one side and back to front on the other; the two images must differ only by
+  // the small turn of the light, as the reference's do.
+  const Volume volume = blob_volume(20);
+  ReferenceOptions ro;
+  ro.scattering.step = 0.25;
+  Image slicer[2], reference[2];
+  for (int i = 0; i < 2; ++i) {
+    Scene s = light_angle_scene(volume, i == 0 ? 89.0 : 91.0, 40);
+    turn_on_scattering(s, 2.0);
+    slicer[i] = render_slicing(s, volume, 0.25, 128);
+    reference[i] = render_reference(s, volume, ro);
+    INFO("light at " << (i == 0 ? 89 : 91) << " degrees");
+    // Half-angle planes here (the eye would cross planes along the light edge-on): the
+    // spread's bias of the test above, no more.
+    CHECK(image_difference(slicer[i], reference[i]).rms < 3e-3);
+  }
+  const double jump = image_difference(slicer[0], slicer[1]).rms;
+  const double turn = image_difference(reference[0], reference[1]).rms;
+  INFO("slicer change " << jump << ", reference change " << turn);
+  CHECK(jump < 2.0 * turn + 5e-4);
+}
+
+TEST_CASE("scattering: splits and the light-volume method are refused until they render it",
+          "[device][scattering]") {
+  const Volume volume = blob_volume(16);
+  Scene s = make_case_scene(volume, view_light_cases()[0], 16, 16);
+  turn_on_scattering(s, 2.0);
+  s.distribution.bricks = {2, 1, 1};
+  CHECK_THROWS_WITH(render(s, volume, RenderOptions{}),
+                    Catch::StartsWith("light.scattering: rendering with more than one brick is not implemented yet"));
+  s.distribution.bricks = {1, 1, 1};
+  RenderOptions lv;
+  lv.method = Method::LightVolume;
+  CHECK_THROWS_WITH(render(s, volume, lv), Catch::StartsWith("light.scattering: --method lightvolume"));
+}
