@@ -30,7 +30,7 @@ nlohmann::json measure_launch_overhead(ClDevice& device, int size, int frames) {
     double k = 0;
     for (const char* pass : {"shadow_pass", "render_pass"})
       k += s[pass]["device_ms_eye"].get<double>() + s[pass]["device_ms_light"].get<double>() +
-           s[pass]["device_ms_other"].get<double>();
+           s[pass]["device_ms_other"].get<double>() + s[pass].value("device_ms_spread", 0.0);
     kernel_ms.push_back(k);
     // Pass 1 launches the light kernel once per slice, pass 2 the eye and light kernels
     // (the last slice only the eye kernel).

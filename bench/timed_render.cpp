@@ -8,7 +8,8 @@ double kernel_device_ms(const nlohmann::json& stats) {
   double ms = 0;
   for (const char* pass : {"shadow_pass", "render_pass"})
     if (stats.contains(pass))
-      ms += stats[pass]["device_ms_eye"].get<double>() + stats[pass]["device_ms_light"].get<double>();
+      ms += stats[pass]["device_ms_eye"].get<double>() + stats[pass]["device_ms_light"].get<double>() +
+            stats[pass].value("device_ms_spread", 0.0);
   return ms;
 }
 

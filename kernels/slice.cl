@@ -275,12 +275,16 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
  * copies, so that the next step finds a whole neighbourhood in out_*. A neighbour past
  * the buffer's edge is the texel itself (no flux through the border). Where sigma is 0
  * nothing spreads: the texel is copied. */
-#define SPREAD_CHANNEL(in, out)                                                           \
-  {                                                                                       \
-    const FV s = load_row(in + idx, count);                                               \
-    const FV lap_u = gather_buf(in, row + left) + gather_buf(in, row + right) - 2.0f * s; \
-    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;    \
-    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v)); \
+#define SPREAD_CHANNEL(in, out)                                                               \
+  {                                                                                           \
+    const FV s = load_row(in + idx, count);                                                   \
+    /* Rows clear of both edges read their neighbours as shifted rows; the others gather */  \
+    /* each lane's clamped neighbour. */                                                      \
+    const FV sides = interior ? load_row(in + idx - 1, VW) + load_row(in + idx + 1, VW)       \
+                              : gather_buf(in, row + left) + gather_buf(in, row + right);     \
+    const FV lap_u = sides - 2.0f * s;                                                        \
+    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;        \
+    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v));     \
   }
 __kernel void spread_slice(FrameParams params, int x0, int y0, int x1, int y1,
                            __global const float* light_sigma, __global const BUF_T* in_r,
@@ -296,6 +300,7 @@ __kernel void spread_slice(FrameParams params, int x0, int y0, int x1, int y1,
   const IV swept = (col >= x0) & (col < x1) & MASK_OF(j >= y0 && j < y1);
   const FV sigma = select((FV)(0.0f), load_floats(light_sigma + idx, count), swept);
   const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
+  const bool interior = i0 > 0 && i0 + VW < w;
   const int up = max(j - 1, 0) * w + i0, down = min(j + 1, P->lrect_h - 1) * w + i0;
   SPREAD_CHANNEL(in_r, out_r)
   SPREAD_CHANNEL(in_g, out_g)

@@ -168,7 +168,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
   cl::CommandQueue& q = device_.queue();
-  std::vector<cl::Event> eye_events, light_events;
+  std::vector<cl::Event> eye_events, light_events, spread_events;
   for (const SliceLaunch& l : plan_sweep(f, s)) {
     ++stats.slices;
     if (!l.eye.empty()) {
@@ -180,12 +180,13 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       kernels_.light().set("position", l.position);
       launch(q, kernels_.light().kernel(), lanes(l.light, s.lrect.x0, vw), 0, s.lrect.y0, lx, ly, light_events);
       stats.light_work_items += uint64_t(l.light.w) * l.light.h;
-      if (spread_count > 0) spread(P, light, l.light, spread_count, light_events);
+      if (spread_count > 0) spread(P, light, l.light, spread_count, spread_events);
     }
   }
   q.finish();
   stats.eye_ms += events_ms(eye_events);
   stats.light_ms += events_ms(light_events);
+  stats.spread_ms += events_ms(spread_events);
 }
 
 Error BrickRenderer::pass_error(const char* pass, const cl::Error& e) const {

@@ -6,6 +6,7 @@ void PassStats::add(const PassStats& o) {
   eye_ms += o.eye_ms;
   light_ms += o.light_ms;
   other_ms += o.other_ms;
+  spread_ms += o.spread_ms;
   slices += o.slices;
   eye_samples += o.eye_samples;
   light_samples += o.light_samples;
@@ -28,7 +29,7 @@ void composite_under(Image& image, const Framelet& f) {
 
 nlohmann::json pass_stats_json(const PassStats& s) {
   return {{"device_ms_eye", s.eye_ms},   {"device_ms_light", s.light_ms},
-          {"device_ms_other", s.other_ms}, {"slices", s.slices},
+          {"device_ms_other", s.other_ms}, {"device_ms_spread", s.spread_ms}, {"slices", s.slices},
           {"eye_samples", s.eye_samples}, {"light_samples", s.light_samples},
           {"eye_work_items", s.eye_work_items}, {"light_work_items", s.light_work_items}};
 }

@@ -25,6 +25,7 @@ struct Framelet {
 
 struct PassStats {
   double eye_ms = 0, light_ms = 0, other_ms = 0;  // device time from profiling events
+  double spread_ms = 0;  // translucency's spread steps (kernels/slice.cl spread_slice)
   int slices = 0;
   uint64_t eye_samples = 0, light_samples = 0;  // with count_samples only
   uint64_t eye_work_items = 0, light_work_items = 0;
