@@ -96,7 +96,7 @@ TEST_CASE("spread steps: convex weights, an even count, none without spread", "[
 
 // Without spread (chromatic, forward-scattered light only) every configuration converges,
 // the half-angle planes and the 90-degree switch included.
-TEST_CASE("slicer with scattering, no spread: converges to the reference in every view/light configuration",
+TEST_CASE("slicer with scattering without spread: converges to the reference in every view/light configuration",
           "[device][convergence][scattering]") {
   const Volume volume = blob_volume(20);
   for (const ViewLight& vl : view_light_cases())
