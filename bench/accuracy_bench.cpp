@@ -155,14 +155,16 @@ void add_lightvolume_rows(json& rows, const Scene& scene, const Volume& volume, 
   }
 }
 
-std::vector<Point> slicing_points() {
+// With translucency (light.scattering) the rows that do not render it yet are left out:
+// splits and the light-volume method (docs/translucency.md).
+std::vector<Point> slicing_points(bool scattering) {
   std::vector<Point> points;
   for (double spacing : {2.0, 1.0, 0.5, 0.25})
     for (int res : {64, 128, 256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}});
   points.push_back({0.5, 256, true, 4096, {1, 1, 1}});
   points.push_back({0.5, 256, false, 256, {1, 1, 1}});
   points.push_back({0.5, 256, false, 64, {1, 1, 1}});
-  points.push_back({0.5, 256, false, 4096, {2, 2, 2}});
+  if (!scattering) points.push_back({0.5, 256, false, 4096, {2, 2, 2}});
   for (double spacing : {1.0, 0.5, 0.25})
     for (int res : {256, 512}) points.push_back({spacing, res, false, 4096, {1, 1, 1}, true});
   return points;
@@ -189,8 +191,8 @@ struct References {
 
 References reference_images(const Scene& scene, const Volume& volume, double step) {
   References r;
-  r.fine.eye_step = r.fine.light_step = step;
-  r.coarse.eye_step = r.coarse.light_step = 2 * step;
+  r.fine.eye_step = r.fine.light_step = r.fine.scattering.step = step;
+  r.coarse.eye_step = r.coarse.light_step = r.coarse.scattering.step = 2 * step;
   const auto t0 = std::chrono::steady_clock::now();
   r.image = render_reference(scene, volume, r.fine);
   r.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -210,8 +212,10 @@ int run_accuracy_bench(const OptionValues& args) {
   std::fprintf(stderr, "dtvr-bench accuracy: reference integrals (%dx%d) ...\n", size, size);
   const References ref =
       reference_images(scene, volume, args.get<double>("--reference-step", kReferenceStep) * min_spacing);
-  const std::vector<Point> points = slicing_points();
-  Progress progress("dtvr-bench accuracy", "rows", int(points.size() + lightvolume_points().size()));
+  const bool scattering = scene.light.scattering.on();
+  const std::vector<Point> points = slicing_points(scattering);
+  const size_t lightvolume_rows = scattering ? 0 : lightvolume_points().size();
+  Progress progress("dtvr-bench accuracy", "rows", int(points.size() + lightvolume_rows));
   json rows = json::array();
   for (const Point& p : points) {
     progress.clear();
@@ -227,12 +231,13 @@ int run_accuracy_bench(const OptionValues& args) {
                              {"time_ms", ref.ms},
                              {"rms_change_when_halving_step", ref.self_rms},
                              {"estimated_rms_error", ref.self_rms / 3.0}}},
+              {"scattering", scattering},
               {"rows", rows}};
   progress.clear();
   print_slicing_rows(rows);
   std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", ref.fine.eye_step,
               ref.self_rms, ref.self_rms / 3.0);
-  add_lightvolume_rows(out["rows"], scene, volume, ref.image, repeats, min_spacing, progress);
+  if (!scattering) add_lightvolume_rows(out["rows"], scene, volume, ref.image, repeats, min_spacing, progress);
   progress.clear();
   const std::string json_out = args.get<std::string>("--json", "");
   if (!json_out.empty()) write_text_atomically(json_out, out.dump(2) + "\n");

@@ -12,7 +12,7 @@
 //             header), so it is never more than 16 bytes above Dense.
 //   Sparse16: as Sparse, with the values stored as IEEE half (glm::packHalf: 11
 //             significant bits, relative rounding error <= 2^-11). Lossy: for bandwidth-
-//             bound links; bench/README.md gives its bytes and its error.
+//             bound links; docs/performance.md gives its bytes and its error.
 //
 // Run lengths are written by hand: no Debian library encodes "runs of a sentinel value
 // in a float array" (zlib and friends compress bytes, and cost far more time per byte).

@@ -3,7 +3,7 @@
  * OpenCL 1.2 has without cl_khr_fp16 (arithmetic stays float; stores round to nearest).
  * Half storage halves the buffers' memory and bandwidth; its 11 significant bits make
  * small per-slice changes vanish (a transmittance step below 2^-12 rounds back to 1),
- * which bench/README.md measures.
+ * which docs/accuracy.md measures.
  *
  *   BUF_T                 the element type of a buffer pointer
  *   BUF_LOAD(p, i)        element i as float

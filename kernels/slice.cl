@@ -107,7 +107,7 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV sigma = select(fmax(ds / run, 0.0f), tf_lookup(tf_sigma, pm, wm), point);
   const FV inv_ds = select(1.0f / ds, (FV)(0.0f), ds == 0.0f); /* no extinction: no colour weight */
 /* A channel's sigma-weighted mean over the segment (colour weighted by the extinction,
- * not also by the attenuation inside the segment: see README). */
+ * not also by the attenuation inside the segment: see docs/preintegration.md). */
 #define SAMPLE_COLOUR(tf_c, cum_c)                                                       \
   select(fmax(cumulative_diff(cum_c, pb, wb, pf, wf) * inv_ds, 0.0f), tf_lookup(tf_c, pm, wm), point)
 #else

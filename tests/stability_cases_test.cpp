@@ -122,7 +122,7 @@ TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]
   CHECK(e[1] <= 0.6 * e[0]);
   // sigma = 1.4e5 / voxel: exp(-sigma * step) underflows in float32. No NaN, no inf, and
   // early termination still agrees (measured 3.3e-6). (Against the reference this case
-  // converges in neither: both would need steps below 1 / sigma; see README.)
+  // converges in neither: both would need steps below 1 / sigma; see docs/accuracy.md.)
   set_near_opaque_tf(s, 1e-4);
   const Image extreme = slicing(s, volume, 0.5, 64);
   CHECK(all_finite(extreme));
@@ -136,7 +136,7 @@ TEST_CASE("stability: near-transparent transfer function with very fine slicing"
   // 3.1e-3 (0.0025). The two accumulation orders agree to 2.3e-6 at 0.01, so the order
   // is not the cause: alpha = 1 - exp(-sigma * h) cancels in float32 when sigma * h ~ 1e-5
   // (kernels/slice.cl at every vector width; -expm1() there measured 1.6e-5 at 0.01, see the
-  // README). Bounds: the finest error no worse than the coarse one, and the orders within
+  // docs/accuracy.md). Bounds: the finest error no worse than the coarse one, and the orders within
   // 1e-5 of each other.
   const Volume volume = stability_blobs(24);
   Scene s = light_angle_scene(volume, 180, 40);

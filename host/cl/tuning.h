@@ -2,7 +2,8 @@
 // of kernels/slice.cl, 1 = a scalar work-item) and the work-group shape in pixels.
 // `dtvr-micro tune` measures the best setting of a device and stores it in a JSON file
 // keyed by device name and driver version; the renderer reads it when the user gave no
-// setting, and falls back to the measured defaults of ../shared/POCL.md otherwise.
+// setting, and otherwise falls back to what measured fastest on PoCL: 16 lanes and
+// 16 x 8 work-groups on CPU devices, one lane elsewhere (source: ../shared/POCL.md).
 //
 // File (path: $DTVR_TUNING_FILE, else $XDG_CACHE_HOME/dtvr/tuning.json, else
 // ~/.cache/dtvr/tuning.json):

@@ -78,7 +78,7 @@ struct Quality {
   bool light_midpoint = true;
   // Pre-integrated classification in the slicer: each sample classifies the ray segment
   // from the previous plane's sample through running integrals of the TF, so thin TF
-  // features between samples are not stepped over (README, "narrow opacity spike").
+  // features between samples are not stepped over (docs/preintegration.md).
   bool preintegrated = false;
 };
 

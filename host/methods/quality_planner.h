@@ -33,7 +33,7 @@ namespace dtvr {
 // d0 / d1 fixes r and d1 gives err_1. Errors that only
 // scale (rho = 1, smooth regions) make this Richardson extrapolation; slice aliasing
 // gives error images whose pattern changes with the setting (rho ~ 0), where
-// Richardson overestimated the head phantom's error 3x (bench/README.md). The order
+// Richardson overestimated the head phantom's error 3x (docs/accuracy.md). The order
 // is clamped to [0.3, 3].
 struct PowerLaw {
   double error_at_x1 = 0, x1 = 1, order = 1, correlation = 1;

@@ -11,7 +11,7 @@
 // -DPREINTEGRATED=1 (pre-integrated classification of the segment between neighbouring
 // planes; kernels/sampling.h): each buffer gets one more plane, the previous sample's TF
 // coordinate per pixel (texel), reset to "none" at the start of every pass, so a ray's
-// first sample in a brick is classified as a point (README, "narrow opacity spike").
+// first sample in a brick is classified as a point (docs/preintegration.md).
 // Cell-wise empty-space skipping stays exact: the visible cells grow by the frame's
 // longest segment (a segment may cross a visible cell with both ends in hidden ones), so
 // every segment with any opacity has both ends swept; the older previous sample a pixel
@@ -55,7 +55,7 @@ struct BrickRendererOptions {
   // with pre-integrated classification, only segments of opacity 0, see above).
   bool skip_empty = true;
   // Eye and light buffers stored as IEEE half instead of float (kernels/buffer_storage.h):
-  // half the buffer memory and traffic, at the error bench/README.md measures.
+  // half the buffer memory and traffic, at the error docs/accuracy.md measures.
   bool half_buffers = false;
 };
 
