@@ -4,7 +4,8 @@
 // 0, the single-brick image rendered by rank 0 alone within 1e-4 per channel (dtvr's
 // bricks have no light seam, see tests/distribution_test.cpp). Also: rank 0 as a display
 // rank without bricks, bricks streamed through a device memory cap, and dense as well as
-// sparse messages (comm/wire_format.h). Every rank exits
+// sparse messages (comm/wire_format.h), and translucency without spread (SPEC §2b).
+// Every rank exits
 // non-zero when any check failed anywhere.
 #include <cstdio>
 #include <memory>
@@ -46,14 +47,24 @@ int main(int argc, char** argv) {
       if (n >= 2) variants.push_back({CompositeStrategy::ParallelPipeline, true, 0, WireFormat::Sparse});
       variants.push_back({CompositeStrategy::DirectSend, false, 4096, WireFormat::Sparse});
 
-      for (const ViewLight& vl : cases) {
+      // Each case also with translucency (SPEC §2b without spread, whose maps compose
+      // exactly across bricks), for the default strategy and the dense wire.
+      for (const ViewLight& vl : cases)
+        for (bool translucent : {false, true}) {
         Scene scene = make_case_scene(volume, vl, 40, 36);
+        if (translucent) {
+          scene.light.scattering.given = true;
+          scene.light.scattering.spread = 0.0;
+          scene.light.scattering.spread_given = true;
+        }
         DistributedOptions local;
         local.calibrate = false;
         Image single;
         if (me == 0) single = DistributedRenderer(nullptr, volume, {1, 1, 1}, local).render(scene, nullptr);
         for (const glm::ivec3& split : splits)
-          for (const Variant& v : variants) {
+          for (size_t vi = 0; vi < variants.size(); ++vi) {
+            const Variant& v = variants[vi];
+            if (translucent && vi != 0 && v.wire != WireFormat::Dense) continue;
             DistributedOptions o = local;
             o.strategy = v.strategy;
             o.display_rank = v.display_rank;
@@ -66,10 +77,10 @@ int main(int argc, char** argv) {
             const double diff = img.width == single.width ? image_difference(img, single).max_abs : 1.0;
             if (!(diff <= 1e-4)) {
               ++failures;
-              std::printf("FAILED: %d ranks, %s, split %dx%dx%d, %s, %s wire%s%s: max difference %g\n", n,
-                          vl.name.c_str(), split.x, split.y, split.z, composite_strategy_name(v.strategy),
-                          wire_format_name(v.wire), v.display_rank ? ", display rank" : "",
-                          v.memory_cap ? ", memory cap" : "", diff);
+              std::printf("FAILED: %d ranks, %s%s, split %dx%dx%d, %s, %s wire%s%s: max difference %g\n", n,
+                          vl.name.c_str(), translucent ? " (translucent)" : "", split.x, split.y, split.z,
+                          composite_strategy_name(v.strategy), wire_format_name(v.wire),
+                          v.display_rank ? ", display rank" : "", v.memory_cap ? ", memory cap" : "", diff);
             }
           }
       }

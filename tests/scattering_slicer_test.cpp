@@ -188,16 +188,38 @@ TEST_CASE("slicer with scattering: the 90-degree switch of slicing order is cont
   CHECK(jump < 2.0 * turn + 5e-4);
 }
 
-TEST_CASE("scattering: splits and the light-volume method are refused until they render it",
+TEST_CASE("scattering: splits with spread and the light-volume method are refused until they render it",
           "[device][scattering]") {
   const Volume volume = blob_volume(16);
   Scene s = make_case_scene(volume, view_light_cases()[0], 16, 16);
   turn_on_scattering(s, 2.0);
   s.distribution.bricks = {2, 1, 1};
   CHECK_THROWS_WITH(render(s, volume, RenderOptions{}),
-                    Catch::StartsWith("light.scattering: rendering with more than one brick is not implemented yet"));
+                    Catch::StartsWith("light.scattering: a spread above 0 with more than one brick is not implemented yet"));
   s.distribution.bricks = {1, 1, 1};
   RenderOptions lv;
   lv.method = Method::LightVolume;
   CHECK_THROWS_WITH(render(s, volume, lv), Catch::StartsWith("light.scattering: --method lightvolume"));
+}
+
+// Without spread each brick's shadow map says what it does to the scattered light along
+// each ray (Plane: T and the light it scatters), and the receiver composes the maps in
+// their order along the light: every split renders the single-brick image (SPEC §6).
+TEST_CASE("slicer with scattering without spread: every split renders the single-brick image",
+          "[device][scattering][distribution]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases())
+    SECTION(vl.name) {
+      Scene s = make_case_scene(volume, vl, 36, 30);
+      turn_on_scattering(s, 0.0);
+      const Image single = render(s, volume, RenderOptions{}).image;
+      for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 2), glm::ivec3(2, 2, 2)}) {
+        s.distribution.bricks = split;
+        const double diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
+        INFO("split " << split.x << "x" << split.y << "x" << split.z << ": max difference " << diff);
+        CHECK(diff <= 1e-4);
+        CHECK(diff <= 1e-5);  // float rounding only, as for shadows
+      }
+      s.distribution.bricks = {1, 1, 1};
+    }
 }

@@ -87,6 +87,17 @@ void BrickBuffers::read_plane(cl::Buffer& b, size_t n, float* out) {
   for (size_t i = 0; i < n; ++i) out[i] = glm::unpackHalf1x16(h[i]);
 }
 
+void BrickBuffers::write_plane(cl::Buffer& b, const std::vector<float>& values) {
+  if (values.empty()) return;
+  if (!half_) {
+    device_.queue().enqueueWriteBuffer(b, CL_TRUE, 0, values.size() * 4, values.data());
+    return;
+  }
+  std::vector<uint16_t> h(values.size());
+  for (size_t i = 0; i < values.size(); ++i) h[i] = glm::packHalf1x16(values[i]);
+  device_.queue().enqueueWriteBuffer(b, CL_TRUE, 0, h.size() * 2, h.data());
+}
+
 uint64_t BrickBuffers::sum_counts(cl::Buffer& counts, size_t n) {
   std::vector<int32_t> c(n);
   if (n) device_.queue().enqueueReadBuffer(counts, CL_TRUE, 0, n * 4, c.data());

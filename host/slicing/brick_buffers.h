@@ -67,6 +67,7 @@ class BrickBuffers {
   LightPlanes light_planes(size_t n, bool preintegrated, bool counted, bool scattering = false);
   EyePlanes eye_planes(size_t n, bool preintegrated, bool counted);
   void read_plane(cl::Buffer& plane, size_t n, float* out);
+  void write_plane(cl::Buffer& plane, const std::vector<float>& values);  // float or half
   uint64_t sum_counts(cl::Buffer& counts, size_t n);  // on the host (stats only)
 
  private:

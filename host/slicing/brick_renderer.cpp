@@ -221,15 +221,21 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
   if (region) map.rect = intersect(map.rect, *region);
   const size_t n = size_t(map.rect.w) * map.rect.h;
   map.values.assign(n, 1.0f);
+  const bool scattering = kernels_.scattering();
+  if (scattering)
+    for (auto& g : map.generated) g.assign(n, 0.0f);
   if (n == 0) return map;
   upload_voxels();
   try {
-    const LightPlanes light = buffers_.light_planes(n, kernels_.preintegrated(), options_.count_samples);
+    const LightPlanes light = buffers_.light_planes(n, kernels_.preintegrated(), options_.count_samples, scattering);
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) set_exclusion(P, *exclude);
     kernels_.bind_light(buffers_, light);
     sweep(f, P, false, brick_.box, light, stats);
     buffers_.read_plane(*light.values, n, map.values.data());
+    // From T = 1 and S = 0 the sweep leaves S = b, the light the brick scatters (Plane).
+    if (scattering)
+      for (int c = 0; c < 3; ++c) buffers_.read_plane(*light.scattered[c], n, map.generated[c].data());
     if (options_.count_samples) stats.light_samples += buffers_.sum_counts(*light.counts, n);
   } catch (const cl::Error& e) {
     throw pass_error("shadow", e);
@@ -263,6 +269,17 @@ void BrickRenderer::multiply_incoming(const std::vector<Plane>& incoming, const 
   }
 }
 
+// Pass 2's start with translucency: the received maps composed in their order along the
+// light (compose_maps), written into the light buffer's T and S planes.
+void BrickRenderer::start_scattered(const std::vector<Plane>& incoming, const Rect& lrect,
+                                    const LightPlanes& light, const Scattering& s) {
+  if (incoming.empty()) return;  // T = 1, S = 0 as light_planes left them
+  std::vector<float> T, S[3];
+  compose_maps(incoming, lrect, s.indirect_attenuation, T, S);
+  buffers_.write_plane(*light.values, T);
+  for (int c = 0; c < 3; ++c) buffers_.write_plane(*light.scattered[c], S[c]);
+}
+
 Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& incoming,
                                PassStats& stats) {
   use_frame_modes(f);
@@ -279,7 +296,8 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     const bool preintegrated = kernels_.preintegrated(), counted = options_.count_samples;
     const LightPlanes light = buffers_.light_planes(nl, preintegrated, counted, kernels_.scattering());
     const EyePlanes eye = buffers_.eye_planes(n, preintegrated, counted);
-    multiply_incoming(incoming, lrect, *light.values, stats);
+    if (kernels_.scattering()) start_scattered(incoming, lrect, light, f.scene->light.scattering);
+    else multiply_incoming(incoming, lrect, *light.values, stats);
     FrameParams P = brick_params(f, out.rect, lrect);
     const Box region = light_box(brick_, f);
     set_light_region(P, region, !(region == brick_.box));

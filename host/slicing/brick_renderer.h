@@ -120,6 +120,8 @@ class BrickRenderer {
   void spread(const FrameParams& P, const LightPlanes& light, const Rect& swept, int steps,
               std::vector<cl::Event>& events);
   SpreadSteps frame_spread(const FrameSetup& frame) const;  // none without translucency
+  void start_scattered(const std::vector<Plane>& incoming, const Rect& lrect, const LightPlanes& light,
+                       const Scattering& s);
   // Pass 2's start: multiplies the received maps into the light buffer over `lrect`.
   void multiply_incoming(const std::vector<Plane>& incoming, const Rect& lrect, cl::Buffer& light,
                          PassStats& stats);

@@ -93,30 +93,65 @@ double measure_speed(ClDevice& device) {
 
 }  // namespace
 
+// A shadow map message: the rectangle (4 int32), then the transmittance (1 channel,
+// empty = 1); with translucency a uint32 byte count of that part comes first and the
+// scattered light b_rgb (3 channels, empty = 0) follows.
 std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format) {
-  std::vector<float> values(size_t(part.w) * part.h);
+  const size_t n = size_t(part.w) * part.h;
+  const bool scattering = !plane.generated[0].empty();
+  std::vector<float> values(n), generated(scattering ? n * 3 : 0);
   for (int j = 0; j < part.h; ++j)
-    std::copy_n(&plane.values[size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0)],
-                part.w, &values[size_t(j) * part.w]);
+    for (int i = 0; i < part.w; ++i) {
+      const size_t from = size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0 + i);
+      const size_t to = size_t(j) * part.w + i;
+      values[to] = plane.values[from];
+      if (scattering)
+        for (int c = 0; c < 3; ++c) generated[to * 3 + c] = plane.generated[c][from];
+    }
   const std::vector<uint8_t> body = encode_values(values.data(), values.size(), 1, 1.0f, format);
-  std::vector<uint8_t> out(16 + body.size());
+  std::vector<uint8_t> out(16);
   const int32_t header[4] = {part.x0, part.y0, part.w, part.h};
   std::memcpy(out.data(), header, 16);
-  std::copy(body.begin(), body.end(), out.begin() + 16);
+  if (scattering) {
+    const uint32_t body_bytes = uint32_t(body.size());
+    out.resize(20);
+    std::memcpy(out.data() + 16, &body_bytes, 4);
+  }
+  out.insert(out.end(), body.begin(), body.end());
+  if (scattering) {
+    const std::vector<uint8_t> s = encode_values(generated.data(), n, 3, 0.0f, format);
+    out.insert(out.end(), s.begin(), s.end());
+  }
   return out;
 }
 
-Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format) {
-  if (bytes.size() < 16) throw Error("shadow map message too short");
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, bool scattering) {
+  const size_t head = scattering ? 20 : 16;
+  if (bytes.size() < head) throw Error("shadow map message too short");
   int32_t h[4];
   std::memcpy(h, bytes.data(), 16);
   Plane p;
   p.rect = Rect{h[0], h[1], h[2], h[3]};
   if (p.rect.w < 0 || p.rect.h < 0 || p.rect.w > (1 << 16) || p.rect.h > (1 << 16))
     throw Error("shadow map message has a bad rectangle");
-  p.values.resize(size_t(p.rect.w) * p.rect.h);
-  decode_values(bytes.data() + 16, bytes.size() - 16, p.values.data(), p.values.size(), 1, 1.0f, format,
-                "shadow map message");
+  const size_t n = size_t(p.rect.w) * p.rect.h;
+  size_t body = bytes.size() - head;
+  if (scattering) {
+    uint32_t b;
+    std::memcpy(&b, bytes.data() + 16, 4);
+    if (b > body) throw Error("shadow map message: its transmittance overruns the message");
+    body = b;
+  }
+  p.values.resize(n);
+  decode_values(bytes.data() + head, body, p.values.data(), n, 1, 1.0f, format, "shadow map message");
+  if (!scattering) return p;
+  std::vector<float> g(n * 3);
+  decode_values(bytes.data() + head + body, bytes.size() - head - body, g.data(), n, 3, 0.0f, format,
+                "shadow map message (scattered light)");
+  for (int c = 0; c < 3; ++c) {
+    p.generated[c].resize(n);
+    for (size_t i = 0; i < n; ++i) p.generated[c][i] = g[i * 3 + c];
+  }
   return p;
 }
 
@@ -208,11 +243,12 @@ void DistributedRenderer::place_local_bricks() {
 }
 
 Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
-  // Translucency's scattered light is not a product of per-brick maps (SPEC §2b): pass 1
-  // cannot carry it yet, so a split is refused rather than rendered with seams.
-  if (scene.light.scattering.on() && bricks_.size() > 1)
-    throw Error("light.scattering: rendering with more than one brick is not implemented yet (distribution.bricks " +
-                std::to_string(bricks_.size()) + " bricks; use 1,1,1)");
+  // Translucency's sideways spread couples bricks beside each other slice by slice
+  // (SPEC §2b): pass 1's maps cannot carry it yet, so such a split is refused rather than
+  // rendered with seams. Without spread the maps carry it exactly (Plane).
+  if (scene.light.scattering.on() && scene.light.scattering.spread > 0.0 && bricks_.size() > 1)
+    throw Error("light.scattering: a spread above 0 with more than one brick is not implemented yet (" +
+                std::to_string(bricks_.size()) + " bricks; use distribution.bricks [1, 1, 1])");
   use_transfer_function(scene);
   Frame f(scene, volume_);
   f.plan = make_frame_plan(f.setup, bricks_,
@@ -312,6 +348,18 @@ void DistributedRenderer::shadow_pass(Frame& f) {
   });
 }
 
+// The bricks that shade `b`, in the order the light meets them: translucency's maps
+// compose in that order (Plane). Bricks are cells of one rectilinear grid, so a ray that
+// crosses a before c steps, on every axis, towards the light's travel direction: the
+// centres' projections on it keep that order.
+std::vector<int> DistributedRenderer::senders_along_light(const Frame& f, int b) const {
+  std::vector<int> senders = f.plan.bricks[b].senders;
+  const glm::dvec3 p = f.setup.slices.light_dir;
+  auto depth = [&](int id) { return glm::dot(0.5 * (bricks_[id].box.lo + bricks_[id].box.hi), p); };
+  std::stable_sort(senders.begin(), senders.end(), [&](int x, int y) { return depth(x) < depth(y); });
+  return senders;
+}
+
 // Pass 2: light buffers from the received maps, then framelets.
 void DistributedRenderer::render_pass(Frame& f) {
   std::mutex framelets_mutex;
@@ -320,8 +368,9 @@ void DistributedRenderer::render_pass(Frame& f) {
     for (size_t i = 0; i < bricks.size(); ++i) {
       const int b = bricks[i];
       std::vector<Plane> incoming;
-      for (int a : f.plan.bricks[b].senders)
-        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire));
+      for (int a : senders_along_light(f, b))
+        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire,
+                                        f.scene.light.scattering.on()));
       make_resident(f.residency[d].render_pass[i]);
       Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);
       std::lock_guard<std::mutex> lock(framelets_mutex);

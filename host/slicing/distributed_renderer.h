@@ -81,6 +81,7 @@ class DistributedRenderer {
   void send_shadow_maps(Frame& f, int brick, PassStats& stats);
   void shadow_pass(Frame& f);
   void render_pass(Frame& f);
+  std::vector<int> senders_along_light(const Frame& f, int brick) const;
   Image composite_pass(Frame& f);
   Image hand_to_rank0(const Frame& f, Image result);
   nlohmann::json frame_stats(const Frame& f) const;
@@ -96,8 +97,9 @@ class DistributedRenderer {
 };
 
 // Serialisation of a transmittance plane (rect + values; 1 is "empty" for the sparse
-// formats) for the shadow-map messages. Throws dtvr::Error on a malformed message.
+// formats) and, with translucency, its scattered light, for the shadow-map messages.
+// Throws dtvr::Error on a malformed message.
 std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format);
-Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format);
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, bool scattering = false);
 
 }  // namespace dtvr

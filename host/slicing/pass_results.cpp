@@ -1,5 +1,7 @@
 #include "host/slicing/pass_results.h"
 
+#include <cmath>
+
 namespace dtvr {
 
 void PassStats::add(const PassStats& o) {
@@ -12,6 +14,28 @@ void PassStats::add(const PassStats& o) {
   light_samples += o.light_samples;
   eye_work_items += o.eye_work_items;
   light_work_items += o.light_work_items;
+}
+
+void compose_maps(const std::vector<Plane>& incoming, const Rect& rect, const glm::dvec3& k,
+                  std::vector<float>& T, std::vector<float>* scattered) {
+  const size_t n = size_t(rect.w) * rect.h;
+  T.assign(n, 1.0f);
+  if (scattered)
+    for (int c = 0; c < 3; ++c) scattered[c].assign(n, 0.0f);
+  for (const Plane& m : incoming) {
+    const Rect r = intersect(m.rect, rect);
+    const bool with_s = scattered && !m.generated[0].empty();
+    for (int j = 0; j < r.h; ++j)
+      for (int i = 0; i < r.w; ++i) {
+        const size_t from = size_t(r.y0 - m.rect.y0 + j) * m.rect.w + (r.x0 - m.rect.x0 + i);
+        const size_t to = size_t(r.y0 - rect.y0 + j) * rect.w + (r.x0 - rect.x0 + i);
+        const float t = m.values[from];
+        if (with_s)
+          for (int c = 0; c < 3; ++c)
+            scattered[c][to] = std::pow(t, float(k[c])) * scattered[c][to] + m.generated[c][from] * T[to];
+        T[to] *= t;
+      }
+  }
 }
 
 void composite_under(Image& image, const Framelet& f) {

@@ -12,10 +12,23 @@
 namespace dtvr {
 
 // A float plane over a rectangle of the image or of the light grid.
+// A shadow map with translucency (SPEC §2b, spread 0) also says what the brick does to
+// scattered light along each light ray: with T the map's transmittance and b_c
+// (`generated`) the light it scatters into channel c from unit direct light, light
+// entering as (T_in, S_in) leaves as (T T_in, T^k_c S_in + b_c T_in): a linear map, so
+// the maps of the bricks along a ray compose in their order along the light.
 struct Plane {
   Rect rect;
-  std::vector<float> values;  // rect.w * rect.h, row-major
+  std::vector<float> values;        // rect.w * rect.h, row-major
+  std::vector<float> generated[3];  // b_r, b_g, b_b; empty without translucency
 };
+
+// The light entering a receiver's light buffer over `rect` from the maps of the bricks
+// before it, `incoming` in their order along the light (T from 1, S from 0); with
+// `k` the scattered light's attenuations. Fills `T` and, when `scattered` is not null,
+// scattered[0..2].
+void compose_maps(const std::vector<Plane>& incoming, const Rect& rect, const glm::dvec3& k,
+                  std::vector<float>& T, std::vector<float>* scattered);
 
 // A brick's framelet: premultiplied RGBA planes over `rect` of the image.
 struct Framelet {
