@@ -223,3 +223,26 @@ TEST_CASE("slicer with scattering without spread: every split renders the single
       s.distribution.bricks = {1, 1, 1};
     }
 }
+
+// Translucency with the slicer's other modes: empty-space skipping leaves out only
+// samples of extinction 0, so it changes nothing (bit for bit here too); pre-integrated
+// classification and 16-bit buffers stay within their own error of the plain image.
+TEST_CASE("slicer with scattering: skipping, pre-integration and float16 buffers", "[device][scattering]") {
+  Volume volume = zero_x_range(blob_volume(20), 0, 7);  // an empty region for skipping
+  for (double spread : {0.0, 2.0}) {
+    Scene s = make_case_scene(volume, view_light_cases()[1], 40, 40);
+    turn_on_scattering(s, spread);
+    s.quality.slice_spacing = 0.25;
+    s.quality.light_resolution = 128;
+    RenderOptions plain, no_skip, half;
+    no_skip.distributed.brick.skip_empty = false;
+    half.distributed.brick.half_buffers = true;
+    const Image a = render(s, volume, plain).image;
+    INFO("spread " << spread);
+    CHECK(a.rgba == render(s, volume, no_skip).image.rgba);
+    CHECK(image_difference(a, render(s, volume, half).image).rms < 2e-3);
+    Scene pre = s;
+    pre.quality.preintegrated = true;
+    CHECK(image_difference(a, render(pre, volume, plain).image).rms < 1e-3);
+  }
+}
