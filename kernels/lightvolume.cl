@@ -40,11 +40,17 @@
  * float buffer, as are the image (RGBA per pixel) and the TF tables.
  * FrameParams (by value, as in slice.cl): the whole volume is the one brick (buf_origin 0,
  * buf_dims = vol_dims), brick_lo/brick_hi hold the volume box.
- * Defines: VOXEL_T (uchar, ushort, float); VW (1, 4, 8, 16).
+ * Defines: VOXEL_T (uchar, ushort, float); VW (1, 4, 8, 16); SCATTERING (0/1):
+ * translucency (scattering.h), with three more volumes of scattered light beside lv and,
+ * instead of light_sweep, one light_plane launch per depth node followed by that
+ * plane's spread_plane steps: the nodes of one depth lie on a plane perpendicular to
+ * the light, so the sideways spread is taken at equal depth, as the model has it, at
+ * every view.
  */
 #include "dtvr_shared.h"
 #include "lanes.h"
 #include "sampling.h"
+#include "scattering.h"
 
 #if BUFFER_HALF
 #error "lightvolume.cl stores floats (store_row of buffer_storage.h with BUFFER_HALF 0)"
@@ -106,6 +112,64 @@ __kernel void light_sweep(FrameParams params, float w0, float dw, int nw,
   store_ints(counts + j * P->light_res_u + i0, count, samples);
 }
 
+#if SCATTERING
+/* Depth node k of the light volume from node k - 1: each texel's light ray crosses the
+ * part of [w_{k-1}, w_k] inside the box, with sigma at its midpoint (as light_sweep),
+ * and react() (scattering.h) carries T and S over it exactly. The extinction goes to
+ * `sigma_plane` for the spread steps that follow. */
+__kernel void light_plane(FrameParams params, float w0, float dw, int k, __global const VOXEL_T* vol,
+                          __global const float* tf_sigma, __global float* lv, __global float* ls_r,
+                          __global float* ls_g, __global float* ls_b, __global float* sigma_plane,
+                          __global int* counts) {
+  const FrameParams* P = &params;
+  const int i0 = get_global_id(0) * VW, j = get_global_id(1);
+  if (i0 >= P->light_res_u || j >= P->light_res_v) return;
+  const int count = min(VW, P->light_res_u - i0);
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(i0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)j + 0.5f) * P->light_dv;
+  const FV qx = a * P->light_u[0] + b * P->light_v[0];
+  const FV qy = a * P->light_u[1] + b * P->light_v[1];
+  const FV qz = a * P->light_u[2] + b * P->light_v[2];
+  FV wa, wb;
+  clip_to_box(P, qx, qy, qz, (FV)(P->light_dir[0]), (FV)(P->light_dir[1]), (FV)(P->light_dir[2]), &wa, &wb);
+  const int at = j * P->light_res_u + i0, plane = P->light_res_u * P->light_res_v;
+  const int prev = (k - 1) * plane + at, cur = k * plane + at;
+  const FV T = load_floats(lv + prev, count);
+  const FV s_r = load_floats(ls_r + prev, count), s_g = load_floats(ls_g + prev, count);
+  const FV s_b = load_floats(ls_b + prev, count);
+  const FV lo = fmax((FV)(w0 + (float)(k - 1) * dw), wa);
+  const FV hi = fmin((FV)(w0 + (float)k * dw), wb);
+  const IV live = (hi > lo) & (T + s_r + s_g + s_b >= P->light_termination);
+  FV depth = (FV)(0.0f);
+  if (ANY(live)) {
+    const FV w = select((FV)(0.0f), 0.5f * (lo + hi), live);
+    const FV sigma = lv_sigma(P, vol, tf_sigma, qx + w * P->light_dir[0], qy + w * P->light_dir[1],
+                              qz + w * P->light_dir[2]);
+    depth = select((FV)(0.0f), sigma * (hi - lo), live);
+    add_ints(counts + at, count, COUNT_OF(live));
+  }
+  store_floats(lv + cur, count, T * exp(-depth));
+  store_floats(ls_r + cur, count, react(P, T, s_r, depth, 0));
+  store_floats(ls_g + cur, count, react(P, T, s_g, depth, 1));
+  store_floats(ls_b + cur, count, react(P, T, s_b, depth, 2));
+  store_floats(sigma_plane + at, count, depth / dw);
+}
+
+/* One spread step (scattering.h spread_step) on depth node `offset / plane` of the
+ * scattered volumes, from in_* to out_* (the node's planes and a scratch set, in turn). */
+__kernel void spread_plane(FrameParams params, int in_offset, int out_offset,
+                           __global const float* sigma_plane, __global float* in_r, __global float* in_g,
+                           __global float* in_b, __global float* out_r, __global float* out_g,
+                           __global float* out_b) {
+  const FrameParams* P = &params;
+  const int i0 = get_global_id(0) * VW, j = get_global_id(1);
+  const int w = P->light_res_u, h = P->light_res_v;
+  if (i0 >= w || j >= h) return;
+  spread_step(P, w, h, i0, j, 0, 0, w, h, sigma_plane, in_r + in_offset, in_g + in_offset, in_b + in_offset,
+              out_r + out_offset, out_g + out_offset, out_b + out_offset);
+}
+#endif
+
 /* Trilinear transmittance from the light volume at world points (x, y, z), indices
  * clamped to the grid (points of the box lie inside it along w, and within half a texel
  * of its texel centres across; a clamped coordinate's weight falls on the edge node). */
@@ -131,7 +195,12 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
                         __global const VOXEL_T* vol, __global const float* tf_sigma,
                         __global const float* tf_r, __global const float* tf_g,
                         __global const float* tf_b, __global const float* lv,
-                        __global float* image, __global int* counts) {
+                        __global float* image, __global int* counts
+#if SCATTERING
+                        , __global const float* ls_r, __global const float* ls_g,
+                        __global const float* ls_b
+#endif
+                        ) {
   const FrameParams* P = &params;
   const int x0 = get_global_id(0) * VW, y = get_global_id(1);
   if (x0 >= P->image_w || y >= P->image_h) return;
@@ -171,11 +240,20 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
      * in the slice kernels). */
     const FV alpha = select((FV)(0.0f), -expm1(-sigma * h), live);
     const FV through = lv_lookup(P, w0, dw, nw, lv, x3, y3, z3);
+#if SCATTERING
+    const FV w_red = T * alpha * (P->ambient + (1.0f - P->ambient) * (through + lv_lookup(P, w0, dw, nw, ls_r, x3, y3, z3)));
+    const FV w_green = T * alpha * (P->ambient + (1.0f - P->ambient) * (through + lv_lookup(P, w0, dw, nw, ls_g, x3, y3, z3)));
+    const FV w_blue = T * alpha * (P->ambient + (1.0f - P->ambient) * (through + lv_lookup(P, w0, dw, nw, ls_b, x3, y3, z3)));
+#else
     const FV lit = P->ambient + (1.0f - P->ambient) * through;
     const FV w = T * alpha * lit;
-    cr += w * tf_lookup(tf_r, ti, tw) * P->light_color[0];
-    cg += w * tf_lookup(tf_g, ti, tw) * P->light_color[1];
-    cb += w * tf_lookup(tf_b, ti, tw) * P->light_color[2];
+#define w_red w
+#define w_green w
+#define w_blue w
+#endif
+    cr += w_red * tf_lookup(tf_r, ti, tw) * P->light_color[0];
+    cg += w_green * tf_lookup(tf_g, ti, tw) * P->light_color[1];
+    cb += w_blue * tf_lookup(tf_b, ti, tw) * P->light_color[2];
     T *= 1.0f - alpha;
     live &= NOT((1.0f - T) > P->eye_termination);
   }

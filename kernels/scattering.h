@@ -60,4 +60,36 @@ static inline FV load_floats(__global const float* p, int count) {
   return out;
 }
 
+/* One explicit five-point step of the sideways spread on a w x h plane of scattered
+ * light, for the VW texels from (i0, j): out = in + sigma (spread_u Lap_u + spread_v Lap_v)
+ * in [x0, x1) x [y0, y1), where `sigma` holds the extinction; a copy elsewhere and where
+ * sigma is 0 (nothing spreads there). A neighbour past the plane's edge is the texel
+ * itself (no flux through the border). Rows clear of both edges read their neighbours as
+ * shifted rows; the others gather each lane's clamped neighbour. */
+#define SPREAD_CHANNEL(in, out)                                                            \
+  {                                                                                        \
+    const FV s = load_row(in + idx, count);                                                \
+    const FV sides = interior ? load_row(in + idx - 1, VW) + load_row(in + idx + 1, VW)    \
+                              : gather_buf(in, row + left) + gather_buf(in, row + right);  \
+    const FV lap_u = sides - 2.0f * s;                                                     \
+    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;     \
+    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v));  \
+  }
+static inline void spread_step(const FrameParams* P, int w, int h, int i0, int j, int x0, int y0, int x1,
+                               int y1, __global const float* sigma_plane, __global const BUF_T* in_r,
+                               __global const BUF_T* in_g, __global const BUF_T* in_b, __global BUF_T* out_r,
+                               __global BUF_T* out_g, __global BUF_T* out_b) {
+  const int count = min(VW, w - i0);
+  const int row = j * w, idx = row + i0;
+  const IV col = CONVERT_IV(IOTA) + i0;
+  const IV swept = (col >= x0) & (col < x1) & MASK_OF(j >= y0 && j < y1);
+  const FV sigma = select((FV)(0.0f), load_floats(sigma_plane + idx, count), swept);
+  const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
+  const bool interior = i0 > 0 && i0 + VW < w;
+  const int up = max(j - 1, 0) * w + i0, down = min(j + 1, h - 1) * w + i0;
+  SPREAD_CHANNEL(in_r, out_r)
+  SPREAD_CHANNEL(in_g, out_g)
+  SPREAD_CHANNEL(in_b, out_b)
+}
+
 #endif

@@ -269,41 +269,18 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
 }
 
 #if SCATTERING
-/* One explicit step of the sideways spread (scattering.h) of the scattered planes, from
- * in_* to out_*, over the texels [x0, x1) x [y0, y1) (of the light buffer) that this
- * slice's light_slice swept; launched one texel wider on every side, where it only
- * copies, so that the next step finds a whole neighbourhood in out_*. A neighbour past
- * the buffer's edge is the texel itself (no flux through the border). Where sigma is 0
- * nothing spreads: the texel is copied. */
-#define SPREAD_CHANNEL(in, out)                                                               \
-  {                                                                                           \
-    const FV s = load_row(in + idx, count);                                                   \
-    /* Rows clear of both edges read their neighbours as shifted rows; the others gather */  \
-    /* each lane's clamped neighbour. */                                                      \
-    const FV sides = interior ? load_row(in + idx - 1, VW) + load_row(in + idx + 1, VW)       \
-                              : gather_buf(in, row + left) + gather_buf(in, row + right);     \
-    const FV lap_u = sides - 2.0f * s;                                                        \
-    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;        \
-    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v));     \
-  }
+/* One explicit step of the sideways spread (scattering.h spread_step) of the light
+ * buffer's scattered planes, from in_* to out_*, over the texels [x0, x1) x [y0, y1)
+ * (of the light buffer) that this slice's light_slice swept; launched one texel wider on
+ * every side, where it only copies, so that the next step finds a whole neighbourhood
+ * in out_*. */
 __kernel void spread_slice(FrameParams params, int x0, int y0, int x1, int y1,
                            __global const float* light_sigma, __global const BUF_T* in_r,
                            __global const BUF_T* in_g, __global const BUF_T* in_b,
                            __global BUF_T* out_r, __global BUF_T* out_g, __global BUF_T* out_b) {
   const FrameParams* P = &params;
   const int i0 = get_global_id(0) * VW, j = get_global_id(1);
-  const int w = P->lrect_w;
-  if (i0 >= w || j >= P->lrect_h) return;
-  const int count = min(VW, w - i0);
-  const int row = j * w, idx = row + i0;
-  const IV col = CONVERT_IV(IOTA) + i0;
-  const IV swept = (col >= x0) & (col < x1) & MASK_OF(j >= y0 && j < y1);
-  const FV sigma = select((FV)(0.0f), load_floats(light_sigma + idx, count), swept);
-  const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
-  const bool interior = i0 > 0 && i0 + VW < w;
-  const int up = max(j - 1, 0) * w + i0, down = min(j + 1, P->lrect_h - 1) * w + i0;
-  SPREAD_CHANNEL(in_r, out_r)
-  SPREAD_CHANNEL(in_g, out_g)
-  SPREAD_CHANNEL(in_b, out_b)
+  if (i0 >= P->lrect_w || j >= P->lrect_h) return;
+  spread_step(P, P->lrect_w, P->lrect_h, i0, j, x0, y0, x1, y1, light_sigma, in_r, in_g, in_b, out_r, out_g, out_b);
 }
 #endif

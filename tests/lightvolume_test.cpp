@@ -276,3 +276,55 @@ TEST_CASE("lightvolume: dtvr render --method lightvolume", "[lightvolume][cli]")
   CHECK(all.find("dtvr: error: --light-volume-resolution") == 0);
   fs::remove_all(dir);
 }
+
+// Translucency (SPEC §2b) on the light volume: its depth nodes lie on planes perpendicular
+// to the light, so the sideways spread is taken at equal depth, and the method converges
+// in every view/light configuration, also those where the slicer keeps half-angle planes
+// with a bias (tests/scattering_slicer_test.cpp).
+TEST_CASE("lightvolume with scattering: converges to the reference in every view/light configuration",
+          "[lightvolume][convergence][scattering]") {
+  const Volume volume = blob_volume(20);
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.1;
+  ro.scattering.step = 0.25;
+  for (const ViewLight& vl : view_light_cases())
+    SECTION(vl.name) {
+      Scene scene = make_case_scene(volume, vl, 32, 32);
+      scene.light.scattering.given = true;
+      scene.light.scattering.spread = 2.0;
+      scene.light.scattering.spread_given = true;
+      const Image ref = render_reference(scene, volume, ro);
+      const double e1 = image_difference(render_lightvolume(scene, volume, 1.0, 16), ref).rms;
+      const double e2 = image_difference(render_lightvolume(scene, volume, 0.5, 32), ref).rms;
+      const double e3 = image_difference(render_lightvolume(scene, volume, 0.25, 64), ref).rms;
+      WARN(vl.name << ", scattering: lightvolume RMS error at step 1/0.5/0.25, light volume 16/32/64: " << e1 << " "
+                   << e2 << " " << e3);
+      CHECK(e2 < 0.75 * e1);
+      CHECK(e3 < 0.75 * e2);
+      CHECK(e3 < 1e-3);
+    }
+}
+
+TEST_CASE("lightvolume with scattering: every vector width renders the same image", "[lightvolume][scattering]") {
+  const Volume volume = blob_volume(20);
+  Scene s = make_case_scene(volume, view_light_cases()[5], 37, 29);
+  s.light.scattering.given = true;
+  s.light.scattering.spread = 2.0;
+  s.light.scattering.spread_given = true;
+  Image images[4];
+  const int widths[4] = {1, 4, 8, 16};
+  for (int i = 0; i < 4; ++i) {
+    RenderOptions o;
+    o.method = Method::LightVolume;
+    o.light_volume_resolution = 32;
+    o.distributed.brick.vector_width = widths[i];
+    images[i] = render(s, volume, o).image;
+  }
+  for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
+  Scene off = s;
+  off.light.scattering.albedo = 0.0;
+  RenderOptions o;
+  o.method = Method::LightVolume;
+  o.light_volume_resolution = 32;
+  CHECK(image_difference(render(off, volume, o).image, images[3]).max_abs > 1e-3);  // it does something
+}

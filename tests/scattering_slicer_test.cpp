@@ -2,7 +2,7 @@
 // convergence to the reference's independent solver (host/methods/scattered_light.h) in
 // every view/light configuration, the 90-degree switch of slicing order included; every
 // vector width alike; albedo 0 the shadows-only image bit for bit; the spread steps'
-// count and weights; and the splits and methods that do not render it yet refused.
+// count and weights; splits without spread equal to one brick, with spread refused.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -188,7 +188,7 @@ TEST_CASE("slicer with scattering: the 90-degree switch of slicing order is cont
   CHECK(jump < 2.0 * turn + 5e-4);
 }
 
-TEST_CASE("scattering: splits with spread and the light-volume method are refused until they render it",
+TEST_CASE("scattering: splits with spread are refused until they render it",
           "[device][scattering]") {
   const Volume volume = blob_volume(16);
   Scene s = make_case_scene(volume, view_light_cases()[0], 16, 16);
@@ -196,10 +196,6 @@ TEST_CASE("scattering: splits with spread and the light-volume method are refuse
   s.distribution.bricks = {2, 1, 1};
   CHECK_THROWS_WITH(render(s, volume, RenderOptions{}),
                     Catch::StartsWith("light.scattering: a spread above 0 with more than one brick is not implemented yet"));
-  s.distribution.bricks = {1, 1, 1};
-  RenderOptions lv;
-  lv.method = Method::LightVolume;
-  CHECK_THROWS_WITH(render(s, volume, lv), Catch::StartsWith("light.scattering: --method lightvolume"));
 }
 
 // Without spread each brick's shadow map says what it does to the scattered light along

@@ -8,6 +8,7 @@
 
 #include "host/slicing/brick.h"
 #include "host/core/error.h"
+#include "host/slicing/spread_steps.h"
 #include "host/cl/tuning.h"
 #include "host/core/transfer_function.h"
 
@@ -119,6 +120,13 @@ struct LightVolumeRenderer::Impl {
     }
   };
   Scratch light, light_counts, image, eye_counts;
+  // Translucency (SPEC §2b): its kernels (built on first use), the scattered volumes, a
+  // scratch plane set for the spread steps, the extinction plane, the TF's largest sigma.
+  bool scattering = false;
+  cl::Kernel plane_kernel, spread_kernel, cast_scattered;
+  Scratch scattered[3], spread_scratch[3], sigma_plane;
+  double sigma_max = 0;
+  int spread_count = 0;  // spread steps after each depth node
 
   Impl(const Volume& v, const LightVolumeOptions& o)
       : volume(v), options(o), device(select_devices(o.devices).front()) {}
@@ -130,6 +138,9 @@ struct LightVolumeRenderer::Impl {
   void upload_transfer_table(const Scene& scene);
   void bind_arguments(const FrameParams& P, const FrameBudget& b, float step);
   void run_frame(const FrameParams& P, const FrameBudget& b, float step, Image& image, FrameTimes& times);
+  void use_scattering(const Scene& scene);
+  void set_scattering(const Scene& scene, const FrameBudget& b, FrameParams& P);
+  void sweep_scattered(const FrameParams& P, const FrameBudget& b, std::vector<cl::Event>& events);
   nlohmann::json stats(const Scene& scene, const FrameBudget& b, const FrameTimes& times) const;
 };
 
@@ -181,7 +192,8 @@ FrameBudget LightVolumeRenderer::Impl::budget(const Scene& scene) const {
   if (!(scene.quality.slice_spacing > 0)) throw Error("internal: scene not resolved (slice spacing)");
   FrameBudget b;
   b.grid = make_light_volume_grid(scene, volume, options.resolution);
-  const size_t lv_bytes = b.grid.bytes();
+  // With translucency three volumes of scattered light beside the transmittance.
+  const size_t lv_bytes = b.grid.bytes() * (scene.light.scattering.on() ? 4 : 1);
   b.texels = size_t(b.grid.light.res_u) * b.grid.light.res_v;
   b.pixels = size_t(W) * H;
   if (lv_bytes > info.max_alloc)
@@ -227,6 +239,7 @@ void LightVolumeRenderer::Impl::upload_transfer_table(const Scene& scene) {
                       const_cast<float*>(v.data()));
   };
   tf_sigma = upload(t.sigma);
+  sigma_max = t.sigma.empty() ? 0.0 : *std::max_element(t.sigma.begin(), t.sigma.end());
   tf_r = upload(t.r);
   tf_g = upload(t.g);
   tf_b = upload(t.b);
@@ -241,8 +254,78 @@ void LightVolumeRenderer::Impl::bind_arguments(const FrameParams& P, const Frame
   const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
   const cl_int depth = b.grid.depth;
   set_args(sweep, P, w0, dw, depth, voxels, tf_sigma, lv, light_counts.at_least(ctx, b.texels * 4));
-  set_args(cast, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, image.at_least(ctx, b.pixels * 16),
-           eye_counts.at_least(ctx, b.pixels * 4));
+  if (!scattering) {
+    set_args(cast, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, image.at_least(ctx, b.pixels * 16),
+             eye_counts.at_least(ctx, b.pixels * 4));
+    return;
+  }
+  const size_t volume_bytes = b.grid.bytes(), plane_bytes = b.texels * 4;
+  for (int c = 0; c < 3; ++c) {
+    scattered[c].at_least(ctx, volume_bytes);
+    spread_scratch[c].at_least(ctx, plane_bytes);
+  }
+  sigma_plane.at_least(ctx, plane_bytes);
+  set_args(cast_scattered, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv,
+           image.at_least(ctx, b.pixels * 16), eye_counts.at_least(ctx, b.pixels * 4), scattered[0].buffer,
+           scattered[1].buffer, scattered[2].buffer);
+}
+
+// Translucency's FrameParams and the spread steps a depth node needs (spread_steps.h:
+// convex steps over the node spacing dw on the light volume's texels).
+void LightVolumeRenderer::Impl::set_scattering(const Scene& scene, const FrameBudget& b, FrameParams& P) {
+  const Scattering& s = scene.light.scattering;
+  P.albedo = float(s.albedo);
+  for (int c = 0; c < 3; ++c) P.scatter_k[c] = float(s.indirect_attenuation[c]);
+  const SpreadSteps steps = spread_steps(s.spread, b.grid.dw, b.grid.light.du, b.grid.light.dv, sigma_max);
+  P.spread_u = float(steps.weight_u);
+  P.spread_v = float(steps.weight_v);
+  spread_count = steps.steps;
+}
+
+// The kernels of lightvolume.cl built with -DSCATTERING=1, once the scene asks for them.
+void LightVolumeRenderer::Impl::use_scattering(const Scene& scene) {
+  scattering = scene.light.scattering.on();
+  if (!scattering || plane_kernel()) return;
+  const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
+                              " -DVW=" + std::to_string(vector_width) + " -DSCATTERING=1";
+  plane_kernel = device.kernel("lightvolume.cl", defines, "light_plane");
+  spread_kernel = device.kernel("lightvolume.cl", defines, "spread_plane");
+  cast_scattered = device.kernel("lightvolume.cl", defines, "cast_rays");
+}
+
+// Translucency's light: depth node after depth node (light_plane), each followed by its
+// spread steps, in place through the scratch planes (an even count ends where it began).
+void LightVolumeRenderer::Impl::sweep_scattered(const FrameParams& P, const FrameBudget& b,
+                                                std::vector<cl::Event>& events) {
+  cl::CommandQueue& q = device.queue();
+  const LightGrid& g = b.grid.light;
+  const size_t plane = b.texels;
+  q.enqueueFillBuffer(light.buffer, 1.0f, 0, plane * 4);
+  for (int c = 0; c < 3; ++c) q.enqueueFillBuffer(scattered[c].buffer, 0.0f, 0, plane * 4);
+  q.enqueueFillBuffer(light_counts.buffer, cl_int(0), 0, plane * 4);
+  const int vw = vector_width, lanes_x = std::max(1, options.local_x / vw), ly = options.local_y;
+  const cl::NDRange global(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
+      local(lanes_x, ly);
+  const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
+  for (int k = 1; k < b.grid.depth; ++k) {
+    set_args(plane_kernel, P, w0, dw, cl_int(k), voxels, tf_sigma, light.buffer, scattered[0].buffer,
+             scattered[1].buffer, scattered[2].buffer, sigma_plane.buffer, light_counts.buffer);
+    events.emplace_back();
+    q.enqueueNDRangeKernel(plane_kernel, cl::NullRange, global, local, nullptr, &events.back());
+    const cl_int node = cl_int(size_t(k) * plane);
+    for (int step = 0; step < spread_count; ++step) {
+      const bool forth = step % 2 == 0;  // node -> scratch, then back
+      set_args(spread_kernel, P, forth ? node : cl_int(0), forth ? cl_int(0) : node, sigma_plane.buffer,
+               forth ? scattered[0].buffer : spread_scratch[0].buffer,
+               forth ? scattered[1].buffer : spread_scratch[1].buffer,
+               forth ? scattered[2].buffer : spread_scratch[2].buffer,
+               forth ? spread_scratch[0].buffer : scattered[0].buffer,
+               forth ? spread_scratch[1].buffer : scattered[1].buffer,
+               forth ? spread_scratch[2].buffer : scattered[2].buffer);
+      events.emplace_back();
+      q.enqueueNDRangeKernel(spread_kernel, cl::NullRange, global, local, nullptr, &events.back());
+    }
+  }
 }
 
 // Queues the light sweep and the ray cast, reads the image back and the device times.
@@ -253,16 +336,23 @@ void LightVolumeRenderer::Impl::run_frame(const FrameParams& P, const FrameBudge
   const int vw = vector_width, lx = options.local_x, ly = options.local_y;
   const LightGrid& g = b.grid.light;
   const int W = out.width, H = out.height;
-  cl::Event sweep_done, cast_done;
+  cl::Event cast_done;
+  std::vector<cl::Event> sweep_events(1);
   // A work-item of vw lanes covers vw pixels (texels): keep the work-group's pixel width.
   const int lanes_x = std::max(1, lx / vw);
-  q.enqueueNDRangeKernel(sweep, cl::NullRange,
-                         cl::NDRange(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
-                         cl::NDRange(lanes_x, ly), nullptr, &sweep_done);
-  q.enqueueNDRangeKernel(cast, cl::NullRange, cl::NDRange(round_up((W + vw - 1) / vw, lanes_x), round_up(H, ly)),
+  if (scattering) {
+    sweep_events.clear();
+    sweep_scattered(P, b, sweep_events);
+  } else {
+    q.enqueueNDRangeKernel(sweep, cl::NullRange,
+                           cl::NDRange(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
+                           cl::NDRange(lanes_x, ly), nullptr, &sweep_events[0]);
+  }
+  cl::Kernel& caster = scattering ? cast_scattered : cast;
+  q.enqueueNDRangeKernel(caster, cl::NullRange, cl::NDRange(round_up((W + vw - 1) / vw, lanes_x), round_up(H, ly)),
                          cl::NDRange(lanes_x, ly), nullptr, &cast_done);
   q.enqueueReadBuffer(image.buffer, CL_TRUE, 0, b.pixels * 16, out.rgba.data());
-  times.sweep_ms = event_span_ms(sweep_done, sweep_done);
+  times.sweep_ms = sweep_events.empty() ? 0.0 : event_span_ms(sweep_events.front(), sweep_events.back());
   times.cast_ms = event_span_ms(cast_done, cast_done);
   times.light_samples = sum_counts(q, light_counts.buffer, b.texels);
   times.eye_samples = sum_counts(q, eye_counts.buffer, b.pixels);
@@ -278,6 +368,8 @@ Image LightVolumeRenderer::render(const Scene& scene, nlohmann::json* stats) {
   try {
     I.upload_transfer_table(scene);
     P.tf_size = I.tf_size;
+    I.use_scattering(scene);
+    if (I.scattering) I.set_scattering(scene, b, P);
     I.run_frame(P, b, float(scene.quality.slice_spacing), image, times);
   } catch (const cl::Error& e) {
     throw Error("lightvolume render failed on " + I.device.info().name + ": " + cl_error_text(e));

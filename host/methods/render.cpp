@@ -37,8 +37,6 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
     if (opt.ranks && opt.ranks->size() > 1)
       throw Error("--method lightvolume runs in one process only (got " + std::to_string(opt.ranks->size()) +
                   " MPI ranks)");
-    if (scene.light.scattering.on())
-      throw Error("light.scattering: --method lightvolume does not render translucency yet (use slicing or reference)");
     const auto t0 = std::chrono::steady_clock::now();
     LightVolumeOptions lo;
     lo.devices = opt.distributed.devices;
