@@ -63,16 +63,21 @@ static inline FV load_floats(__global const float* p, int count) {
 /* One explicit five-point step of the sideways spread on a w x h plane of scattered
  * light, for the VW texels from (i0, j): out = in + sigma (spread_u Lap_u + spread_v Lap_v)
  * in [x0, x1) x [y0, y1), where `sigma` holds the extinction; a copy elsewhere and where
- * sigma is 0 (nothing spreads there). A neighbour past the plane's edge is the texel
- * itself (no flux through the border). Rows clear of both edges read their neighbours as
- * shifted rows; the others gather each lane's clamped neighbour. */
+ * sigma is 0 (nothing spreads there). A neighbour past the plane's edge holds 0: the
+ * plane covers the volume box's shadow, and beyond it the light never entered the box
+ * (SPEC §2b: S is 0 there), so the scattered light leaks out across the box's sides, as
+ * the model's Laplacian has it. Rows clear of both edges read their neighbours as
+ * shifted rows; the others gather each lane's neighbour and zero those past the edge. */
 #define SPREAD_CHANNEL(in, out)                                                            \
   {                                                                                        \
     const FV s = load_row(in + idx, count);                                                \
     const FV sides = interior ? load_row(in + idx - 1, VW) + load_row(in + idx + 1, VW)    \
-                              : gather_buf(in, row + left) + gather_buf(in, row + right);  \
+                              : select((FV)(0.0f), gather_buf(in, row + left), has_left) +   \
+                                    select((FV)(0.0f), gather_buf(in, row + right), has_right); \
     const FV lap_u = sides - 2.0f * s;                                                     \
-    const FV lap_v = load_row(in + up, count) + load_row(in + down, count) - 2.0f * s;     \
+    const FV above = j > 0 ? load_row(in + up, count) : (FV)(0.0f);                        \
+    const FV below = j + 1 < h ? load_row(in + down, count) : (FV)(0.0f);                  \
+    const FV lap_v = above + below - 2.0f * s;                                             \
     store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v));  \
   }
 static inline void spread_step(const FrameParams* P, int w, int h, int i0, int j, int x0, int y0, int x1,
@@ -85,6 +90,7 @@ static inline void spread_step(const FrameParams* P, int w, int h, int i0, int j
   const IV swept = (col >= x0) & (col < x1) & MASK_OF(j >= y0 && j < y1);
   const FV sigma = select((FV)(0.0f), load_floats(sigma_plane + idx, count), swept);
   const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
+  const IV has_left = col > 0, has_right = col + 1 < w;
   const bool interior = i0 > 0 && i0 + VW < w;
   const int up = max(j - 1, 0) * w + i0, down = min(j + 1, h - 1) * w + i0;
   SPREAD_CHANNEL(in_r, out_r)

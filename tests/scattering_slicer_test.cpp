@@ -242,3 +242,38 @@ TEST_CASE("slicer with scattering: skipping, pre-integration and float16 buffers
     CHECK(image_difference(a, render(pre, volume, plain).image).rms < 1e-3);
   }
 }
+
+// A denser medium (opacity up to 0.9 a voxel) needs many spread steps a slice (tens at
+// the finest setting here) and spreads much of its light out across the volume box's
+// sides: the slicer converges to the reference. (With the light buffer's edge taken as a
+// mirror rather than as the box's unlit outside, S = 0, the backlit case stalled at
+// 1.2e-3: the reason the spread's neighbours past the edge hold 0.)
+TEST_CASE("slicer with scattering: a dense medium with spread converges",
+          "[device][convergence][scattering]") {
+  const Volume volume = blob_volume(20);
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.05;
+  ro.scattering.step = 0.125;
+  for (int c : {0, 4}) {  // headlight, backlit: planes along the light
+    const ViewLight vl = view_light_cases()[c];
+    SECTION(vl.name) {
+      Scene scene = make_case_scene(volume, vl, 32, 32);
+      set_near_transparent_tf(scene, 0.9);
+      turn_on_scattering(scene, 2.0);
+      const Image ref = render_reference(scene, volume, ro);
+      // The reference's own error: its change when its steps double (an upper bound).
+      ReferenceOptions coarse = ro;
+      coarse.eye_step = coarse.light_step = 0.1;
+      coarse.scattering.step = 0.25;
+      const double ref_change = image_difference(render_reference(scene, volume, coarse), ref).rms;
+      const double e1 = image_difference(render_slicing(scene, volume, 1.0, 32), ref).rms;
+      const double e2 = image_difference(render_slicing(scene, volume, 0.5, 64), ref).rms;
+      const double e3 = image_difference(render_slicing(scene, volume, 0.25, 128), ref).rms;
+      WARN(vl.name << ", dense medium: RMS error " << e1 << " " << e2 << " " << e3
+                   << " (the reference changes by " << ref_change << " when its steps double)");
+      CHECK(e2 < 0.75 * e1);
+      CHECK(e3 < 0.75 * e2);
+      CHECK(e3 > 2.0 * ref_change);  // the reference is accurate enough to tell
+    }
+  }
+}
