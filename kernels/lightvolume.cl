@@ -74,6 +74,17 @@ static inline FV lv_sigma(const FrameParams* P, __global const VOXEL_T* vol,
   return tf_lookup(tf_sigma, ti, tw);
 }
 
+/* The light rays of texels (i0 .. i0 + VW - 1, j): q + w * light_dir with q on the light
+ * plane through the origin, and the part [*wa, *wb] of each inside the box. */
+static inline void texel_rays(const FrameParams* P, int i0, int j, FV* qx, FV* qy, FV* qz, FV* wa, FV* wb) {
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(i0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)j + 0.5f) * P->light_dv;
+  *qx = a * P->light_u[0] + b * P->light_v[0];
+  *qy = a * P->light_u[1] + b * P->light_v[1];
+  *qz = a * P->light_u[2] + b * P->light_v[2];
+  clip_to_box(P, *qx, *qy, *qz, (FV)(P->light_dir[0]), (FV)(P->light_dir[1]), (FV)(P->light_dir[2]), wa, wb);
+}
+
 __kernel void light_sweep(FrameParams params, float w0, float dw, int nw,
                           __global const VOXEL_T* vol, __global const float* tf_sigma,
                           __global float* lv, __global int* counts) {
@@ -81,14 +92,8 @@ __kernel void light_sweep(FrameParams params, float w0, float dw, int nw,
   const int i0 = get_global_id(0) * VW, j = get_global_id(1);
   if (i0 >= P->light_res_u || j >= P->light_res_v) return;
   const int count = min(VW, P->light_res_u - i0);
-  /* The texels' light rays: q + w * light_dir, q on the light plane through the origin. */
-  const FV a = P->light_u0 + (CONVERT_FV((IV)(i0)) + IOTA + 0.5f) * P->light_du;
-  const float b = P->light_v0 + ((float)j + 0.5f) * P->light_dv;
-  const FV qx = a * P->light_u[0] + b * P->light_v[0];
-  const FV qy = a * P->light_u[1] + b * P->light_v[1];
-  const FV qz = a * P->light_u[2] + b * P->light_v[2];
-  FV wa, wb;
-  clip_to_box(P, qx, qy, qz, (FV)(P->light_dir[0]), (FV)(P->light_dir[1]), (FV)(P->light_dir[2]), &wa, &wb);
+  FV qx, qy, qz, wa, wb;
+  texel_rays(P, i0, j, &qx, &qy, &qz, &wa, &wb);
   const int plane = P->light_res_u * P->light_res_v;
   int idx = j * P->light_res_u + i0;
   FV T = (FV)(1.0f);
@@ -125,13 +130,8 @@ __kernel void light_plane(FrameParams params, float w0, float dw, int k, __globa
   const int i0 = get_global_id(0) * VW, j = get_global_id(1);
   if (i0 >= P->light_res_u || j >= P->light_res_v) return;
   const int count = min(VW, P->light_res_u - i0);
-  const FV a = P->light_u0 + (CONVERT_FV((IV)(i0)) + IOTA + 0.5f) * P->light_du;
-  const float b = P->light_v0 + ((float)j + 0.5f) * P->light_dv;
-  const FV qx = a * P->light_u[0] + b * P->light_v[0];
-  const FV qy = a * P->light_u[1] + b * P->light_v[1];
-  const FV qz = a * P->light_u[2] + b * P->light_v[2];
-  FV wa, wb;
-  clip_to_box(P, qx, qy, qz, (FV)(P->light_dir[0]), (FV)(P->light_dir[1]), (FV)(P->light_dir[2]), &wa, &wb);
+  FV qx, qy, qz, wa, wb;
+  texel_rays(P, i0, j, &qx, &qy, &qz, &wa, &wb);
   const int at = j * P->light_res_u + i0, plane = P->light_res_u * P->light_res_v;
   const int prev = (k - 1) * plane + at, cur = k * plane + at;
   const FV T = load_floats(lv + prev, count);
@@ -195,12 +195,10 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
                         __global const VOXEL_T* vol, __global const float* tf_sigma,
                         __global const float* tf_r, __global const float* tf_g,
                         __global const float* tf_b, __global const float* lv,
-                        __global float* image, __global int* counts
 #if SCATTERING
-                        , __global const float* ls_r, __global const float* ls_g,
-                        __global const float* ls_b
+                        __global const float* ls_r, __global const float* ls_g, __global const float* ls_b,
 #endif
-                        ) {
+                        __global float* image, __global int* counts) {
   const FrameParams* P = &params;
   const int x0 = get_global_id(0) * VW, y = get_global_id(1);
   if (x0 >= P->image_w || y >= P->image_h) return;

@@ -265,9 +265,9 @@ void LightVolumeRenderer::Impl::bind_arguments(const FrameParams& P, const Frame
     spread_scratch[c].at_least(ctx, plane_bytes);
   }
   sigma_plane.at_least(ctx, plane_bytes);
-  set_args(cast_scattered, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv,
-           image.at_least(ctx, b.pixels * 16), eye_counts.at_least(ctx, b.pixels * 4), scattered[0].buffer,
-           scattered[1].buffer, scattered[2].buffer);
+  set_args(cast_scattered, P, step, w0, dw, depth, voxels, tf_sigma, tf_r, tf_g, tf_b, lv, scattered[0].buffer,
+           scattered[1].buffer, scattered[2].buffer, image.at_least(ctx, b.pixels * 16),
+           eye_counts.at_least(ctx, b.pixels * 4));
 }
 
 // Translucency's FrameParams and the spread steps a depth node needs (spread_steps.h:
