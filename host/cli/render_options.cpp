@@ -113,6 +113,10 @@ std::vector<OptionSpec> distribution_settings() {
        [](const V& v, RenderOptions& o) { o.distributed.device_memory_cap = size_t(std::get<int>(v)) << 20; }},
       {"--calibrate", "on|off", read::on_off(), "", "map bricks by measured device speed (default on)", nullptr,
        [](const V& v, RenderOptions& o) { o.distributed.calibrate = std::get<bool>(v); }},
+      {"--scattering-split", "exact|local",
+       read::one_of({"exact", "local"}), "",
+       "translucency across bricks: exact (default; spread 0 only)\nor local (each brick's scattered light alone: seams)",
+       nullptr, [](const V& v, RenderOptions& o) { o.distributed.local_scattering = std::get<std::string>(v) == "local"; }},
   };
 }
 

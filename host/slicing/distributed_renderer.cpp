@@ -246,9 +246,10 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   // Translucency's sideways spread couples bricks beside each other slice by slice
   // (SPEC §2b): pass 1's maps cannot carry it yet, so such a split is refused rather than
   // rendered with seams. Without spread the maps carry it exactly (Plane).
-  if (scene.light.scattering.on() && scene.light.scattering.spread > 0.0 && bricks_.size() > 1)
+  if (scene.light.scattering.on() && scene.light.scattering.spread > 0.0 && bricks_.size() > 1 &&
+      !options_.local_scattering)
     throw Error("light.scattering: a spread above 0 with more than one brick is not implemented yet (" +
-                std::to_string(bricks_.size()) + " bricks; use distribution.bricks [1, 1, 1])");
+                std::to_string(bricks_.size()) + " bricks; use distribution.bricks [1, 1, 1], or --scattering-split local for the approximate scheme)");
   use_transfer_function(scene);
   Frame f(scene, volume_);
   f.plan = make_frame_plan(f.setup, bricks_,
@@ -331,7 +332,9 @@ void DistributedRenderer::make_resident(const ResidencyStep& step) {
 void DistributedRenderer::send_shadow_maps(Frame& f, int brick, PassStats& stats) {
   BrickRenderer& r = *local_->renderers.at(brick);
   for (const ShadowMapSend& s : f.plan.bricks[brick].sends) {
-    const Plane map = r.shadow_map(f.setup, stats, &s.exclude, &s.region);
+    Plane map = r.shadow_map(f.setup, stats, &s.exclude, &s.region);
+    if (options_.local_scattering)
+      for (auto& g : map.generated) g.clear();  // only T crosses bricks
     const std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
     local_->network->endpoint(brick).send(s.receiver, kShadowTag, msg.data(), msg.size());
     f.counts.shadow_message_bytes += msg.size();
@@ -370,7 +373,7 @@ void DistributedRenderer::render_pass(Frame& f) {
       std::vector<Plane> incoming;
       for (int a : senders_along_light(f, b))
         incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire,
-                                        f.scene.light.scattering.on()));
+                                        f.scene.light.scattering.on() && !options_.local_scattering));
       make_resident(f.residency[d].render_pass[i]);
       Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);
       std::lock_guard<std::mutex> lock(framelets_mutex);

@@ -41,6 +41,11 @@ struct DistributedOptions {
   // Shadow maps and framelet pieces on the wire (wire_format.h): sparse is lossless and
   // sends only what is not empty.
   WireFormat wire = WireFormat::Sparse;
+  // Translucency across bricks (docs/translucency.md): exact (default) sends each brick's
+  // scattered light with its shadow map and composes them; local is the paper's cheaper
+  // scheme, where each brick's scattered light starts at 0 in its own box (only T
+  // crosses bricks): seams, but any spread on any split.
+  bool local_scattering = false;
 };
 
 class DistributedRenderer {
