@@ -277,3 +277,24 @@ TEST_CASE("slicer with scattering: a dense medium with spread converges",
     }
   }
 }
+
+// The paper's cheaper scheme (--scattering-split local): only T crosses bricks, so a
+// split renders with any spread, and loses the scattered light that enters a brick from
+// the bricks before it: the seams the exact scheme does not have.
+TEST_CASE("slicer with scattering: the local scheme renders splits with seams", "[device][scattering][distribution]") {
+  const Volume volume = blob_volume(20);
+  Scene s = make_case_scene(volume, view_light_cases()[1], 36, 30);
+  turn_on_scattering(s, 0.0);
+  const Image single = render(s, volume, RenderOptions{}).image;
+  s.distribution.bricks = {2, 2, 1};
+  RenderOptions local;
+  local.distributed.local_scattering = true;
+  const double exact_diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
+  const double local_diff = image_difference(render(s, volume, local).image, single).max_abs;
+  INFO("exact " << exact_diff << ", local " << local_diff);
+  CHECK(exact_diff <= 1e-5);
+  CHECK(local_diff > 1e-2);
+  turn_on_scattering(s, 2.0);  // with spread only the local scheme takes a split
+  CHECK(all_finite(render(s, volume, local).image));
+  CHECK_THROWS(render(s, volume, RenderOptions{}));
+}

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Translucency across bricks: the exact scheme (each shadow map carries the light its
+brick scatters, composed in light order) against the paper's cheaper one
+(--scattering-split local: each brick's scattered light alone), on 1-4 MPI ranks with
+one brick per rank: seam error against the single-brick image, and frame time from
+`dtvr orbit` (average over --frames frames of a turning volume), all in one run.
+
+The scene is the translucent default (scenes/default_translucent.json) with spread 0
+(the exact scheme's domain) and early termination off (SPEC 6's condition for the 1e-4
+bound). Writes JSON (--json) and a chart (--chart: seam error against frame time).
+
+Usage: /usr/bin/python3 bench/translucency_split_bench.py [--build build] [--frames 8]
+       [--size 256] [--json OUT.json] [--chart OUT.png]
+       /usr/bin/python3 bench/translucency_split_bench.py --chart-from OUT.json --chart OUT.png
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SPLITS = {1: "1,1,1", 2: "2,1,1", 3: "3,1,1", 4: "2,2,1"}
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "POCL_MAX_PTHREAD_COUNT": "1"}
+
+
+def scene_file(folder, size):
+    with open(os.path.join(ROOT, "scenes", "default_translucent.json")) as f:
+        scene = json.load(f)
+    scene["light"]["scattering"]["spread"] = 0
+    scene["quality"]["early_termination"] = False
+    scene["image"]["width"] = scene["image"]["height"] = size
+    path = os.path.join(folder, "scene.json")
+    with open(path, "w") as f:
+        json.dump(scene, f)
+    return path
+
+
+def mpirun(ranks, args):
+    env = dict(os.environ, **MPI_ENV)
+    cmd = ["mpirun", "-np", str(ranks), "--oversubscribe"] + args
+    subprocess.run(cmd, check=True, env=env, stdout=subprocess.DEVNULL)
+
+
+def compare(bench, a, b):
+    out = subprocess.run([bench, "compare", a, b], check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def chart(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for mode, marker in (("exact", "o"), ("local", "s")):
+        pts = [r for r in rows if r["mode"] == mode]
+        ax.plot([r["frame_ms"] for r in pts], [max(r["seam_max"], 1e-8) for r in pts], marker=marker, linestyle="", markersize=7, label=mode)
+        for r in pts:
+            ax.annotate(f"{r['ranks']} rank{'s' if r['ranks'] > 1 else ''}", (r["frame_ms"], max(r["seam_max"], 1e-8)),
+                        textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.axhline(1e-4, color="grey", linestyle=":", label="SPEC 6 bound (1e-4)")
+    ax.set_yscale("log")
+    ax.set_xlabel("frame time (ms, orbit average)")
+    ax.set_ylabel("max difference from the single-brick image")
+    ax.set_title("translucency across bricks: exact against the paper's local scheme")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--json")
+    ap.add_argument("--chart")
+    ap.add_argument("--chart-from", help="only draw the chart of an earlier --json")
+    args = ap.parse_args()
+    if args.chart_from:
+        with open(args.chart_from) as f:
+            chart(json.load(f)["rows"], args.chart)
+        return
+    dtvr = os.path.join(args.build, "dtvr")
+    bench = os.path.join(args.build, "bench", "dtvr-bench")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        scene = scene_file(tmp, args.size)
+        single = os.path.join(tmp, "single.exr")
+        subprocess.run([dtvr, "render", "--scene", scene, "--out", single], check=True)
+        for ranks, split in SPLITS.items():
+            for mode in ("exact", "local"):
+                image = os.path.join(tmp, f"{mode}_{ranks}.exr")
+                common = ["--scene", scene, "--bricks", split, "--scattering-split", mode, "--calibrate", "off"]
+                mpirun(ranks, [dtvr, "render", "--out", image] + common)
+                orbit = os.path.join(tmp, f"orbit_{mode}_{ranks}.json")
+                mpirun(ranks, [dtvr, "orbit", "--frames", str(args.frames), "--json", orbit] + common)
+                with open(orbit) as f:
+                    summary = json.load(f)
+                diff = compare(bench, image, single)
+                fps = summary["average_fps"]
+                rows.append({"mode": mode, "ranks": ranks, "bricks": split, "seam_max": diff["max_abs"],
+                             "seam_rms": diff["rms"], "frame_ms": 1000.0 / fps,
+                             "shadow_overhead": summary["shadow_overhead"],
+                             "bytes_sent_per_rank_per_frame": summary["bytes_sent_per_rank_per_frame"]})
+                print(f"{mode:6s} {ranks} ranks ({split}): {1000.0 / fps:8.1f} ms/frame, "
+                      f"max difference {diff['max_abs']:.2e}, RMS {diff['rms']:.2e}", file=sys.stderr)
+    print("| ranks | bricks | exact: ms/frame | exact: max diff | local: ms/frame | local: max diff | exact / local |")
+    print("|---|---|---|---|---|---|---|")
+    for ranks, split in SPLITS.items():
+        e = next(r for r in rows if r["ranks"] == ranks and r["mode"] == "exact")
+        l = next(r for r in rows if r["ranks"] == ranks and r["mode"] == "local")
+        print(f"| {ranks} | {split} | {e['frame_ms']:.0f} | {e['seam_max']:.1e} | {l['frame_ms']:.0f} | "
+              f"{l['seam_max']:.1e} | {e['frame_ms'] / l['frame_ms']:.2f} |")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"what": __doc__.splitlines()[0], "frames": args.frames, "size": args.size,
+                       "command": " ".join(["bench/translucency_split_bench.py"] + sys.argv[1:]), "rows": rows}, f,
+                      indent=1)
+    if args.chart:
+        chart(rows, args.chart)
+
+
+if __name__ == "__main__":
+    main()
