@@ -329,6 +329,29 @@ TEST_CASE("dtvr devices lists the OpenCL devices", "[cli]") {
   CHECK(r.err.empty());
 }
 
+// A scene with translucency renders through the command line with both methods, and the
+// light differs from the same scene's shadows only.
+TEST_CASE("dtvr render with light.scattering, slicing and lightvolume", "[cli][scattering]") {
+  ScratchDir dir;
+  json scene = procedural_scene();
+  write_text(dir.file("plain.json"), scene.dump(2));
+  scene["light"]["scattering"] = {{"albedo", 0.9}, {"indirect_attenuation", {0.2, 0.5, 0.8}}};
+  write_text(dir.file("translucent.json"), scene.dump(2));
+  const std::string cwd = dir.path().string();
+  for (const char* method : {"slicing", "lightvolume"}) {
+    INFO(method);
+    const RunResult plain = run_dtvr(concat({"render", "--scene", "plain.json", "--out", "p.exr", "--method", method}, kFast), cwd);
+    const RunResult lit = run_dtvr(concat({"render", "--scene", "translucent.json", "--out", "t.exr", "--method", method}, kFast), cwd);
+    INFO(describe(plain) << describe(lit));
+    REQUIRE(plain.exit_code == 0);
+    REQUIRE(lit.exit_code == 0);
+    const dtvr::Image a = dtvr::read_exr(dir.file("p.exr")), b = dtvr::read_exr(dir.file("t.exr"));
+    double brighter = 0;  // scattered light only adds light
+    for (size_t i = 0; i < a.rgba.size(); ++i) brighter += double(b.rgba[i]) - double(a.rgba[i]);
+    CHECK(brighter > 0.0);
+  }
+}
+
 // --- 4. Bad input ---
 
 namespace {
@@ -457,6 +480,13 @@ std::vector<BadInput> bad_inputs() {
       {"--method bogus", scene_file(base), {"--method", "bogus"}, {"--method"}},
       {"--error-target out of range", scene_file(base), {"--error-target", "2"}, {"--error-target"}},
       {"--wire bogus", scene_file(base), {"--wire", "zip"}, {"wire format"}},
+      {"scattering albedo out of range", scene_file(with(base, P("/light/scattering"), {{"albedo", 2}})), {},
+       {"light.scattering.albedo"}},
+      {"scattering with an unknown key", scene_file(with(base, P("/light/scattering"), {{"blur", 1}})), {},
+       {"light.scattering.blur"}},
+      {"scattering spread on a split", scene_file(with(base, P("/light/scattering"), json::object())),
+       {"--bricks", "2,1,1"}, {"light.scattering", "--scattering-split local"}},
+      {"--scattering-split bogus", scene_file(base), {"--scattering-split", "both"}, {"--scattering-split"}},
       {"DTVR_KERNEL_DIR missing", scene_file(base), {}, {"DTVR_KERNEL_DIR"},
        "DTVR_KERNEL_DIR=/nonexistent/dtvr_kernels"},
   };
