@@ -123,7 +123,8 @@ struct LightVolumeRenderer::Impl {
   // Translucency (SPEC §2b): its kernels (built on first use), the scattered volumes, a
   // scratch plane set for the spread steps, the extinction plane, the TF's largest sigma.
   bool scattering = false;
-  cl::Kernel plane_kernel, spread_kernel, cast_scattered;
+  // spread_kernels[0] goes from a node's planes to the scratch set, [1] back.
+  cl::Kernel plane_kernel, spread_kernels[2], cast_scattered;
   Scratch scattered[3], spread_scratch[3], sigma_plane;
   double sigma_max = 0;
   int spread_count = 0;  // spread steps after each depth node
@@ -289,7 +290,7 @@ void LightVolumeRenderer::Impl::use_scattering(const Scene& scene) {
   const std::string defines = std::string("-DVOXEL_T=") + device_voxel_type(volume.type) +
                               " -DVW=" + std::to_string(vector_width) + " -DSCATTERING=1";
   plane_kernel = device.kernel("lightvolume.cl", defines, "light_plane");
-  spread_kernel = device.kernel("lightvolume.cl", defines, "spread_plane");
+  for (cl::Kernel& k : spread_kernels) k = device.kernel("lightvolume.cl", defines, "spread_plane");
   cast_scattered = device.kernel("lightvolume.cl", defines, "cast_rays");
 }
 
@@ -307,23 +308,24 @@ void LightVolumeRenderer::Impl::sweep_scattered(const FrameParams& P, const Fram
   const cl::NDRange global(round_up((g.res_u + vw - 1) / vw, lanes_x), round_up(g.res_v, ly)),
       local(lanes_x, ly);
   const float w0 = float(b.grid.w0), dw = float(b.grid.dw);
+  // Everything but the node (argument 3) and the node's offset (1 or 2) is bound once.
+  set_args(plane_kernel, P, w0, dw, cl_int(1), voxels, tf_sigma, light.buffer, scattered[0].buffer,
+           scattered[1].buffer, scattered[2].buffer, sigma_plane.buffer, light_counts.buffer);
+  set_args(spread_kernels[0], P, cl_int(0), cl_int(0), sigma_plane.buffer, scattered[0].buffer, scattered[1].buffer,
+           scattered[2].buffer, spread_scratch[0].buffer, spread_scratch[1].buffer, spread_scratch[2].buffer);
+  set_args(spread_kernels[1], P, cl_int(0), cl_int(0), sigma_plane.buffer, spread_scratch[0].buffer,
+           spread_scratch[1].buffer, spread_scratch[2].buffer, scattered[0].buffer, scattered[1].buffer,
+           scattered[2].buffer);
   for (int k = 1; k < b.grid.depth; ++k) {
-    set_args(plane_kernel, P, w0, dw, cl_int(k), voxels, tf_sigma, light.buffer, scattered[0].buffer,
-             scattered[1].buffer, scattered[2].buffer, sigma_plane.buffer, light_counts.buffer);
+    plane_kernel.setArg(3, cl_int(k));
     events.emplace_back();
     q.enqueueNDRangeKernel(plane_kernel, cl::NullRange, global, local, nullptr, &events.back());
     const cl_int node = cl_int(size_t(k) * plane);
-    for (int step = 0; step < spread_count; ++step) {
-      const bool forth = step % 2 == 0;  // node -> scratch, then back
-      set_args(spread_kernel, P, forth ? node : cl_int(0), forth ? cl_int(0) : node, sigma_plane.buffer,
-               forth ? scattered[0].buffer : spread_scratch[0].buffer,
-               forth ? scattered[1].buffer : spread_scratch[1].buffer,
-               forth ? scattered[2].buffer : spread_scratch[2].buffer,
-               forth ? spread_scratch[0].buffer : scattered[0].buffer,
-               forth ? spread_scratch[1].buffer : scattered[1].buffer,
-               forth ? spread_scratch[2].buffer : scattered[2].buffer);
+    spread_kernels[0].setArg(1, node);  // in_offset: the node's planes
+    spread_kernels[1].setArg(2, node);  // out_offset: back into them
+    for (int step = 0; step < spread_count; ++step) {  // an even count: it ends in the node
       events.emplace_back();
-      q.enqueueNDRangeKernel(spread_kernel, cl::NullRange, global, local, nullptr, &events.back());
+      q.enqueueNDRangeKernel(spread_kernels[step % 2], cl::NullRange, global, local, nullptr, &events.back());
     }
   }
 }

@@ -110,8 +110,8 @@ SpreadSteps BrickRenderer::frame_spread(const FrameSetup& f) const {
 FrameParams BrickRenderer::brick_params(const FrameSetup& f, const Rect& fr, const Rect& lr) const {
   if (buffers_.table_size() < 2) throw Error("internal: transfer table not set");
   FrameParams P = brick_frame_params(f, brick_, fr, lr, buffers_.table_size());
-  const Scattering& s = f.scene->light.scattering;
   if (!kernels_.scattering()) return P;
+  const Scattering& s = f.scene->light.scattering;
   P.albedo = float(s.albedo);
   for (int c = 0; c < 3; ++c) P.scatter_k[c] = float(s.indirect_attenuation[c]);
   const SpreadSteps steps = frame_spread(f);
@@ -138,23 +138,19 @@ static Rect lanes(const Rect& r, int ox, int vw) {
   return Rect{first, r.y0, end - first, r.h};
 }
 
-void BrickRenderer::spread(const FrameParams& P, const LightPlanes& light, const Rect& swept, int steps,
-                           std::vector<cl::Event>& events) {
+void BrickRenderer::spread(const FrameParams& P, const Rect& swept, int steps, std::vector<cl::Event>& events) {
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
   // One texel wider: the steps after the first read the swept texels' neighbours there.
   const Rect grown = intersect(Rect{swept.x0 - 1, swept.y0 - 1, swept.w + 2, swept.h + 2}, lrect);
   const int vw = kernels_.vector_width();
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
-  for (int k = 0; k < steps; ++k) {
-    const bool forth = k % 2 == 0;  // scattered -> spread_to, then back
-    kernels_.bind_spread(P, light, forth ? light.scattered : light.spread_to,
-                         forth ? light.spread_to : light.scattered, swept);
-    launch(device_.queue(), kernels_.spread().kernel(), lanes(grown, lrect.x0, vw), 0, lrect.y0, lx, ly, events);
-  }
+  kernels_.set_spread_region(P, swept);
+  for (int k = 0; k < steps; ++k)  // an even count: it ends in the scattered planes
+    launch(device_.queue(), kernels_.spread(k).kernel(), lanes(grown, lrect.x0, vw), 0, lrect.y0, lx, ly, events);
 }
 
 void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
-                          const Box& light_region, const LightPlanes& light, PassStats& stats) {
+                          const Box& light_region, PassStats& stats) {
   kernels_.bind_params(P);
   SweepRegions s;
   s.eye_pass = eye_pass;
@@ -180,7 +176,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       kernels_.light().set("position", l.position);
       launch(q, kernels_.light().kernel(), lanes(l.light, s.lrect.x0, vw), 0, s.lrect.y0, lx, ly, light_events);
       stats.light_work_items += uint64_t(l.light.w) * l.light.h;
-      if (spread_count > 0) spread(P, light, l.light, spread_count, spread_events);
+      if (spread_count > 0) spread(P, l.light, spread_count, spread_events);
     }
   }
   q.finish();
@@ -231,7 +227,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) set_exclusion(P, *exclude);
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, false, brick_.box, light, stats);
+    sweep(f, P, false, brick_.box, stats);
     buffers_.read_plane(*light.values, n, map.values.data());
     // From T = 1 and S = 0 the sweep leaves S = b, the light the brick scatters (Plane).
     if (scattering)
@@ -303,7 +299,7 @@ Framelet BrickRenderer::render(const FrameSetup& f, const std::vector<Plane>& in
     set_light_region(P, region, !(region == brick_.box));
     kernels_.bind_eye(buffers_, light, eye);
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, true, region, light, stats);
+    sweep(f, P, true, region, stats);
     float* channels[4] = {out.r.data(), out.g.data(), out.b.data(), out.a.data()};
     for (int c = 0; c < 4; ++c) buffers_.read_plane(*eye.rgba[c], n, channels[c]);
     if (counted) {

@@ -115,10 +115,9 @@ class BrickRenderer {
   // Queues the slices and waits for them: the eye kernel on this brick's box (eye_pass),
   // the light kernel on `light_region`, both only where the TF can show anything.
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
-             const LightPlanes& light, PassStats& stats);
+             PassStats& stats);
   // Translucency: the spread steps after one slice's light launch over `swept`.
-  void spread(const FrameParams& P, const LightPlanes& light, const Rect& swept, int steps,
-              std::vector<cl::Event>& events);
+  void spread(const FrameParams& P, const Rect& swept, int steps, std::vector<cl::Event>& events);
   SpreadSteps frame_spread(const FrameSetup& frame) const;  // none without translucency
   void start_scattered(const std::vector<Plane>& incoming, const Rect& lrect, const LightPlanes& light,
                        const Scattering& s);

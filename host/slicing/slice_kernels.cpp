@@ -24,7 +24,8 @@ void SliceKernels::build() {
                            (scattering_ ? " -DSCATTERING=1" : "");
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
-  if (scattering_) spread_ = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_slice"));
+  if (!scattering_) return;
+  for (KernelArgs& k : spread_) k = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_slice"));
 }
 
 void SliceKernels::use_scattering(bool on) {
@@ -44,6 +45,8 @@ void SliceKernels::bind_params(const FrameParams& P) {
   // 1.06-1.12x slower (bench/results/kernel_unification.json).
   eye_.set_bytes("params", sizeof(FrameParams), &P);
   light_.set_bytes("params", sizeof(FrameParams), &P);
+  if (!scattering_) return;
+  for (KernelArgs& k : spread_) k.set_bytes("params", sizeof(FrameParams), &P);
 }
 
 void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
@@ -56,25 +59,31 @@ void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
     light_.set("scat_g", *light.scattered[1]);
     light_.set("scat_b", *light.scattered[2]);
     light_.set("light_sigma", *light.sigma);
+    bind_spread_planes(light);
   }
   if (!preintegrated_) return;
   light_.set("light_prev", *light.previous);
   light_.set("cum_sigma", buffers.cumulative().sigma);
 }
 
-void SliceKernels::bind_spread(const FrameParams& P, const LightPlanes& light, cl::Buffer* const from[3],
-                               cl::Buffer* const to[3], const Rect& swept) {
-  spread_.set_bytes("params", sizeof(FrameParams), &P);
-  spread_.set("x0", swept.x0 - P.lrect_x0);
-  spread_.set("y0", swept.y0 - P.lrect_y0);
-  spread_.set("x1", swept.x0 + swept.w - P.lrect_x0);
-  spread_.set("y1", swept.y0 + swept.h - P.lrect_y0);
-  spread_.set("light_sigma", *light.sigma);
+void SliceKernels::bind_spread_planes(const LightPlanes& light) {
   const char* in[3] = {"in_r", "in_g", "in_b"};
   const char* out[3] = {"out_r", "out_g", "out_b"};
-  for (int c = 0; c < 3; ++c) {
-    spread_.set(in[c], *from[c]);
-    spread_.set(out[c], *to[c]);
+  for (int k = 0; k < 2; ++k) {
+    spread_[k].set("light_sigma", *light.sigma);
+    for (int c = 0; c < 3; ++c) {
+      spread_[k].set(in[c], *(k == 0 ? light.scattered : light.spread_to)[c]);
+      spread_[k].set(out[c], *(k == 0 ? light.spread_to : light.scattered)[c]);
+    }
+  }
+}
+
+void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept) {
+  for (KernelArgs& k : spread_) {
+    k.set("x0", swept.x0 - P.lrect_x0);
+    k.set("y0", swept.y0 - P.lrect_y0);
+    k.set("x1", swept.x0 + swept.w - P.lrect_x0);
+    k.set("y1", swept.y0 + swept.h - P.lrect_y0);
   }
 }
 

@@ -29,33 +29,33 @@ class SliceKernels {
   void use_scattering(bool on);
   bool scattering() const { return scattering_; }
 
-  // The frame's parameters to both slice kernels: by value, or through a __constant
-  // buffer where the kernel takes a pointer (the buffer is `buffers`'s).
+  // The frame's parameters, by value, to the slice kernels (and the spread steps).
   void bind_params(const FrameParams& P);
   // The voxels, tables and planes of a pass (the light kernel reads and writes `light`;
-  // the eye kernel reads it and writes `eye`).
+  // the eye kernel reads it and writes `eye`; with translucency the spread steps go from
+  // `light`'s scattered planes to its spread_to planes and back).
   void bind_light(BrickBuffers& buffers, const LightPlanes& light);
   void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
   // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
   void bind_multiply(cl::Buffer& light, int light_w, cl::Buffer& map, const Rect& at);
-  // One spread step from `from` to `to` over the texels `swept` (light-buffer coordinates)
-  // of `light`'s sigma plane.
-  void bind_spread(const FrameParams& P, const LightPlanes& light, cl::Buffer* const from[3],
-                   cl::Buffer* const to[3], const Rect& swept);
+  // The texels `swept` (light-buffer coordinates) this slice's spread steps update.
+  void set_spread_region(const FrameParams& P, const Rect& swept);
 
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
-  KernelArgs& spread() { return spread_; }
+  // Spread step k: even steps from the scattered planes to spread_to, odd ones back.
+  KernelArgs& spread(int k) { return spread_[k % 2]; }
 
  private:
   void build();
+  void bind_spread_planes(const LightPlanes& light);
 
   ClDevice& device_;
   std::string file_, defines_;
   int vector_width_;
   bool preintegrated_ = false, scattering_ = false;
-  KernelArgs eye_, light_, multiply_, spread_;
+  KernelArgs eye_, light_, multiply_, spread_[2];
 };
 
 }  // namespace dtvr
