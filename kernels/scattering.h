@@ -92,7 +92,7 @@ static inline void spread_step(const FrameParams* P, int w, int h, int i0, int j
   const IV left = max(col - 1, 0), right = min(col + 1, w - 1);
   const IV has_left = col > 0, has_right = col + 1 < w;
   const bool interior = i0 > 0 && i0 + VW < w;
-  const int up = max(j - 1, 0) * w + i0, down = min(j + 1, h - 1) * w + i0;
+  const int up = idx - w, down = idx + w;  /* read only where j > 0 and j + 1 < h */
   SPREAD_CHANNEL(in_r, out_r)
   SPREAD_CHANNEL(in_g, out_g)
   SPREAD_CHANNEL(in_b, out_b)
