@@ -100,14 +100,12 @@ std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat
   const size_t n = size_t(part.w) * part.h;
   const bool scattering = !plane.generated[0].empty();
   std::vector<float> values(n), generated(scattering ? n * 3 : 0);
-  for (int j = 0; j < part.h; ++j)
-    for (int i = 0; i < part.w; ++i) {
-      const size_t from = size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0 + i);
-      const size_t to = size_t(j) * part.w + i;
-      values[to] = plane.values[from];
-      if (scattering)
-        for (int c = 0; c < 3; ++c) generated[to * 3 + c] = plane.generated[c][from];
-    }
+  for (int j = 0; j < part.h; ++j) {
+    const size_t from = size_t(part.y0 - plane.rect.y0 + j) * plane.rect.w + (part.x0 - plane.rect.x0);
+    std::copy_n(&plane.values[from], part.w, &values[size_t(j) * part.w]);
+    for (int i = 0; scattering && i < part.w; ++i)  // interleaved b_rgb, as the wire takes channels
+      for (int c = 0; c < 3; ++c) generated[(size_t(j) * part.w + i) * 3 + c] = plane.generated[c][from + i];
+  }
   const std::vector<uint8_t> body = encode_values(values.data(), values.size(), 1, 1.0f, format);
   std::vector<uint8_t> out(16);
   const int32_t header[4] = {part.x0, part.y0, part.w, part.h};
@@ -357,6 +355,8 @@ void DistributedRenderer::shadow_pass(Frame& f) {
 // centres' projections on it keep that order.
 std::vector<int> DistributedRenderer::senders_along_light(const Frame& f, int b) const {
   std::vector<int> senders = f.plan.bricks[b].senders;
+  // Shadows only: the maps multiply, in the plan's order (the product's rounding as ever).
+  if (!f.scene.light.scattering.on()) return senders;
   const glm::dvec3 p = f.setup.slices.light_dir;
   auto depth = [&](int id) { return glm::dot(0.5 * (bricks_[id].box.lo + bricks_[id].box.hi), p); };
   std::stable_sort(senders.begin(), senders.end(), [&](int x, int y) { return depth(x) < depth(y); });
