@@ -36,12 +36,6 @@ Image render_lightvolume(const Scene& s, const Volume& volume, double step, int 
   return render_lightvolume_full(s, volume, step, resolution).image;
 }
 
-Volume blob_volume(int n) {
-  Volume v = make_procedural("blobs", {n, n, n});
-  v.min_max(v.range_lo, v.range_hi);
-  return v;
-}
-
 // 16^3 voxels of 1.0, constant TF of opacity `a` per voxel, orthographic view along +y of
 // the whole box, light from +z: every eye ray runs at one depth below the lit face, so
 //   A = 1 - exp(-16 sigma),  C = rgb * (ambient + (1 - ambient) exp(-sigma (8 - z))) * A.
@@ -290,9 +284,7 @@ TEST_CASE("lightvolume with scattering: converges to the reference in every view
   for (const ViewLight& vl : view_light_cases())
     SECTION(vl.name) {
       Scene scene = make_case_scene(volume, vl, 32, 32);
-      scene.light.scattering.given = true;
-      scene.light.scattering.spread = 2.0;
-      scene.light.scattering.spread_given = true;
+      turn_on_scattering(scene, 2.0);
       const Image ref = render_reference(scene, volume, ro);
       const double e1 = image_difference(render_lightvolume(scene, volume, 1.0, 16), ref).rms;
       const double e2 = image_difference(render_lightvolume(scene, volume, 0.5, 32), ref).rms;
@@ -308,23 +300,14 @@ TEST_CASE("lightvolume with scattering: converges to the reference in every view
 TEST_CASE("lightvolume with scattering: every vector width renders the same image", "[lightvolume][scattering]") {
   const Volume volume = blob_volume(20);
   Scene s = make_case_scene(volume, view_light_cases()[5], 37, 29);
-  s.light.scattering.given = true;
-  s.light.scattering.spread = 2.0;
-  s.light.scattering.spread_given = true;
-  Image images[4];
-  const int widths[4] = {1, 4, 8, 16};
-  for (int i = 0; i < 4; ++i) {
-    RenderOptions o;
-    o.method = Method::LightVolume;
-    o.light_volume_resolution = 32;
-    o.distributed.brick.vector_width = widths[i];
-    images[i] = render(s, volume, o).image;
-  }
-  for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
-  Scene off = s;
-  off.light.scattering.albedo = 0.0;
+  turn_on_scattering(s, 2.0);
   RenderOptions o;
   o.method = Method::LightVolume;
   o.light_volume_resolution = 32;
+  const std::array<Image, 4> images = render_every_width(s, volume, o);
+  for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
+  Scene off = s;
+  off.light.scattering.albedo = 0.0;
+  o.distributed.brick.vector_width = 16;
   CHECK(image_difference(render(off, volume, o).image, images[3]).max_abs > 1e-3);  // it does something
 }

@@ -52,11 +52,7 @@ int main(int argc, char** argv) {
       for (const ViewLight& vl : cases)
         for (bool translucent : {false, true}) {
         Scene scene = make_case_scene(volume, vl, 40, 36);
-        if (translucent) {
-          scene.light.scattering.given = true;
-          scene.light.scattering.spread = 0.0;
-          scene.light.scattering.spread_given = true;
-        }
+        if (translucent) turn_on_scattering(scene, 0.0);
         DistributedOptions local;
         local.calibrate = false;
         Image single;

@@ -20,20 +20,6 @@ using namespace dtvr::testing;
 
 namespace {
 
-Volume blob_volume(int n) {
-  Volume v = make_procedural("blobs", {n, n, n});
-  v.min_max(v.range_lo, v.range_hi);
-  return v;
-}
-
-void turn_on_scattering(Scene& s, double spread) {
-  s.light.scattering.given = true;
-  s.light.scattering.albedo = 0.8;
-  s.light.scattering.indirect_attenuation = {0.3, 0.5, 0.8};
-  s.light.scattering.spread = spread;
-  s.light.scattering.spread_given = true;
-}
-
 struct Errors {
   double effect, e1, e2, e3;  // scattering's own change; slicer errors coarse to fine
 };
@@ -137,13 +123,7 @@ TEST_CASE("slicer with scattering: every vector width renders the same image", "
     Scene s = make_case_scene(volume, vl, 37, 29);  // widths that end rows mid-vector
     turn_on_scattering(s, 2.0);
     s.quality.early_termination = true;
-    Image images[4];
-    const int widths[4] = {1, 4, 8, 16};
-    for (int i = 0; i < 4; ++i) {
-      RenderOptions o;
-      o.distributed.brick.vector_width = widths[i];
-      images[i] = render(s, volume, o).image;
-    }
+    const std::array<Image, 4> images = render_every_width(s, volume, RenderOptions{});
     INFO(vl.name);
     for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
   }

@@ -23,12 +23,6 @@ Volume constant_volume(int n, float value) {
   return v;
 }
 
-Volume blob_volume(int n) {
-  Volume v = make_procedural("blobs", {n, n, n});
-  v.min_max(v.range_lo, v.range_hi);
-  return v;
-}
-
 // The homogeneous box, orthographic view along +y, light from +z (SPEC §2 in closed form).
 struct BoxCase {
   Volume volume = constant_volume(16, 1.0f);
@@ -125,14 +119,9 @@ TEST_CASE("slicer: every vector width renders the same image", "[device]") {
     Scene s = make_case_scene(volume, vl, 37, 29);  // widths that end rows mid-vector
     s.distribution.bricks = {2, 1, 2};
     s.quality.early_termination = true;
-    Image images[4];
-    const int widths[4] = {1, 4, 8, 16};
-    for (int i = 0; i < 4; ++i) {
-      RenderOptions o;
-      o.distributed.brick.vector_width = widths[i];
-      o.distributed.brick.count_samples = true;
-      images[i] = render(s, volume, o).image;
-    }
+    RenderOptions o;
+    o.distributed.brick.count_samples = true;
+    const std::array<Image, 4> images = render_every_width(s, volume, o);
     INFO(vl.name);
     for (int i = 1; i < 4; ++i) CHECK(image_difference(images[0], images[i]).max_abs <= 1e-5);
   }

@@ -3,6 +3,7 @@
 // half-angle slicing (the 90-degree switch, backlight, a perspective eye near the volume).
 #pragma once
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -89,6 +90,33 @@ inline Scene make_case_scene(const Volume& volume, const ViewLight& c, int w = 4
   return s;
 }
 
+// The procedural "blobs" volume, n^3 voxels, with its data range.
+inline Volume blob_volume(int n) {
+  Volume v = make_procedural("blobs", {n, n, n});
+  v.min_max(v.range_lo, v.range_hi);
+  return v;
+}
+
+// Translucency (SPEC §2b) on, with its default albedo and attenuations and `spread`.
+inline void turn_on_scattering(Scene& s, double spread) {
+  s.light.scattering.given = true;
+  s.light.scattering.albedo = 0.8;
+  s.light.scattering.indirect_attenuation = {0.3, 0.5, 0.8};
+  s.light.scattering.spread = spread;
+  s.light.scattering.spread_given = true;
+}
+
+// `s` rendered with `options` at every vector width: 1 (what GPUs run), 4, 8 and 16.
+inline std::array<Image, 4> render_every_width(const Scene& s, const Volume& volume, RenderOptions options) {
+  std::array<Image, 4> images;
+  const int widths[4] = {1, 4, 8, 16};
+  for (int i = 0; i < 4; ++i) {
+    options.distributed.brick.vector_width = widths[i];
+    images[i] = render(s, volume, options).image;
+  }
+  return images;
+}
+
 inline Image render_slicing(Scene s, const Volume& volume, double spacing, int light_res,
                             const std::string& device = "") {
   s.quality.slice_spacing = spacing;
@@ -106,11 +134,7 @@ inline Image render_slicing(Scene s, const Volume& volume, double spacing, int l
 inline glm::dvec3 stability_view() { return {0.3, 1.0, -0.2}; }
 inline glm::dvec3 stability_turn() { return {0.2, 0.0, 1.0}; }
 
-inline Volume stability_blobs(int n) {
-  Volume v = make_procedural("blobs", {n, n, n});
-  v.min_max(v.range_lo, v.range_hi);
-  return v;
-}
+inline Volume stability_blobs(int n) { return blob_volume(n); }
 
 // light.direction at `deg` from the view direction: 0 puts the light behind the volume,
 // facing the eye (the light travels against the view, p = -d), 180 behind the viewer
