@@ -331,8 +331,12 @@ Light read_light(const json& j) {
   const std::string path = "light";
   check_object(j, path, {"direction", "color", "ambient", "scattering"});
   Light l;
-  l.direction =
-      glm::normalize(read_nonzero_vec3(require(j, path, "direction"), child(path, "direction")));
+  l.direction = read_nonzero_vec3(require(j, path, "direction"), child(path, "direction"));
+  // glm::normalize moves an already unit vector by an ulp about half the time; keeping one
+  // that is unit to 1e-12 (far below float precision) lets a scene written back out
+  // (host/io/scene_json.h) read in again to the same bits.
+  if (std::abs(glm::dot(l.direction, l.direction) - 1.0) > 1e-12)
+    l.direction = glm::normalize(l.direction);
   if (const json* v = find(j, "color")) l.color = read_vec3(*v, child(path, "color"), kNonNegative);
   if (const json* v = find(j, "ambient"))
     l.ambient = read_number(*v, child(path, "ambient"), kUnit);
