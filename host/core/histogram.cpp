@@ -1,0 +1,70 @@
+// Integer volumes have few distinct values, so their voxels are counted by raw value in
+// one tight pass and each value's TF coordinate is computed once; a 500^3 uint16 volume
+// takes a fraction of a second. Float volumes map every voxel.
+#include "host/core/histogram.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "host/core/error.h"
+
+namespace dtvr {
+namespace {
+
+size_t bin_of(double x, int bins) {
+  return std::min(size_t(x * bins), size_t(bins - 1));
+}
+
+// Voxel counts indexed by value - min(T), for the integer voxel types.
+template <class T>
+std::vector<uint64_t> count_by_value(const Volume& v) {
+  std::vector<uint64_t> counts(size_t(1) << (8 * sizeof(T)), 0);
+  const uint8_t* p = v.bytes.data();
+  const size_t n = v.voxel_count();
+  for (size_t i = 0; i < n; ++i) {
+    T x;
+    std::memcpy(&x, p + i * sizeof(T), sizeof(T));  // the bytes need not be aligned for T
+    ++counts[size_t(int64_t(x) - std::numeric_limits<T>::min())];
+  }
+  return counts;
+}
+
+template <class T>
+void add_integer_voxels(const Volume& v, std::vector<uint64_t>& bins) {
+  const std::vector<uint64_t> counts = count_by_value<T>(v);
+  for (size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] == 0) continue;
+    const double value = double(int64_t(i) + std::numeric_limits<T>::min());
+    bins[bin_of(v.to_tf_coordinate(value), int(bins.size()))] += counts[i];
+  }
+}
+
+void add_float_voxels(const Volume& v, std::vector<uint64_t>& bins) {
+  const uint8_t* p = v.bytes.data();
+  const size_t n = v.voxel_count();
+  for (size_t i = 0; i < n; ++i) {
+    float x;
+    std::memcpy(&x, p + i * sizeof(float), sizeof(float));
+    if (std::isnan(x)) continue;
+    ++bins[bin_of(v.to_tf_coordinate(x), int(bins.size()))];
+  }
+}
+
+}  // namespace
+
+std::vector<uint64_t> tf_histogram(const Volume& v, int bins) {
+  if (bins < 1) throw Error("tf_histogram: bins must be >= 1, not " + std::to_string(bins));
+  std::vector<uint64_t> counts(size_t(bins), 0);
+  switch (v.type) {
+    case VoxelType::UInt8: add_integer_voxels<uint8_t>(v, counts); break;
+    case VoxelType::Int16: add_integer_voxels<int16_t>(v, counts); break;
+    case VoxelType::UInt16: add_integer_voxels<uint16_t>(v, counts); break;
+    case VoxelType::Float32: add_float_voxels(v, counts); break;
+  }
+  return counts;
+}
+
+}  // namespace dtvr
