@@ -190,6 +190,12 @@ TEST_CASE("scene_to_json writes the volume path absolute", "[scene_json]") {
         (std::filesystem::current_path() / "scenes/head.raw").string());
 }
 
+TEST_CASE("scene_to_json of a scene without a volume reads back as an error", "[scene_json]") {
+  const json j = dtvr::scene_to_json(Scene{});
+  CHECK(j["volume"] == json::parse(R"({"file": ""})"));
+  CHECK(patch_error(j, json::object()) == "volume.file: must not be empty");
+}
+
 TEST_CASE("scene_to_json keeps doubles and light directions to the bit", "[scene_json]") {
   std::mt19937_64 random(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -21,11 +21,14 @@ json array_of(const glm::ivec3& v) { return json::array({v.x, v.y, v.z}); }
 
 json volume_json(const VolumeDesc& d) {
   json j = json::object();
-  // The viewer's scene is fetched by tools running elsewhere than its folder.
-  if (d.procedural.empty())
-    j["file"] = std::filesystem::absolute(d.file).lexically_normal().string();
-  else
+  // The viewer's scene is fetched by tools running elsewhere than its folder. An empty
+  // name (a Scene built in code) stays empty: absolute() throws on it, the reader names it.
+  if (!d.procedural.empty())
     j["procedural"] = d.procedural;
+  else if (d.file.empty())
+    j["file"] = "";
+  else
+    j["file"] = std::filesystem::absolute(d.file).lexically_normal().string();
   if (d.dims) j["dims"] = array_of(*d.dims);
   if (d.type) j["type"] = voxel_type_name(*d.type);
   if (d.big_endian) j["endian"] = "big";
