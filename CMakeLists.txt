@@ -17,6 +17,7 @@ find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-turbo's jpeglib.h, for the viewer's frames
 find_package(Catch2 REQUIRED)
 find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
 
@@ -56,7 +57,8 @@ endfunction()
 dtvr_sources(CORE_SOURCES host/core)
 dtvr_layer(dtvr_core SOURCES ${CORE_SOURCES} LINKS glm::glm nlohmann_json::nlohmann_json)
 dtvr_sources(IO_SOURCES host/io)
-dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG)
+dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG
+           JPEG::JPEG)
 
 include(EmbedKernels)
 file(GLOB DTVR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl

@@ -3,8 +3,10 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "host/core/error.h"
 
@@ -32,14 +34,23 @@ void write_atomically(const std::string& path, const char* what,
   }
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  write_atomically(path, "file", [&](const std::string& temporary) {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw Error("cannot create the file");
-    out << text;
-    out.close();
-    if (!out) throw Error("write failed");
+void write_bytes_atomically(const std::string& path, const char* what,
+                            const std::function<std::string()>& make_bytes) {
+  write_atomically(path, what, [&](const std::string& temporary) {
+    const std::string bytes = make_bytes();
+    std::FILE* file = std::fopen(temporary.c_str(), "wb");
+    if (!file) throw Error(std::strerror(errno));
+    bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size() &&
+                   std::fflush(file) == 0;
+    int error = errno;
+    // A full disk may show only at close, so its result counts too.
+    if (std::fclose(file) != 0 && written) written = false, error = errno;
+    if (!written) throw Error(std::strerror(error));
   });
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  write_bytes_atomically(path, "file", [&] { return text; });
 }
 
 }  // namespace dtvr

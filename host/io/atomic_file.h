@@ -12,6 +12,10 @@ namespace dtvr {
 // write <what>: <reason>") is thrown.
 void write_atomically(const std::string& path, const char* what,
                       const std::function<void(const std::string&)>& write_to);
+// Writes the bytes that make_bytes() returns to `path` atomically. make_bytes runs
+// inside, so its errors (an encoder's) get the same "<path>: cannot write <what>: ".
+void write_bytes_atomically(const std::string& path, const char* what,
+                            const std::function<std::string()>& make_bytes);
 // Writes `text` to `path` atomically.
 void write_text_atomically(const std::string& path, const std::string& text);
 

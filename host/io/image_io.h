@@ -1,4 +1,5 @@
-// Image files: .exr (float RGBA as stored) and .png (8-bit sRGB over the background).
+// Image files: .exr (float RGBA as stored) and .png (8-bit sRGB over the background);
+// their bytes come from the encoders of image_encode.h.
 // Writers are atomic: a temporary file in the target's folder, renamed into place only
 // after a complete write, so no partial file is left.
 #pragma once
