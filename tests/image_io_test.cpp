@@ -5,8 +5,6 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
-#include <png.h>
-#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstring>
@@ -18,61 +16,14 @@
 #include "host/core/error.h"
 #include "host/core/image.h"
 #include "host/io/image_io.h"
+#include "tests/test_images.h"
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// A temporary folder removed at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() /
-           ("dtvr_image_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  // Names of everything in the folder, to check that no temporary is left.
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& entry : fs::recursive_directory_iterator(path))
-      names.insert(fs::relative(entry.path(), path).string());
-    return names;
-  }
-};
-
-struct Png {
-  int width = 0, height = 0;
-  std::vector<unsigned char> rgba;
-  const unsigned char* pixel(int x, int y) const { return &rgba[(size_t(y) * width + x) * 4]; }
-};
-
-// Reads a PNG back as 8-bit RGBA with libpng's simplified API (no conversion of values).
-Png read_png(const std::string& path) {
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()));
-  image.format = PNG_FORMAT_RGBA;
-  Png png;
-  png.width = int(image.width);
-  png.height = int(image.height);
-  png.rgba.resize(PNG_IMAGE_SIZE(image));
-  REQUIRE(png_image_finish_read(&image, nullptr, png.rgba.data(), 0, nullptr));
-  return png;
-}
-
-void set_pixel(dtvr::Image& image, int x, int y, float r, float g, float b, float a) {
-  float* p = image.pixel(x, y);
-  p[0] = r, p[1] = g, p[2] = b, p[3] = a;
-}
-
-}  // namespace
+using dtvr::testing::read_png;
+using dtvr::testing::set_pixel;
+using TempDir = dtvr::testing::ImageTempDir;
+using Png = dtvr::testing::Pixels8;
 
 TEST_CASE("EXR round-trips float RGBA exactly", "[image]") {
   TempDir dir;

@@ -10,6 +10,9 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
+// jpeglib.h uses size_t and FILE without declaring them.
+#include <cstddef>
+#include <cstdio>
 #include <jpeglib.h>
 #include <jerror.h>
 #include <png.h>
@@ -17,7 +20,6 @@
 #include <algorithm>
 #include <cmath>
 #include <csetjmp>
-#include <cstdio>
 #include <cstring>
 #include <exception>
 

@@ -1,0 +1,83 @@
+// Helpers shared by the image tests: a temporary folder that lists what is left in it,
+// PNG decoding to 8-bit RGBA (from a file or from memory), and setting one pixel.
+#pragma once
+#include <png.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "host/core/image.h"
+
+namespace dtvr::testing {
+
+// A temporary folder removed at the end of the test.
+struct ImageTempDir {
+  std::filesystem::path path;
+  ImageTempDir() {
+    static int counter = 0;
+    path = std::filesystem::temp_directory_path() /
+           ("dtvr_image_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::create_directories(path);
+  }
+  ~ImageTempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+  // Names of everything in the folder, to check that no temporary is left.
+  std::set<std::string> listing() const {
+    std::set<std::string> names;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(path))
+      names.insert(std::filesystem::relative(entry.path(), path).string());
+    return names;
+  }
+};
+
+// 8-bit pixels with `channels` bytes each, rows from the top.
+struct Pixels8 {
+  int width = 0, height = 0, channels = 4;
+  std::vector<unsigned char> bytes;
+  const unsigned char* pixel(int x, int y) const {
+    return &bytes[(size_t(y) * width + x) * channels];
+  }
+};
+
+// Finishes a read begun by png_image_begin_read_*, as 8-bit RGBA with no conversion of
+// values (libpng's simplified API).
+inline Pixels8 finish_png_read(png_image& image) {
+  image.format = PNG_FORMAT_RGBA;
+  Pixels8 png;
+  png.width = int(image.width);
+  png.height = int(image.height);
+  png.bytes.resize(PNG_IMAGE_SIZE(image));
+  REQUIRE(png_image_finish_read(&image, nullptr, png.bytes.data(), 0, nullptr));
+  return png;
+}
+
+inline Pixels8 read_png(const std::string& path) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()));
+  return finish_png_read(image);
+}
+
+inline Pixels8 decode_png(const std::string& bytes) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  REQUIRE(png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()));
+  return finish_png_read(image);
+}
+
+inline void set_pixel(Image& image, int x, int y, float r, float g, float b, float a) {
+  float* p = image.pixel(x, y);
+  p[0] = r, p[1] = g, p[2] = b, p[3] = a;
+}
+
+}  // namespace dtvr::testing
