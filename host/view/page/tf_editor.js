@@ -92,18 +92,16 @@ DtvrView.TfEditor = class {
     return best;
   }
 
-  // Colour (and opacity) at x, linear between points and held beyond the ends (SPEC §2).
+  // Colour and opacity at x, linear between points and held beyond the ends (SPEC §2);
+  // of two points at the same x (a step) the later one holds at that x.
   sample(x) {
     const pts = this.points;
-    if (x <= pts[0][0]) return pts[0].slice(1);
-    for (let i = 1; i < pts.length; i++) {
-      if (x <= pts[i][0]) {
-        const span = pts[i][0] - pts[i - 1][0];
-        const t = span > 0 ? (x - pts[i - 1][0]) / span : 1;
-        return pts[i].slice(1).map((c, k) => pts[i - 1][k + 1] * (1 - t) + c * t);
-      }
-    }
-    return pts[pts.length - 1].slice(1);
+    const next = pts.findIndex((p) => p[0] > x);
+    if (next === 0) return pts[0].slice(1);
+    if (next < 0) return pts[pts.length - 1].slice(1);
+    const [p, q] = [pts[next - 1], pts[next]];
+    const t = (x - p[0]) / (q[0] - p[0]);
+    return q.slice(1).map((c, k) => p[k + 1] * (1 - t) + c * t);
   }
 
   // Data value of TF coordinate x, from the histogram's range.
@@ -241,16 +239,26 @@ DtvrView.TfEditor = class {
     ctx.fillRect(p.left, p.strip, p.width, DtvrView.TfEditor.STRIP);
   }
 
-  // The curve is piecewise linear in a, so in sqrt scale it is sampled finely.
+  // Through the points themselves, so a step (two points at one x) shows as a vertical
+  // edge. The curve is linear in a, so on the sqrt axis each segment is subdivided.
   drawCurve(ctx) {
+    const pts = this.points;
+    const pieces = this.opacityScale === 'sqrt' ? 24 : 1;
+    const vertices = [[0, pts[0][4]]];
+    pts.forEach((q, i) => {
+      const p = pts[i - 1];
+      for (let k = 1; p && k < pieces; k++) {
+        const t = k / pieces;
+        vertices.push([p[0] + (q[0] - p[0]) * t, p[4] + (q[4] - p[4]) * t]);
+      }
+      vertices.push([q[0], q[4]]);
+    });
+    vertices.push([1, pts[pts.length - 1][4]]);
     ctx.strokeStyle = '#e8ecf2';
     ctx.lineWidth = 1.5;
     ctx.beginPath();
-    const steps = this.opacityScale === 'sqrt' ? 400 : 0;
-    const xs = steps ? Array.from({length: steps + 1}, (_, i) => i / steps) : [];
-    const all = [0, ...this.points.map((pt) => pt[0]), ...xs, 1].sort((a, b) => a - b);
-    all.forEach((x, i) => {
-      const [px, py] = this.toPixel(x, this.sample(x)[3]);
+    vertices.forEach(([x, a], i) => {
+      const [px, py] = this.toPixel(x, a);
       if (i === 0) ctx.moveTo(px, py); else ctx.lineTo(px, py);
     });
     ctx.stroke();

@@ -327,6 +327,7 @@
     bindTfInputs();
     bindFiles();
     element('reset-camera').addEventListener('click', () => sendPatch({camera: state.initialCamera}, false));
+    element('show-stats').addEventListener('change', (e) => { element('stats').hidden = !e.target.checked; });
     new ResizeObserver(fitView).observe(element('view-area'));
     exposeForTests();
     connect();
