@@ -80,10 +80,7 @@ DtvrView.CameraController = class {
     this.host = host;
     this.drag = null;
     this.wheelTimer = null;
-    canvas.addEventListener('pointerdown', (e) => this.onDown(e));
-    canvas.addEventListener('pointermove', (e) => this.onMove(e));
-    canvas.addEventListener('pointerup', (e) => this.onUp(e));
-    canvas.addEventListener('pointercancel', (e) => this.onUp(e));
+    DtvrView.listenToPointer(canvas, this);
     canvas.addEventListener('wheel', (e) => this.onWheel(e), {passive: false});
     canvas.addEventListener('contextmenu', (e) => e.preventDefault());
   }

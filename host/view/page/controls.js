@@ -4,7 +4,8 @@
 // send one non-interactive patch on `change`.
 'use strict';
 
-(function () {
+// A block, not a function: its declarations stay out of the global scope.
+{
 DtvrView.Controls = class {
   static SCATTERING_DEFAULTS = {albedo: 0.8, indirect_attenuation: [0.3, 0.5, 0.8]};
   static IMAGE_SIZES = ['256', '512', '768', '1024'];
@@ -172,4 +173,4 @@ function addOption(select, value, label) {
   option.textContent = label;
   select.appendChild(option);
 }
-})();
+}

@@ -13,10 +13,7 @@ DtvrView.LightWidget = class {
     this.readout = readout;
     this.host = host;
     this.dragging = false;
-    canvas.addEventListener('pointerdown', (e) => this.onDown(e));
-    canvas.addEventListener('pointermove', (e) => this.onMove(e));
-    canvas.addEventListener('pointerup', (e) => this.onUp(e));
-    canvas.addEventListener('pointercancel', (e) => this.onUp(e));
+    DtvrView.listenToPointer(canvas, this);
   }
 
   // Disc coordinates (a, b) in [-1, 1]² of a direction given in world space.

@@ -28,10 +28,7 @@ DtvrView.TfEditor = class {
 
   listen() {
     const c = this.canvas;
-    c.addEventListener('pointerdown', (e) => this.onDown(e));
-    c.addEventListener('pointermove', (e) => this.onMove(e));
-    c.addEventListener('pointerup', (e) => this.onUp(e));
-    c.addEventListener('pointercancel', (e) => this.onUp(e));
+    DtvrView.listenToPointer(c, this);
     c.addEventListener('pointerleave', () => { this.hoverX = null; this.notifySelection(); });
     c.addEventListener('dblclick', (e) => this.removeAt(e));
     c.addEventListener('contextmenu', (e) => { e.preventDefault(); this.removeAt(e); });

@@ -2,7 +2,8 @@
 // view canvas, the error line, downloads, and window.dtvr for tests and measurements.
 'use strict';
 
-(function () {
+// A block, not a function: its declarations stay out of the global scope.
+{
   const api = DtvrView.api;
   const MAX_FRAMES = 200;
   // After the page's last patch, the server's scene messages still describe older states
@@ -23,7 +24,8 @@
     connected: false,
     socket: null,
     pendingFrame: null,   // the frame message whose image is the next binary message
-    lastDrawnFrame: -1,
+    imagesReceived: 0,    // counts in arrival order (a restarted server counts frames anew)
+    lastDrawnImage: 0,
   };
 
   const element = (id) => document.getElementById(id);
@@ -86,8 +88,14 @@
   function onMessage(message) {
     if (message.type === 'scene') onScene(message.scene);
     else if (message.type === 'frame') state.pendingFrame = message;
-    else if (message.type === 'error') showError(message.message, 'error');
+    else if (message.type === 'error') onPatchError(message.message);
     else if (message.type === 'fatal') onFatal(message.message);
+  }
+
+  // The server kept its scene, so the working copy goes back to it once input pauses.
+  function onPatchError(text) {
+    showError(text, 'error');
+    if (state.serverScene) scheduleAdopt();
   }
 
   function onFatal(text) {
@@ -152,15 +160,16 @@
     const header = state.pendingFrame;
     state.pendingFrame = null;
     if (!header) return;
+    const arrival = ++state.imagesReceived;
     createImageBitmap(blob)
-      .then((bitmap) => draw(header, bitmap))
+      .then((bitmap) => draw(header, bitmap, arrival))
       .catch(() => showError('frame ' + header.frame + ': the image could not be decoded', 'error'));
   }
 
   // Decoding is asynchronous, so a slow older frame must not overwrite a newer one.
-  function draw(header, bitmap) {
-    if (header.frame <= state.lastDrawnFrame) return;
-    state.lastDrawnFrame = header.frame;
+  function draw(header, bitmap, arrival) {
+    if (arrival <= state.lastDrawnImage) return bitmap.close();
+    state.lastDrawnImage = arrival;
     if (canvas.width !== header.full_width || canvas.height !== header.full_height) {
       canvas.width = header.full_width;
       canvas.height = header.full_height;
@@ -337,4 +346,4 @@
 
   if (document.readyState === 'loading') document.addEventListener('DOMContentLoaded', start);
   else start();
-})();
+}
