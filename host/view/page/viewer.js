@@ -29,8 +29,8 @@
   };
 
   const element = (id) => document.getElementById(id);
-  const canvas = element('view');
-  let stats, controls, tfEditor, lightWidget;
+  // Set in start(): the scripts may run before the parser has reached the body.
+  let canvas, stats, controls, tfEditor, lightWidget;
 
   // ---- the error line ----
   function showError(text, kind) {
@@ -319,6 +319,13 @@
     element('tf-readout').textContent = selected + cursor;
   }
 
+  // For Selenium tests and measurements:
+  //   scene        the page's working copy (the server's scene plus the page's patches)
+  //   serverScene  the newest scene the server sent;  info  /api/info
+  //   frames       the last 200 drawn: {frame, quality, t, drawnAt, latency, width, height}
+  //                (drawnAt and t are performance.now() ms; latency = drawnAt - t, or null)
+  //   lastError    the newest error text ever shown; shownError  what the line shows now
+  //   connected    the WebSocket is open;  sendPatch(patch, interactive)  as the widgets do
   function exposeForTests() {
     window.dtvr = {
       get scene() { return state.scene; },
@@ -326,12 +333,14 @@
       get info() { return state.info; },
       frames: state.frames,
       get lastError() { return state.lastError; },
+      get shownError() { return element('error').hidden ? null : element('error').textContent; },
       get connected() { return state.connected; },
       sendPatch,
     };
   }
 
   function start() {
+    canvas = element('view');
     makeWidgets();
     bindTfInputs();
     bindFiles();
