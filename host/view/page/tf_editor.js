@@ -131,9 +131,15 @@ DtvrView.TfEditor = class {
   onMove(event) {
     const [px, py] = this.eventPixel(event);
     this.hoverX = this.fromPixel(px, py)[0];
-    if (!this.drag || event.pointerId !== this.drag.id) return this.notifySelection();
+    if (!this.drag || event.pointerId !== this.drag.id) return this.hover(px, py);
     this.moveSelected(...this.fromPixel(px, py));
     this.host.send(this.points, true);
+  }
+
+  // The cursor tells a grab (on a point) from an add (on empty space) before the click.
+  hover(px, py) {
+    this.canvas.style.cursor = this.pointNear(px, py) >= 0 ? 'move' : 'crosshair';
+    this.notifySelection();
   }
 
   moveSelected(x, a) {
