@@ -20,6 +20,7 @@ find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)  # libjpeg-turbo's jpeglib.h, for the viewer's frames
 find_package(Catch2 REQUIRED)
 find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
+find_package(Boost 1.74 REQUIRED)  # header-only Beast and Asio: host/view/view_server.h says why
 
 # Every target includes from the repository root only: #include "host/io/scene_file.h".
 set(DTVR_DEFINES CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
@@ -27,7 +28,7 @@ set(DTVR_DEFINES CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=
 set(DTVR_WARNINGS -Wall -Wextra -Wno-ignored-attributes)
 
 # One static library a layer; each links only the layers below it, so an include that
-# points the wrong way fails to link (core <- io <- cl <- comm <- slicing <- methods <- cli):
+# points the wrong way fails to link (core <- io <- cl <- comm <- slicing <- methods <- view <- cli):
 #   host/core     scene, volume, transfer function, camera, image, errors (no I/O)
 #   host/io       scene files, volume readers, image writers, atomic files, procedural volumes
 #   host/cl       OpenCL devices, kernel sources, per-device tuning
@@ -36,7 +37,9 @@ set(DTVR_WARNINGS -Wall -Wextra -Wno-ignored-attributes)
 #                 the distributed three-pass renderer
 #   host/methods  the light-volume ray caster, the reference integrator, the quality
 #                 planner and the method dispatch
-#   host/cli      the command line (dtvr's main, options, orbit)
+#   host/view     the viewer (dtvr view): HTTP/WebSocket server, view state, frame loop,
+#                 progressive quality, the embedded page (host/view/page)
+#   host/cli      the command line (dtvr's main, options, orbit, view)
 function(dtvr_layer NAME)
   cmake_parse_arguments(L "" "" "SOURCES;LINKS" ${ARGN})
   add_library(${NAME} STATIC ${L_SOURCES})
@@ -74,9 +77,15 @@ dtvr_sources(SLICING_SOURCES host/slicing)
 dtvr_layer(dtvr_slicing SOURCES ${SLICING_SOURCES} LINKS dtvr_comm)
 dtvr_sources(METHODS_SOURCES host/methods)
 dtvr_layer(dtvr_methods SOURCES ${METHODS_SOURCES} LINKS dtvr_slicing)
+file(GLOB DTVR_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/view/page/*)
+dtvr_embed_files(${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp embedded_page_files host/view/page.h PageFile
+                 ${DTVR_PAGE_FILES})
+dtvr_sources(VIEW_SOURCES host/view)
+dtvr_layer(dtvr_view SOURCES ${VIEW_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp
+           LINKS dtvr_methods Boost::headers)
 dtvr_sources(CLI_SOURCES host/cli)
 list(REMOVE_ITEM CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/host/cli/main.cpp)
-dtvr_layer(dtvr_cli SOURCES ${CLI_SOURCES} LINKS dtvr_methods)
+dtvr_layer(dtvr_cli SOURCES ${CLI_SOURCES} LINKS dtvr_view)
 target_link_libraries(dtvr_cli PRIVATE CLI11::CLI11)
 
 add_executable(dtvr host/cli/main.cpp)

@@ -6,12 +6,20 @@
 # kernels without rebuilding. The benchmarks embed their own kernels (bench/kernels) as a
 # second table (host/cl/kernel_source.h add_kernel_files).
 function(dtvr_embed_kernels OUT FUNCTION)
+  dtvr_embed_files(${OUT} ${FUNCTION} host/cl/kernel_source.h KernelFile ${ARGN})
+endfunction()
+
+# The same for any files: dtvr_embed_files(OUT FUNCTION HEADER TYPE files...) defines
+# const std::vector<TYPE>& dtvr::FUNCTION(), TYPE being a {name, text} struct of HEADER
+# (the viewer's page, host/view/page, is embedded this way).
+function(dtvr_embed_files OUT FUNCTION HEADER TYPE)
   string(REPLACE ";" "|" files "${ARGN}")  # a list would split into several arguments
   set(script ${CMAKE_CURRENT_FUNCTION_LIST_DIR}/EmbedKernelsScript.cmake)
   add_custom_command(
     OUTPUT ${OUT}
-    COMMAND ${CMAKE_COMMAND} -DOUT=${OUT} -DFUNCTION=${FUNCTION} -DFILES=${files} -P ${script}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${OUT} -DFUNCTION=${FUNCTION} -DHEADER=${HEADER} -DTYPE=${TYPE}
+            -DFILES=${files} -P ${script}
     DEPENDS ${ARGN} ${script}
-    COMMENT "Embedding OpenCL kernels (${FUNCTION})"
+    COMMENT "Embedding files (${FUNCTION})"
     VERBATIM)
 endfunction()

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Checks that every #include of host/ and comm/ follows the layer arrows of
 CMakeLists.txt: a file may include its own layer and the layers below it, never one
-above (core <- io <- cl <- comm <- slicing <- methods <- cli). Run by CTest; prints each
+above (core <- io <- cl <- comm <- slicing <- methods <- view <- cli). Run by CTest; prints each
 include that points the wrong way and exits 1."""
 import os
 import re
 import sys
 
-LAYERS = ["host/core", "host/io", "host/cl", "comm", "host/slicing", "host/methods", "host/cli"]
+LAYERS = ["host/core", "host/io", "host/cl", "comm", "host/slicing", "host/methods", "host/view", "host/cli"]
 
 
 def layer_of(path):

@@ -1,6 +1,8 @@
 // dtvr — the command-line tool (SPEC §5).
 //   dtvr render [--scene S.json] [--out I.exr|I.png] [options]   render a scene
 //   dtvr orbit --scene S.json --frames N --json OUT.json         the paper's benchmark
+//   dtvr view [--scene S.json] [--port P] [options]              the viewer (SPEC §7,
+//                                                               host/cli/view_command.h)
 //   dtvr devices                                                list OpenCL devices
 // Every option is declared once, with its range and help (file_options and
 // orbit_options here, the render options in host/cli/render_options.h); parsing, the
@@ -18,7 +20,9 @@
 #include "host/cl/cl_runtime.h"
 #include "comm/collectives.h"
 #include "comm/mpi_communicator.h"
+#include "host/cli/job.h"
 #include "host/cli/options.h"
+#include "host/cli/view_command.h"
 #include "host/cli/orbit.h"
 #include "host/cli/progress.h"
 #include "host/cli/render_options.h"
@@ -35,6 +39,8 @@ namespace {
 
 using dtvr::Communicator;
 using dtvr::Error;
+using dtvr::Job;
+using dtvr::Session;
 using dtvr::OptionSpec;
 using dtvr::OptionValues;
 
@@ -43,7 +49,7 @@ using dtvr::OptionValues;
 // the benchmarks.
 const std::vector<OptionSpec>& file_options() {
   static const std::vector<OptionSpec> specs = {
-      {"--scene", "S.json", dtvr::read::text(), "", "the scene file (SPEC section 4); default: the embedded one"},
+      dtvr::scene_option(),
       {"--out", "IMAGE.exr|IMAGE.png", dtvr::read::text(), "",
        ".exr: float RGBA, premultiplied, linear; .png: 8-bit\n"
        "sRGB over image.background (default dtvr.png)"},
@@ -76,10 +82,14 @@ std::string usage() {
          "  dtvr orbit [--scene S.json] [--frames N] [--json OUT.json] [render options]\n"
          "      renders N frames (default 36) while the volume turns about two axes and reports\n"
          "      average fps, shadow-pass fps, shadow overhead and bytes sent per rank per frame\n"
+         "  dtvr view [--scene S.json] [--port P] [--bind ADDR] [--token T] [--fps F] [render options]\n"
+         "      serves the scene to a browser (SPEC section 7): prints the URL to open; drag to orbit,\n"
+         "      edit light and transfer function; under mpirun rank 0 serves and every rank renders\n"
          "  dtvr devices                   list OpenCL platforms and devices\n"
          "options of render (orbit takes them too):\n" +
          dtvr::format_options(dtvr::concat(file_options(), dtvr::render_options())) +
          "options of orbit:\n" + dtvr::format_options(orbit_options()) +
+         "options of view:\n" + dtvr::format_options(dtvr::view_options()) +
          "Under mpirun -np N every rank takes a share of the bricks; rank 0 writes the files.\n"
          "On a terminal, long runs (--method reference, orbit) show their progress on stderr.\n";
 }
@@ -99,62 +109,6 @@ int run_devices() {
                 d.name.c_str(), d.platform_name.c_str(), d.type.c_str(), d.compute_units,
                 d.global_mem / 1048576.0, d.version.c_str(), d.driver.c_str());
   return 0;
-}
-
-// The process's place among MPI ranks (none when not launched by mpirun).
-struct Session {
-  std::unique_ptr<Communicator> ranks;
-  int rank = 0;
-  bool rendering = false;  // past the setup every rank agreed on
-};
-
-
-constexpr int kSetupTag = (1 << 30) + 10;
-
-// Every rank reports whether its setup worked; if any failed, every rank throws the
-// first failure's message (so rank 0 can print it once and all exit alike).
-void agree_on_setup(Session& session, const std::string& my_error) {
-  if (!session.ranks) {
-    if (!my_error.empty()) throw Error(my_error);
-    return;
-  }
-  const std::vector<std::string> errors = dtvr::allgather_strings(session.ranks.get(), my_error, kSetupTag);
-  for (size_t r = 0; r < errors.size(); ++r)
-    if (!errors[r].empty())
-      throw Error(int(r) == session.rank ? errors[r] : "rank " + std::to_string(r) + ": " + errors[r]);
-}
-
-struct Job {
-  dtvr::Scene scene;
-  dtvr::Volume volume;
-  dtvr::RenderOptions options;
-};
-
-// The methods that cannot share a frame among ranks refuse several.
-void check_method_fits_ranks(const dtvr::RenderOptions& options) {
-  if (!options.ranks || options.ranks->size() <= 1) return;
-  if (options.method == dtvr::Method::Reference) throw Error("--method reference runs on one rank only");
-  if (options.method == dtvr::Method::LightVolume) throw Error("--method lightvolume runs in one process only");
-}
-
-// Scene, overrides, volume and options, shared by render and orbit.
-Job load_job(const OptionValues& o, Session& session) {
-  Job job;
-  std::string error;
-  try {
-    job.scene = o.has("--scene") ? dtvr::load_scene_file(o.get<std::string>("--scene", ""))
-                                 : dtvr::default_scene();
-    o.override_scene(job.scene);
-    o.set_render_options(job.options);
-    job.options.ranks = session.ranks.get();
-    check_method_fits_ranks(job.options);
-    job.volume = dtvr::load_volume(job.scene.volume);
-    dtvr::resolve_scene(job.scene, job.volume);
-  } catch (const Error& e) {
-    error = e.what();
-  }
-  agree_on_setup(session, error);
-  return job;
 }
 
 // quality.error_target: settings from a pilot render (host/quality_planner.h).
@@ -258,6 +212,7 @@ int run_command(int argc, char** argv, Session& session, std::string& failure) {
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "render") return run_render(argc, argv, session);
   if (command == "orbit") return run_orbit(argc, argv, session);
+  if (command == "view") return dtvr::run_view(argc, argv, session);
   if (command == "devices") return session.rank == 0 ? run_devices() : 0;
   if (command == "--help" || command == "-h" || command == "help") {
     if (session.rank == 0) std::fputs(usage().c_str(), stdout);

@@ -59,6 +59,9 @@ class DistributedRenderer {
   // One frame of `scene` (resolved; any camera, light and TF). Returns the image on rank
   // 0 and an empty Image elsewhere; `stats` (may be null) gets this rank's numbers.
   Image render(const Scene& scene, nlohmann::json* stats);
+  // What render() refuses of a scene before any work (throws dtvr::Error), for callers
+  // that validate a scene before handing it to every rank (dtvr view).
+  static void check_scene(const Scene& scene, size_t brick_count, const DistributedOptions& options);
 
   const std::vector<Brick>& bricks() const { return bricks_; }
   // worker_of_brick()[b] indexes workers(): {rank, device name, speed}.
