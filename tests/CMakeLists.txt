@@ -8,7 +8,10 @@ target_compile_definitions(dtvr_tests PRIVATE
   DTVR_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 add_dependencies(dtvr_tests dtvr)
 include(Catch)
-catch_discover_tests(dtvr_tests PROPERTIES ENVIRONMENT "POCL_MAX_PTHREAD_COUNT=2")
+# --warn NoTests: an entry whose filter matches no test case fails instead of passing
+# with "No tests ran" (a test name holding ';' is split by catch_discover_tests into two
+# such entries; tests/check_test_names.py refuses those names outright).
+catch_discover_tests(dtvr_tests EXTRA_ARGS --warn NoTests PROPERTIES ENVIRONMENT "POCL_MAX_PTHREAD_COUNT=2")
 
 # Two OpenCL devices of different speeds in one process (PoCL's basic and pthread).
 add_test(NAME two_devices_in_one_process COMMAND dtvr_tests "[.two-devices]")
@@ -19,4 +22,5 @@ add_subdirectory(mpi)
 # Includes follow the layer arrows of the top-level CMakeLists.txt (and come from the
 # repository root): a header that reaches up a layer fails here, not at some later link.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME test_names COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tests/check_test_names.py ${CMAKE_SOURCE_DIR}/tests)
 add_test(NAME include_layers COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tests/check_layers.py ${CMAKE_SOURCE_DIR})

@@ -174,7 +174,7 @@ TEST_CASE("bricks the transfer function hides are skipped in every pass", "[devi
   for (float v : r.image.rgba) REQUIRE(v == 0.0f);
 }
 
-TEST_CASE("bricks: sparse wire formats send what is visible; sparse is lossless", "[device][distribution][wire]") {
+TEST_CASE("bricks: sparse wire formats send what is visible, and sparse is lossless", "[device][distribution][wire]") {
   // Blobs in the -x half only: the +x bricks' framelets and maps are mostly empty.
   Volume volume = make_procedural("blobs", {24, 20, 16});
   volume.min_max(volume.range_lo, volume.range_hi);

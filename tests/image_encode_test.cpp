@@ -21,7 +21,7 @@
 #include "tests/test_images.h"
 
 using dtvr::testing::decode_png;
-using dtvr::testing::ImageTempDir;
+using dtvr::testing::TempDir;
 using dtvr::testing::Pixels8;
 using dtvr::testing::set_pixel;
 
@@ -162,7 +162,7 @@ TEST_CASE("encode_png decodes to the 8-bit sRGB of the image over the background
 }
 
 TEST_CASE("encode_png is write_png's file, and its fast level the same pixels", "[encode]") {
-  ImageTempDir dir;
+  TempDir dir;
   const dtvr::Image image = detailed(64, 48);
   dtvr::write_png(image, kBackground, dir.file("out.png"));
   const std::string bytes = dtvr::encode_png(image, kBackground);
@@ -208,7 +208,7 @@ TEST_CASE("encode_jpeg's quality trades size for error", "[encode]") {
 }
 
 TEST_CASE("encode_exr holds the floats exactly, as write_exr's file", "[encode]") {
-  ImageTempDir dir;
+  TempDir dir;
   dtvr::Image image(7, 5);
   for (size_t i = 0; i < image.rgba.size(); ++i)
     image.rgba[i] = float(i) * 0.987654321f - 11.25f + (i % 5 == 0 ? 1e-30f : 0.0f);

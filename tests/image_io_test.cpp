@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 using dtvr::testing::read_png;
 using dtvr::testing::set_pixel;
-using TempDir = dtvr::testing::ImageTempDir;
+using TempDir = dtvr::testing::TempDir;
 using Png = dtvr::testing::Pixels8;
 
 TEST_CASE("EXR round-trips float RGBA exactly", "[image]") {

@@ -74,7 +74,7 @@ TEST_CASE("light at 89 and 91 degrees to the view switch the compositing order",
   CHECK(make_slice_setup(view, light_at(91), kBox, 1).front_to_back);
 }
 
-TEST_CASE("slice polygons lie on their plane inside the box; ranges of sub-boxes", "[math][slicing]") {
+TEST_CASE("slice polygons lie on their plane inside the box, and the ranges of sub-boxes", "[math][slicing]") {
   const SliceSetup s = make_slice_setup({0.3, 1, -0.2}, {0.5, -0.2, 0.8}, kBox, 0.7);
   int k0, k1;
   slice_range(s, kBox, k0, k1);
@@ -196,7 +196,7 @@ TEST_CASE("bricks go to workers by speed: a device twice as fast gets twice the 
   CHECK_THROWS_AS(assign_by_speed(cost, {1.0, 0.0}), Error);
 }
 
-TEST_CASE("rectangles unite to their bounding rectangle; empty ones count for nothing", "[slicing]") {
+TEST_CASE("rectangles unite to their bounding rectangle, and empty ones count for nothing", "[slicing]") {
   const Rect a{2, 3, 4, 5}, b{10, 1, 2, 2}, empty{50, 50, 0, 3};
   const Rect u = unite(a, b);
   CHECK(u.x0 == 2);

@@ -1,6 +1,7 @@
 // Helpers shared by the image tests: a temporary folder that lists what is left in it,
 // PNG decoding to 8-bit RGBA (from a file or from memory), and setting one pixel.
 #pragma once
+#include "tests/temp_dir.h"
 #include <png.h>
 #include <unistd.h>
 
@@ -14,29 +15,6 @@
 #include "host/core/image.h"
 
 namespace dtvr::testing {
-
-// A temporary folder removed at the end of the test.
-struct ImageTempDir {
-  std::filesystem::path path;
-  ImageTempDir() {
-    static int counter = 0;
-    path = std::filesystem::temp_directory_path() /
-           ("dtvr_image_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::create_directories(path);
-  }
-  ~ImageTempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  // Names of everything in the folder, to check that no temporary is left.
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(path))
-      names.insert(std::filesystem::relative(entry.path(), path).string());
-    return names;
-  }
-};
 
 // 8-bit pixels with `channels` bytes each, rows from the top.
 struct Pixels8 {

@@ -32,6 +32,12 @@ FramePtr frame_of(const FrameWork& work, uint64_t number) {
   return f;
 }
 
+// The state once its first (full) frame is out: what a page sees after it connects.
+void render_first_frame(ViewState& state) {
+  FrameWork work;
+  render_first_frame(state);
+}
+
 }  // namespace
 
 TEST_CASE("the first work is a full frame of the initial scene", "[view]") {
@@ -47,8 +53,7 @@ TEST_CASE("the first work is a full frame of the initial scene", "[view]") {
 TEST_CASE("drag patches coalesce: only the newest version is rendered, reduced", "[view]") {
   ViewState state = make_state();
   FrameWork work;
-  state.wait_for_work(10ms, 250ms, work);
-  state.publish(frame_of(work, 1));
+  render_first_frame(state);
   for (int i = 1; i <= 5; ++i) state.apply_patch({{"n", i}}, true, double(i));
   REQUIRE(state.wait_for_work(10ms, 10s, work) == ViewState::Next::Frame);
   CHECK_FALSE(work.full);
@@ -60,11 +65,10 @@ TEST_CASE("drag patches coalesce: only the newest version is rendered, reduced",
   CHECK(state.wait_for_work(10ms, 10s, work) == ViewState::Next::Idle);
 }
 
-TEST_CASE("releasing the drag asks for the full frame; so does holding still", "[view]") {
+TEST_CASE("releasing the drag asks for the full frame, and so does holding still", "[view]") {
   ViewState state = make_state();
   FrameWork work;
-  state.wait_for_work(10ms, 250ms, work);
-  state.publish(frame_of(work, 1));
+  render_first_frame(state);
   state.apply_patch({{"n", 1}}, true, std::nullopt);
   state.wait_for_work(10ms, 10s, work);
   state.publish(frame_of(work, 2));
@@ -84,8 +88,7 @@ TEST_CASE("releasing the drag asks for the full frame; so does holding still", "
 TEST_CASE("a request for the still frame waits for the full frame of its version", "[view]") {
   ViewState state = make_state();
   FrameWork work;
-  state.wait_for_work(10ms, 250ms, work);
-  state.publish(frame_of(work, 1));
+  render_first_frame(state);
   state.apply_patch({{"n", 7}}, false, std::nullopt);
   FramePtr got;
   state.when_full_frame([&](const FramePtr& f) { got = f; });
@@ -101,11 +104,10 @@ TEST_CASE("a request for the still frame waits for the full frame of its version
   CHECK(again == got);
 }
 
-TEST_CASE("a bad patch changes nothing; a scene that fails to render is undone", "[view]") {
+TEST_CASE("a bad patch changes nothing, and a scene that fails to render is undone", "[view]") {
   ViewState state = make_state();
   FrameWork work;
-  state.wait_for_work(10ms, 250ms, work);
-  state.publish(frame_of(work, 1));
+  render_first_frame(state);
   CHECK_THROWS_WITH(state.apply_patch({{"bad", 1}}, false, std::nullopt), "bad: refused");
   CHECK(state.scene()["n"] == 0);
   std::string heard;
@@ -117,11 +119,10 @@ TEST_CASE("a bad patch changes nothing; a scene that fails to render is undone",
   CHECK(state.scene()["n"] == 0);
 }
 
-TEST_CASE("a failure answers the waiters with nothing; quit wakes the frame loop", "[view]") {
+TEST_CASE("a failure answers the waiters with nothing, and quit wakes the frame loop", "[view]") {
   ViewState state = make_state();
   FrameWork work;
-  state.wait_for_work(10ms, 250ms, work);
-  state.publish(frame_of(work, 1));
+  render_first_frame(state);
   state.apply_patch({{"n", 1}}, true, std::nullopt);
   bool answered = false;
   state.when_full_frame([&](const FramePtr& f) { answered = !f; });
@@ -132,8 +133,7 @@ TEST_CASE("a failure answers the waiters with nothing; quit wakes the frame loop
   CHECK(fatal == "rank 2 died");
 
   ViewState idle = make_state();
-  idle.wait_for_work(10ms, 250ms, work);
-  idle.publish(frame_of(work, 1));
+  render_first_frame(idle);
   std::thread quitter([&] {
     std::this_thread::sleep_for(20ms);
     idle.request_quit();

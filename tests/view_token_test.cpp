@@ -20,7 +20,7 @@ TEST_CASE("random tokens are 128 bits of hex and differ", "[view][token]") {
   CHECK(seen.size() == 50);
 }
 
-TEST_CASE("tokens compare whole; a given token must be URL-safe", "[view][token]") {
+TEST_CASE("tokens compare whole, and a given token must be URL-safe", "[view][token]") {
   CHECK(same_token("0123456789abcdef", "0123456789abcdef"));
   CHECK_FALSE(same_token("0123456789abcdeF", "0123456789abcdef"));
   CHECK_FALSE(same_token("0123456789abcde", "0123456789abcdef"));

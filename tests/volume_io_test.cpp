@@ -16,6 +16,7 @@
 
 #include "host/core/error.h"
 #include "host/io/volume_io.h"
+#include "tests/temp_dir.h"
 
 namespace fs = std::filesystem;
 using namespace dtvr;
@@ -23,25 +24,7 @@ using Bytes = std::vector<uint8_t>;
 
 namespace {
 
-// A fresh folder per test case, removed afterwards, so parallel CTest runs do not collide.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    dir_ = fs::temp_directory_path() /
-           ("dtvr_volume_io_" + std::to_string(stamp) + "_" + std::to_string(counter++));
-    fs::create_directories(dir_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
- private:
-  fs::path dir_;
-};
+using dtvr::testing::TempDir;
 
 void write_file(const std::string& path, const Bytes& bytes) {
   std::ofstream out(path, std::ios::binary);
@@ -120,7 +103,7 @@ VolumeDesc file_desc(const std::string& path) {
 
 TEST_CASE("raw uint8 volume: layout, default spacing and range", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("ramp.raw");
+  const std::string path = tmp.file("ramp.raw");
   write_file(path, encode(ramp<uint8_t>(1, 1), false));
   VolumeDesc d = file_desc(path);
   d.dims = glm::ivec3(kNx, kNy, kNz);
@@ -148,7 +131,7 @@ TEST_CASE("raw multi-byte volumes in either byte order", "[volume_io]") {
   TempDir tmp;
   for (const bool big : {false, true}) {
     SECTION(big ? "big endian" : "little endian") {
-      const std::string path = tmp.path("v.raw");
+      const std::string path = tmp.file("v.raw");
       VolumeDesc d = file_desc(path);
       d.dims = glm::ivec3(kNx, kNy, kNz);
       d.big_endian = big;
@@ -180,7 +163,7 @@ TEST_CASE("raw multi-byte volumes in either byte order", "[volume_io]") {
 
 TEST_CASE("raw file errors: size mismatch and missing dims/type", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("short.raw");
+  const std::string path = tmp.file("short.raw");
   Bytes data = encode(ramp<uint16_t>(0, 1), false);
   data.pop_back();
   write_file(path, data);
@@ -209,7 +192,7 @@ TEST_CASE("raw file errors: size mismatch and missing dims/type", "[volume_io]")
 
 TEST_CASE("attached NRRD, raw encoding, spacings with negative entries", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("v.nrrd");
+  const std::string path = tmp.file("v.nrrd");
   write_file(path, header("ushort", "raw", "spacings: 0.5 -2 1.25\nspace origin: (1,2,3)\nkinds: domain domain domain\n\n") +
                        encode(ramp<uint16_t>(7, 2), false));
   const Volume v = load_volume(file_desc(path));
@@ -224,7 +207,7 @@ TEST_CASE("attached NRRD, raw encoding, spacings with negative entries", "[volum
 
 TEST_CASE("attached NRRD, gzip, big-endian float, diagonal space directions", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("v.nrrd");
+  const std::string path = tmp.file("v.nrrd");
   write_file(path, header("float", "gzip",
                           "space: left-posterior-superior\n"
                           "space directions: (-0.75,0,0) (0,1.5,0) (0, 0, -3)\n"
@@ -250,7 +233,7 @@ TEST_CASE("attached NRRD, gzip, big-endian float, diagonal space directions", "[
 
 TEST_CASE("NRRD type spellings and int16 gzip", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("t.nrrd");
+  const std::string path = tmp.file("t.nrrd");
   const std::pair<const char*, VoxelType> spellings[] = {
       {"uchar", VoxelType::UInt8},          {"unsigned char", VoxelType::UInt8},
       {"uint8", VoxelType::UInt8},          {"uint8_t", VoxelType::UInt8},
@@ -279,36 +262,36 @@ TEST_CASE("NRRD type spellings and int16 gzip", "[volume_io]") {
 
 TEST_CASE("detached .nhdr headers, data file relative to the header", "[volume_io]") {
   TempDir tmp;
-  fs::create_directories(tmp.path("hdr"));
+  fs::create_directories(tmp.file("hdr"));
   const Bytes voxels = encode(ramp<int16_t>(-300, 1), true);
 
   SECTION("data file, gzip") {
-    write_file(tmp.path("hdr/v.raw.gz"), gzip(voxels));
-    write_file(tmp.path("hdr/v.nhdr"), header("int16", "gzip", "data file: v.raw.gz\n", "big") + Bytes{});
-    const Volume v = load_volume(file_desc(tmp.path("hdr/v.nhdr")));
+    write_file(tmp.file("hdr/v.raw.gz"), gzip(voxels));
+    write_file(tmp.file("hdr/v.nhdr"), header("int16", "gzip", "data file: v.raw.gz\n", "big") + Bytes{});
+    const Volume v = load_volume(file_desc(tmp.file("hdr/v.nhdr")));
     CHECK(v.value(2, 1, 3) == ramp_value(2, 1, 3, -300, 1));
     CHECK(v.range_lo == -300);
   }
   SECTION("datafile in a parent folder, raw, line skip and byte skip") {
-    write_file(tmp.path("v.dat"), std::string("two lines\nof preamble\nXY") + voxels);
-    write_file(tmp.path("hdr/v.nhdr"),
+    write_file(tmp.file("v.dat"), std::string("two lines\nof preamble\nXY") + voxels);
+    write_file(tmp.file("hdr/v.nhdr"),
                header("int16", "raw", "datafile: ../v.dat\nline skip: 2\nbyte skip: 2\n", "big") + Bytes{});
-    const Volume v = load_volume(file_desc(tmp.path("hdr/v.nhdr")));
+    const Volume v = load_volume(file_desc(tmp.file("hdr/v.nhdr")));
     CHECK(v.value(0, 0, 0) == -300);
     CHECK(v.value(1, 1, 2) == ramp_value(1, 1, 2, -300, 1));
   }
   SECTION("byte skip -1: the data are the file's last bytes") {
-    write_file(tmp.path("hdr/v.dat"), std::string("arbitrary leading junk") + voxels);
-    write_file(tmp.path("hdr/v.nhdr"), header("int16", "raw", "data file: v.dat\nbyte skip: -1\n", "big") + Bytes{});
-    CHECK(load_volume(file_desc(tmp.path("hdr/v.nhdr"))).value(2, 1, 3) == ramp_value(2, 1, 3, -300, 1));
+    write_file(tmp.file("hdr/v.dat"), std::string("arbitrary leading junk") + voxels);
+    write_file(tmp.file("hdr/v.nhdr"), header("int16", "raw", "data file: v.dat\nbyte skip: -1\n", "big") + Bytes{});
+    CHECK(load_volume(file_desc(tmp.file("hdr/v.nhdr"))).value(2, 1, 3) == ramp_value(2, 1, 3, -300, 1));
   }
   SECTION("missing data file is an error naming it") {
-    write_file(tmp.path("hdr/v.nhdr"), header("int16", "raw", "data file: gone.raw\n", "big") + Bytes{});
-    REQUIRE_THROWS_WITH(load_volume(file_desc(tmp.path("hdr/v.nhdr"))),
+    write_file(tmp.file("hdr/v.nhdr"), header("int16", "raw", "data file: gone.raw\n", "big") + Bytes{});
+    REQUIRE_THROWS_WITH(load_volume(file_desc(tmp.file("hdr/v.nhdr"))),
                         Catch::Contains("gone.raw") && Catch::Contains("no such file"));
   }
   SECTION("a detached header must name its data") {
-    const VolumeDesc d = file_desc(tmp.path("hdr/v.nhdr"));
+    const VolumeDesc d = file_desc(tmp.file("hdr/v.nhdr"));
     write_file(d.file, header("int16", "raw", "\n", "big") + Bytes{});
     REQUIRE_LOAD_ERROR(d, "data file");
   }
@@ -316,7 +299,7 @@ TEST_CASE("detached .nhdr headers, data file relative to the header", "[volume_i
 
 TEST_CASE("NRRD errors name the file and what is wrong", "[volume_io]") {
   TempDir tmp;
-  const VolumeDesc d = file_desc(tmp.path("bad.nrrd"));
+  const VolumeDesc d = file_desc(tmp.file("bad.nrrd"));
   const Bytes u8 = encode(ramp<uint8_t>(0, 1), false);
   const auto write = [&](const std::string& head, const Bytes& data) { write_file(d.file, head + data); };
 
@@ -412,7 +395,7 @@ TEST_CASE("NRRD errors name the file and what is wrong", "[volume_io]") {
     CHECK(load_volume(s).spacing == glm::dvec3(1.0));
   }
   SECTION("unknown extension") {
-    const VolumeDesc other = file_desc(tmp.path("v.vtk"));
+    const VolumeDesc other = file_desc(tmp.file("v.vtk"));
     write_file(other.file, u8);
     REQUIRE_LOAD_ERROR(other, "format");
   }
@@ -420,7 +403,7 @@ TEST_CASE("NRRD errors name the file and what is wrong", "[volume_io]") {
 
 TEST_CASE("damaged NRRD files fail with dtvr::Error, never a crash", "[volume_io]") {
   TempDir tmp;
-  const std::string path = tmp.path("cut.nrrd");
+  const std::string path = tmp.file("cut.nrrd");
   const Bytes whole = header("ushort", "gzip", "spacings: 1 2 3\n\n") + gzip(encode(ramp<uint16_t>(0, 1), false));
   // Every prefix of a valid file: all but the complete one must be rejected cleanly.
   for (size_t n = 0; n < whole.size(); ++n) {

@@ -42,7 +42,7 @@ std::vector<float> round_trip(const std::vector<float>& v, int channels, float e
 
 }  // namespace
 
-TEST_CASE("wire: dense and sparse are lossless; sparse sends only non-empty pixels", "[wire]") {
+TEST_CASE("wire: dense and sparse are lossless, and sparse sends only non-empty pixels", "[wire]") {
   for (double fill : {0.0, 0.05, 0.3, 0.7, 1.0}) {
     INFO("fill " << fill);
     const std::vector<float> v = sparse_pixels(5000, fill, 17);
