@@ -35,7 +35,8 @@ FramePtr frame_of(const FrameWork& work, uint64_t number) {
 // The state once its first (full) frame is out: what a page sees after it connects.
 void render_first_frame(ViewState& state) {
   FrameWork work;
-  render_first_frame(state);
+  state.wait_for_work(10ms, 250ms, work);
+  state.publish(frame_of(work, 1));
 }
 
 }  // namespace
