@@ -9,6 +9,7 @@ PKGS=(
   libglm-dev libopenexr-dev catch2 nlohmann-json3-dev libcli11-dev zlib1g-dev libpng-dev
   libjpeg62-turbo-dev
   libbenchmark-dev python3 python3-matplotlib python3-numpy
+  chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
 )
 missing=()
 for p in "${PKGS[@]}"; do

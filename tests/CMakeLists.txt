@@ -14,7 +14,12 @@ catch_discover_tests(dtvr_tests PROPERTIES ENVIRONMENT "POCL_MAX_PTHREAD_COUNT=2
 add_test(NAME two_devices_in_one_process COMMAND dtvr_tests "[.two-devices]")
 set_tests_properties(two_devices_in_one_process PROPERTIES
   ENVIRONMENT "POCL_DEVICES=basic pthread;POCL_MAX_PTHREAD_COUNT=2" TIMEOUT 900 RUN_SERIAL TRUE)
+# For the tests under mpiexec (tests/mpi, tests/view): root in containers, more ranks than
+# cores, one PoCL thread a rank so 4 ranks do not fight over 2 cores.
+set(DTVR_MPI_TEST_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1 POCL_MAX_PTHREAD_COUNT=1)
 add_subdirectory(mpi)
+add_subdirectory(view)
 
 # Includes follow the layer arrows of the top-level CMakeLists.txt (and come from the
 # repository root): a header that reaches up a layer fails here, not at some later link.

@@ -3,11 +3,6 @@
 add_executable(mpi_compositing ../mpi_compositing_main.cpp)
 target_link_libraries(mpi_compositing PRIVATE dtvr_cli)
 
-# Root in containers, more ranks than cores, one PoCL thread a rank so 4 ranks do not
-# fight over 2 cores.
-set(DTVR_MPI_TEST_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-    OMPI_MCA_rmaps_base_oversubscribe=1 POCL_MAX_PTHREAD_COUNT=1)
-
 foreach(np 1 2 3 4)
   add_test(NAME mpi_compositing_np${np}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
