@@ -82,13 +82,13 @@ def check_frame_matches_render(server, dtvr, directory):
     vh.assert_frame_matches_render(server, dtvr, directory, "initial")
 
 
-def changed_view(scene):
-    """A merge patch that turns the camera 40 degrees about the target's up axis and
-    replaces the transfer function."""
+def changed_view(scene, degrees=40):
+    """A merge patch that turns the camera about the target's vertical axis and replaces
+    the transfer function."""
     camera = scene["camera"]
     eye, target = camera["eye"], camera["target"]
     dx, dy = eye[0] - target[0], eye[1] - target[1]
-    c, s = math.cos(math.radians(40)), math.sin(math.radians(40))
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
     new_eye = [target[0] + c * dx - s * dy, target[1] + s * dx + c * dy, eye[2]]
     points = [[0, 0, 0, 0, 0], [0.25, 1, 0.3, 0.1, 0.1], [0.6, 0.2, 1, 0.4, 0.5], [1, 1, 1, 1, 0.9]]
     return {"camera": {"eye": new_eye}, "transfer_function": {"points": points}}
@@ -223,10 +223,14 @@ def check_ws_interactive_then_full(server):
             meta, _ = next_frame(ws, frames, scenes)
         assert meta["quality"] == "interactive", f"a frame of an interactive patch has quality {meta['quality']}"
         assert meta["width"] < meta["full_width"], f"an interactive frame is {meta['width']} wide, not smaller"
-        ws.send_json({"type": "patch", "patch": {}, "interactive": False, "t": 2000.5})
+        # The release: the server may already have refined the pause, so the end of the
+        # drag moves the camera a little further to ask for a frame of its own.
+        patch = changed_view(scene, degrees=45)
+        ws.send_json({"type": "patch", "patch": patch, "interactive": False, "t": 2000.5})
         meta, image = next_frame(ws, frames, scenes)
-        while meta["t"] != 2000.5 or meta["quality"] != "full":
+        while meta["t"] != 2000.5:
             meta, image = next_frame(ws, frames, scenes)
+        assert meta["quality"] == "full", f"the frame of a non-interactive patch has quality {meta['quality']}"
         assert meta["width"] == meta["full_width"], "the full frame is not full size"
         assert vh.max_channel_difference(vh.decode_image(image), vh.decode_image(initial_image)) > 8, \
             "the full frame after the patch looks like the one before it"
@@ -285,7 +289,8 @@ def check_ws_garbage(server):
 def check_info(server, ranks):
     info = get_json(server, "/api/info")
     assert info["ranks"] == ranks, f"/api/info says {info['ranks']} ranks, not {ranks}"
-    assert len(info["volume"]["dims"]) == 3 and len(info["bricks"]) == 3, f"/api/info: {info}"
+    assert info["bricks"] == [ranks, 1, 1], f"/api/info bricks {info['bricks']}, not [{ranks}, 1, 1]"
+    assert len(info["volume"]["dims"]) == 3 and len(info["devices"]) == ranks, f"/api/info: {info}"
 
 
 def check_histogram(server, voxels=None):
@@ -317,6 +322,8 @@ def main():
     checks = vh.Checks()
     directory = tempfile.mkdtemp(prefix="dtvr_view_api_")
     size = ["--size", f"{SIZE}x{SIZE}"]
+    if args.np:  # a brick on every rank: the frames are composited across ranks
+        size += ["--bricks", f"{args.np},1,1"]
     # --fps 500: a budget no frame meets, so interactive frames take the ladder's smallest level.
     with vh.ViewServer(args.dtvr, size + ["--fps", "500"], args.np, args.mpiexec) as server:
         for name, function, *extra in [

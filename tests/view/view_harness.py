@@ -185,11 +185,16 @@ class ViewServer:
         return ranks
 
     def stop(self, grace_s=15):
-        """SIGTERM (the view ends cleanly), then SIGKILL whatever of it is left."""
+        """SIGTERM to the serving process (the view ends cleanly: under mpiexec rank 0
+        tells the other ranks; mpiexec itself would abort the job on a SIGTERM), then
+        SIGKILL whatever of it is left."""
         if self.process is None:
             return None
         if self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
+            try:
+                os.kill(self.rank_pids().get(0, self.process.pid), signal.SIGTERM)
+            except ProcessLookupError:
+                pass
             try:
                 self.process.wait(grace_s)
             except subprocess.TimeoutExpired:
@@ -272,7 +277,9 @@ def raw_exchange(server, data, timeout_s=30):
                     break
                 chunks.append(chunk)
             return b"".join(chunks)
-        except (ConnectionResetError, BrokenPipeError):
+        except TimeoutError:
+            raise AssertionError(f"the server neither answered nor closed within {timeout_s} s")
+        except OSError:  # reset, or already closed when we shut our side
             return b""
 
 
