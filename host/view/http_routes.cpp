@@ -84,10 +84,24 @@ void wait_for_frame(ServerContext& context, const HttpRequest& request, const st
   });
 }
 
+// /api/info names the bricks and devices, which the frame loop knows once it has rendered
+// a frame; the server answers before that (the page asks for it as it loads), so the
+// first answer waits for that frame rather than being null.
+void info_when_known(ServerContext& context, const HttpRequest& request, std::function<void(HttpResponse)> respond) {
+  const nlohmann::json info = context.state.info();
+  if (!info.is_null()) return respond(json_response(request, http::status::ok, info));
+  context.state.when_full_frame([&context, request, respond](const FramePtr& frame) {
+    boost::asio::post(context.io, [&context, request, respond, frame] {
+      if (!frame) return respond(error_response(request, http::status::service_unavailable, "the view has ended"));
+      respond(json_response(request, http::status::ok, context.state.info()));
+    });
+  });
+}
+
 void route_get(ServerContext& context, const HttpRequest& request, const std::string& path,
                std::function<void(HttpResponse)> respond) {
   if (path == "/api/scene") return respond(json_response(request, http::status::ok, context.state.scene()));
-  if (path == "/api/info") return respond(json_response(request, http::status::ok, context.state.info()));
+  if (path == "/api/info") return info_when_known(context, request, respond);
   if (path == "/api/histogram") return respond(histogram_response(context, request));
   for (const char* format : {"png", "jpg", "exr"})
     if (path == std::string("/api/frame.") + format) return wait_for_frame(context, request, format, respond);
