@@ -36,7 +36,7 @@ def main():
     args = vh.test_arguments(__doc__)
     assert args.np == 3, "run with --np 3"
     checks = vh.Checks()
-    server = vh.ViewServer(args.dtvr, ["--size", "96x96"], args.np, args.mpiexec, env={"DTVR_COMM_TIMEOUT": "10"})
+    server = vh.ViewServer(args.dtvr, ["--size", "96x96", "--bricks", "3,1,1"], args.np, args.mpiexec, env={"DTVR_COMM_TIMEOUT": "10"})
     with server:
         assert vh.request(server, "GET", "/api/frame.png").status == 200, "no first frame"
         ws = vh.WebSocket(server)
