@@ -3,9 +3,11 @@ the token, the scene and frame API, `dtvr render --scene` of /api/scene against
 /api/frame.png, bad and hostile requests, and the WebSocket's patch/frame exchange.
 Run by CTest on one process (view_api) and under mpiexec on 3 ranks (view_api_np3).
 """
+import http.client
 import math
 import os
 import socket
+import struct
 import tempfile
 import time
 
@@ -38,6 +40,13 @@ def check_wrong_token(server):
     assert r.status == 401, f"a wrong bearer token: {r}"
     r = request(server, "GET", "/api/scene", token=TOKEN[:-1])
     assert r.status == 401, f"a prefix of the token: {r}"
+
+
+def check_token_among_parameters(server):
+    r = request(server, "GET", f"/api/scene?a=1&token={TOKEN}&b=2", token=None)
+    assert r.status == 200, f"the token between other parameters: {r}"
+    r = request(server, "GET", f"/api/scene?xtoken={TOKEN}", token=None)
+    assert r.status == 401, f"a parameter that only ends in 'token': {r}"
 
 
 def check_bearer_token(server):
@@ -130,6 +139,27 @@ def check_non_json(server):
     assert get_json(server, "/api/scene") == before, "a rejected body changed the scene"
 
 
+def check_routes(server):
+    for method, path, status in (("GET", "/no-such-page", 404), ("GET", "/api/nope", 404),
+                                 ("GET", "/../../../../etc/passwd", 404), ("PUT", "/api/scene", 405),
+                                 ("DELETE", "/api/scene", 405), ("GET", "/", 200), ("GET", "/viewer.js", 200)):
+        r = request(server, method, path)
+        assert r.status == status, f"{method} {path}: {r.status}, not {status}"
+    assert b"root:" not in request(server, "GET", "/../../../../etc/passwd").body, "a path left the page folder"
+
+
+def check_keep_alive(server):
+    connection = http.client.HTTPConnection(server.host, server.port, timeout=60)
+    try:
+        for path in ("/api/scene", "/api/info", "/api/frame.png", "/api/scene"):
+            connection.request("GET", vh.with_token(path))
+            r = connection.getresponse()
+            r.read()
+            assert r.status == 200, f"request {path} on a kept-alive connection: {r.status}"
+    finally:
+        connection.close()
+
+
 # ---------------------------------------------------------------------------- hostile clients
 
 def assert_still_serving(server, what):
@@ -165,6 +195,11 @@ def check_dropped_connections(server):
         with socket.create_connection((server.host, server.port), timeout=10) as s:
             s.sendall(data)
         assert_still_serving(server, f"a connection dropped after {data[:20]!r}...")
+    # One that leaves while it waits for a frame (a patch makes it wait for a render).
+    post_patch(server, {"light": {"ambient": 0.05}})
+    with socket.create_connection((server.host, server.port), timeout=10) as s:
+        s.sendall(f"GET {vh.with_token('/api/frame.png')} HTTP/1.1\r\nHost: x\r\n\r\n".encode())
+    assert request(server, "GET", "/api/frame.png").status == 200, "no frame after a waiting client left"
     # One that stays open and silent must not hold the others up.
     with socket.create_connection((server.host, server.port), timeout=10) as idle:
         idle.sendall(partial_head)
@@ -262,9 +297,12 @@ def check_ws_bad_patch(server):
 def assert_ws_closes_after(server, data, what):
     with vh.WebSocket(server) as ws:
         ws.next_of_type("scene")
-        ws.send_raw(data)
-        end = time.monotonic() + 30
         closed = False
+        try:
+            ws.send_raw(data)
+        except OSError:  # closed before it had all of it (the message over 1 MiB)
+            closed = True
+        end = time.monotonic() + 30
         while not closed and time.monotonic() < end:
             try:
                 ws.receive()
@@ -282,6 +320,10 @@ def check_ws_garbage(server):
     assert_ws_closes_after(server, b"\x81\x05hello", "an unmasked client frame")
     assert_ws_closes_after(server, b"\x83\x80" + os.urandom(4), "a frame with a reserved opcode")
     assert_ws_closes_after(server, b"\xff" * 64, "64 bytes of 0xff")
+    ws_oversized = os.urandom(4)
+    big = vh.masked_bytes(b"{" + b" " * (1 << 20) + b"}", ws_oversized)
+    assert_ws_closes_after(server, b"\x81\xff" + struct.pack("!Q", len(big)) + ws_oversized + big,
+                           "a message over 1 MiB")
 
 
 # ---------------------------------------------------------------------------- info, histogram
@@ -330,6 +372,9 @@ def main():
                 ("no token: 401, no scene", check_token_required),
                 ("wrong token: 401", check_wrong_token),
                 ("Authorization: Bearer", check_bearer_token),
+                ("the token among other parameters", check_token_among_parameters),
+                ("pages, 404 and 405", check_routes),
+                ("keep-alive: four requests on one connection", check_keep_alive),
                 ("/api/info", check_info, args.np or 1),
                 ("/api/scene is a complete scene file", check_default_scene),
                 ("/api/frame.png", check_frame_png),

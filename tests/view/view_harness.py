@@ -290,6 +290,14 @@ def status_of(raw_response):
 
 # ---------------------------------------------------------------------------- WebSocket
 
+def masked_bytes(payload, mask):
+    """RFC 6455 masking (XOR with the 4-byte key repeated), as one big-integer XOR:
+    a byte loop would take seconds for the 1 MiB message of the tests."""
+    n = len(payload)
+    key = (mask * (n // 4 + 1))[:n]
+    return (int.from_bytes(payload, "big") ^ int.from_bytes(key, "big")).to_bytes(n, "big")
+
+
 class WebSocketClosed(Exception):
     pass
 
@@ -348,8 +356,7 @@ class WebSocket:
             head = struct.pack("!BBH", 0x80 | opcode, 0x80 | 126, n)
         else:
             head = struct.pack("!BBQ", 0x80 | opcode, 0x80 | 127, n)
-        masked = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
-        self.send_raw(head + mask + masked)
+        self.send_raw(head + mask + masked_bytes(payload, mask))
 
     def send_json(self, message):
         self.send_frame(0x1, json.dumps(message).encode())
@@ -364,7 +371,7 @@ class WebSocket:
         mask = self._take(4) if b1 & 0x80 else None
         payload = self._take(n)
         if mask:
-            payload = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
+            payload = masked_bytes(payload, mask)
         return bool(b0 & 0x80), b0 & 0x0F, payload
 
     def receive(self):
