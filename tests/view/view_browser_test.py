@@ -7,10 +7,13 @@ viewer.js) tells when frames have arrived.
 Chromium, chromedriver and python3-selenium come from cmake/install_deps.sh; without
 them this test fails (it does not skip), so that CI cannot pass without running it.
 """
+import base64
 import shutil
 import sys
 import tempfile
 import time
+
+from PIL import Image
 
 import view_harness as vh
 from view_harness import get_json
@@ -72,27 +75,23 @@ class Page:
         assert frame["quality"] == "full", f"the page settled on a frame of quality {frame['quality']}"
         return frame
 
-    def canvas_pixels(self):
-        """The #view canvas as (width, height, distinct RGBA values, a hash of the pixels)."""
-        return self.js("""
+    def canvas_image(self):
+        """The #view canvas's pixels (getImageData), as a PIL image."""
+        data = self.js("""
             const c = document.getElementById('view');
             const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-            const colours = new Set(); let hash = 0;
-            for (let i = 0; i < d.length; i += 4) {
-              const v = (d[i] << 24 | d[i + 1] << 16 | d[i + 2] << 8 | d[i + 3]) >>> 0;
-              if (colours.size < 1000) colours.add(v);
-              hash = (Math.imul(hash, 31) + v) | 0;
-            }
-            return [c.width, c.height, colours.size, hash];""")
+            let s = ''; for (let i = 0; i < d.length; i++) s += String.fromCharCode(d[i]);
+            return [c.width, c.height, btoa(s)];""")
+        return Image.frombytes("RGBA", (data[0], data[1]), base64.b64decode(data[2]))
 
 
 def check_loads(page, url):
     page.driver.get(url)
     page.wait("window.dtvr && dtvr.connected && dtvr.info && dtvr.frames.length > 0", "the first frame drawn")
     page.settle(0)
-    width, height, colours, _ = page.canvas_pixels()
-    assert (width, height) == (SIZE, SIZE), f"the canvas is {width}x{height}, not {SIZE}x{SIZE}"
-    assert colours > 1, "the canvas is one flat colour"
+    canvas = page.canvas_image()
+    assert canvas.size == (SIZE, SIZE), f"the canvas is {canvas.size}, not {SIZE}x{SIZE}"
+    assert vh.distinct_colours(canvas) > 1, "the canvas is one flat colour"
     assert page.js("return dtvr.shownError") is None, f"the page shows an error: {page.js('return dtvr.shownError')}"
 
 
@@ -100,7 +99,7 @@ def check_drag_orbits(page):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     camera = get_json(page.server, "/api/scene")["camera"]
-    before_pixels = page.canvas_pixels()
+    before_pixels = page.canvas_image().tobytes()
     before_frame = page.last_frame()["frame"]
     view = page.driver.find_element(By.ID, "view")
     (ActionChains(page.driver).move_to_element(view).click_and_hold()
@@ -110,7 +109,7 @@ def check_drag_orbits(page):
     after = get_json(page.server, "/api/scene")["camera"]
     assert after["eye"] != camera["eye"], "a drag on the view did not move the server's camera"
     assert after["target"] == camera["target"], "an orbit moved the target"
-    assert page.canvas_pixels()[3] != before_pixels[3], "the canvas did not change after the drag"
+    assert page.canvas_image().tobytes() != before_pixels, "the canvas did not change after the drag"
     print(f"     drag: frames {before_frame}..{frame['frame']}, qualities {qualities}")
 
 
@@ -118,7 +117,7 @@ def check_tf_edit(page):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     points = get_json(page.server, "/api/scene")["transfer_function"]["points"]
-    before_pixels = page.canvas_pixels()
+    before_pixels = page.canvas_image().tobytes()
     before_frame = page.last_frame()["frame"]
     before_png = vh.decode_image(vh.request(page.server, "GET", "/api/frame.png").body)
     tf = page.driver.find_element(By.ID, "tf")
@@ -130,14 +129,18 @@ def check_tf_edit(page):
     assert all(a[0] <= b[0] for a, b in zip(after, after[1:])), f"TF x not sorted: {after}"
     after_png = vh.decode_image(vh.request(page.server, "GET", "/api/frame.png").body)
     assert vh.max_channel_difference(before_png, after_png) > 0, "the frame did not change after a TF edit"
-    assert page.canvas_pixels()[3] != before_pixels[3], "the canvas did not change after the TF edit"
+    assert page.canvas_image().tobytes() != before_pixels, "the canvas did not change after the TF edit"
 
 
 def check_settled_render(page, dtvr, directory):
     page.settle(page.last_frame()["frame"] - 1)
     page_scene = page.js("return dtvr.serverScene")
     assert page_scene == get_json(page.server, "/api/scene"), "the page's server scene is not /api/scene"
-    vh.assert_frame_matches_render(page.server, dtvr, directory, "browser")
+    frame = vh.assert_frame_matches_render(page.server, dtvr, directory, "browser")
+    assert page.last_frame()["frame"] == frame, f"the page shows frame {page.last_frame()['frame']}, not {frame}"
+    served = vh.decode_image(vh.request(page.server, "GET", "/api/frame.png").body)
+    difference = vh.max_channel_difference(page.canvas_image(), served)
+    assert difference <= 1, f"the canvas differs from /api/frame.png by {difference} (8-bit) in a channel"
 
 
 def check_console(page):
@@ -158,7 +161,7 @@ def main():
             checks.run("the page loads and draws a frame", check_loads, page, url)
             checks.run("a drag orbits the camera", check_drag_orbits, page)
             checks.run("a TF click adds a point and changes the frame", check_tf_edit, page)
-            checks.run("settled: dtvr render of /api/scene = /api/frame.png", check_settled_render, page,
+            checks.run("settled: dtvr render of /api/scene = /api/frame.png = the canvas", check_settled_render, page,
                        args.dtvr, directory)
             checks.run("no console errors", check_console, page)
         finally:
