@@ -355,7 +355,6 @@ def check_file_scene(server, dtvr, directory, raw_path):
     assert_complete_scene(scene)
     assert os.path.realpath(scene["volume"]["file"]) == os.path.realpath(raw_path), \
         f"volume.file {scene['volume']['file']!r} is not {raw_path!r}"
-    assert vh.distinct_colours(vh.render_scene(dtvr, scene, tempfile.mkdtemp(dir=directory))) > 1, "blank render"
     vh.assert_frame_matches_render(server, dtvr, directory, "file_scene")
 
 

@@ -5,6 +5,7 @@ WebSocket must get {"type": "fatal"} or be closed, not hang.
 """
 import os
 import signal
+import subprocess
 import threading
 import time
 
@@ -56,8 +57,8 @@ def main():
             print(f"     the patch did not get through: {e}")
         try:
             server.process.wait(END_WITHIN_S)
-        except Exception:
-            pass
+        except subprocess.TimeoutExpired:
+            pass  # the first check below says so
         elapsed = time.monotonic() - killed_at
         status = server.process.poll()
         watcher.join(10)

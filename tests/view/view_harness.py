@@ -7,6 +7,7 @@ nothing beyond what cmake/install_deps.sh installs.
 import argparse
 import atexit
 import base64
+import ctypes
 import http.client
 import io
 import json
@@ -109,6 +110,13 @@ def process_environment(pid):
     return dict(p.decode(errors="replace").split("=", 1) for p in pairs if b"=" in p)
 
 
+def _die_with_parent():
+    """In the child before exec: SIGKILL it when the test dies, even by a SIGKILL (a CTest
+    timeout) that leaves no time for atexit; mpiexec's ranks then lose their launcher."""
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
 class ViewServer:
     """`dtvr view --port 0 --token TOKEN ARGS`, alone or under mpiexec; start() waits
     for the URL line, stop() ends it and everything it started."""
@@ -136,7 +144,7 @@ class ViewServer:
     def start(self):
         # A session of its own: stop() can then find every process it started.
         self.process = subprocess.Popen(self.command, stdout=subprocess.PIPE, stderr=self.stderr_file,
-                                        env=self.env, start_new_session=True)
+                                        env=self.env, start_new_session=True, preexec_fn=_die_with_parent)
         ViewServer._running.append(self)
         line = self._read_url_line()
         match = URL_LINE.match(line)
@@ -220,6 +228,10 @@ class ViewServer:
 def _stop_every_server():  # also when a test dies of an exception outside a `with`
     for server in list(ViewServer._running):
         server.stop(grace_s=2)
+
+
+# A SIGTERM to the test goes through sys.exit, so that atexit stops the servers.
+signal.signal(signal.SIGTERM, lambda *_: sys.exit(f"view test: terminated by SIGTERM"))
 
 
 # ---------------------------------------------------------------------------- HTTP
