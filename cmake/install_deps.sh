@@ -7,7 +7,7 @@ PKGS=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenmpi-dev openmpi-bin
   libglm-dev libopenexr-dev catch2 nlohmann-json3-dev libcli11-dev zlib1g-dev libpng-dev
-  libjpeg62-turbo-dev
+  libjpeg62-turbo-dev libboost-dev  # Boost.Beast and Asio (header-only) for dtvr view
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
 )
