@@ -360,8 +360,12 @@ def check_file_scene(server, dtvr, directory, raw_path):
 
 def main():
     args = vh.test_arguments(__doc__)
+    with tempfile.TemporaryDirectory(prefix="dtvr_view_api_") as directory:
+        run_checks(args, directory)
+
+
+def run_checks(args, directory):
     checks = vh.Checks()
-    directory = tempfile.mkdtemp(prefix="dtvr_view_api_")
     size = ["--size", f"{SIZE}x{SIZE}"]
     if args.np:  # a brick on every rank: the frames are composited across ranks
         size += ["--bricks", f"{args.np},1,1"]

@@ -8,6 +8,7 @@ Chromium, chromedriver and python3-selenium come from cmake/install_deps.sh; wit
 them this test fails (it does not skip), so that CI cannot pass without running it.
 """
 import base64
+import importlib.util
 import shutil
 import sys
 import tempfile
@@ -26,9 +27,7 @@ PAGE_TIMEOUT_S = 60
 
 def require_browser():
     missing = [p for p in (CHROMIUM, CHROMEDRIVER) if not shutil.which(p)]
-    try:
-        import selenium  # noqa: F401
-    except ImportError:
+    if importlib.util.find_spec("selenium") is None:
         missing.append("python3-selenium")
     if missing:
         print(f"FAIL: the browser test needs {', '.join(missing)} (Debian packages chromium, chromium-driver, "
@@ -152,8 +151,8 @@ def main():
     args = vh.test_arguments(__doc__)
     require_browser()
     checks = vh.Checks()
-    directory = tempfile.mkdtemp(prefix="dtvr_view_browser_")
-    with vh.ViewServer(args.dtvr, ["--size", f"{SIZE}x{SIZE}"], args.np, args.mpiexec) as server:
+    server = vh.ViewServer(args.dtvr, ["--size", f"{SIZE}x{SIZE}"], args.np, args.mpiexec)
+    with tempfile.TemporaryDirectory(prefix="dtvr_view_browser_") as directory, server:
         driver = start_browser()
         try:
             page = Page(driver, server)

@@ -231,7 +231,7 @@ def _stop_every_server():  # also when a test dies of an exception outside a `wi
 
 
 # A SIGTERM to the test goes through sys.exit, so that atexit stops the servers.
-signal.signal(signal.SIGTERM, lambda *_: sys.exit(f"view test: terminated by SIGTERM"))
+signal.signal(signal.SIGTERM, lambda *_: sys.exit("view test: terminated by SIGTERM"))
 
 
 # ---------------------------------------------------------------------------- HTTP
