@@ -164,8 +164,10 @@ void FrameLoop::describe(ViewState& state, const Volume& volume) const {
   nlohmann::json devices = nlohmann::json::array();
   if (slot_) {
     info["bricks"] = {slot_->bricks.x, slot_->bricks.y, slot_->bricks.z};
+    // Device names are known on their own rank only; rank 0 knows the others by number.
     for (const DistributedRenderer::Worker& w : slot_->renderer->workers())
-      devices.push_back("rank " + std::to_string(w.rank) + ": " + w.device);
+      devices.push_back("rank " + std::to_string(w.rank) + ": " +
+                        (w.device.empty() ? "device " + std::to_string(w.local_device) : w.device));
   }
   info["devices"] = devices;
   state.set_info(info);
