@@ -7,6 +7,22 @@
 
 namespace dtvr {
 
+namespace {
+
+// The volume's shape without its voxels: make_bricks then checks the split and counts
+// the bricks without scanning every voxel for the bricks' value ranges, which on frog
+// took ~80 ms a patch on the server thread, so that patches at 60 a second queued up
+// for seconds.
+Volume shape_of(const Volume& volume) {
+  Volume shape;
+  shape.dims = volume.dims;
+  shape.spacing = volume.spacing;
+  shape.type = volume.type;
+  return shape;
+}
+
+}  // namespace
+
 ViewState::Validator make_scene_validator(VolumeCache& volumes, const RenderOptions& options) {
   return [&volumes, &options](const nlohmann::json& current, const nlohmann::json& patch) {
     Scene scene;
@@ -15,7 +31,7 @@ ViewState::Validator make_scene_validator(VolumeCache& volumes, const RenderOpti
     const std::shared_ptr<const Volume> volume = volumes.get(next.at("volume").dump(), scene.volume);
     resolve_scene(scene, *volume);
     if (options.method == Method::Slicing) {
-      const size_t bricks = make_bricks(*volume, scene.distribution.bricks).size();
+      const size_t bricks = make_bricks(shape_of(*volume), scene.distribution.bricks).size();
       DistributedRenderer::check_scene(scene, bricks, options.distributed);
     }
     return next;
