@@ -37,6 +37,19 @@ TEST_CASE("the ladder picks the best level that the measured costs fit in the bu
     ladder.record(first, 0.3);
     CHECK(ladder.choose() > first);
   }
+  SECTION("a level left after one slow frame is tried again once that time is old") {
+    const auto seconds = [&](int level) { return 0.7 * levels[size_t(level)].work(); };  // 0.7 s a full frame
+    ladder.record(-1, seconds(0));
+    const int first = ladder.choose();
+    ladder.record(first, 1.0);  // a load spike
+    int level = ladder.choose();
+    REQUIRE(level > first);
+    for (int frame = 0; frame < 100 && level != first; ++frame) {
+      ladder.record(level, seconds(level));  // the machine is quiet again
+      level = ladder.choose();
+    }
+    CHECK(level == first);
+  }
   SECTION("nothing fits: the cheapest level") {
     ladder.record(-1, 1000.0);
     CHECK(ladder.choose() == int(levels.size()) - 1);

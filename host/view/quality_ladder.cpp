@@ -22,15 +22,25 @@ const std::vector<QualityLevel>& default_levels() {
 // half way.
 double smooth(double old_value, double sample) { return old_value < 0 ? sample : 0.5 * (old_value + sample); }
 
+// How many frames a level's measurement speaks for once the ladder has left it: at the
+// 10-30 frames a second of a drag, one to three seconds, after which the level above is
+// tried again if the fit of the levels that ran since says that it fits.
+constexpr long kFreshFrames = 30;
+
 }  // namespace
 
 QualityLadder::QualityLadder(double frame_budget_s)
-    : budget_s_(frame_budget_s), levels_(default_levels()), measured_s_(levels_.size(), -1.0) {}
+    : budget_s_(frame_budget_s), levels_(default_levels()), measured_s_(levels_.size(), -1.0),
+      measured_at_(levels_.size(), 0) {}
 
-// A level that ran is predicted by what it took; one that did not, by the line
-// t = fixed + per_work * work through what the measured levels (and full quality) took.
+bool QualityLadder::fresh(size_t level) const {
+  return measured_s_[level] >= 0 && frames_ - measured_at_[level] <= kFreshFrames;
+}
+
+// A level that ran lately is predicted by what it took; any other by the line
+// t = fixed + per_work * work through what the levels that ran lately (and full quality) took.
 double QualityLadder::predicted_seconds(int level) const {
-  if (measured_s_[size_t(level)] >= 0) return measured_s_[size_t(level)];
+  if (fresh(size_t(level))) return measured_s_[size_t(level)];
   const Fit fit = fit_cost();
   return fit.fixed_s + fit.per_work_s * levels_[size_t(level)].work();
 }
@@ -43,7 +53,7 @@ QualityLadder::Fit QualityLadder::fit_cost() const {
     n += 1, sw += w, st += t, sww += w * w, swt += w * t;
   };
   for (size_t i = 0; i < levels_.size(); ++i)
-    if (measured_s_[i] >= 0) add(levels_[i].work(), measured_s_[i]);
+    if (fresh(i)) add(levels_[i].work(), measured_s_[i]);
   if (full_s_ >= 0) add(1.0, full_s_);
   const double denominator = n * sww - sw * sw;
   Fit fit;
@@ -64,12 +74,22 @@ int QualityLadder::choose() const {
 }
 
 bool QualityLadder::measured() const {
-  return full_s_ >= 0 || std::any_of(measured_s_.begin(), measured_s_.end(), [](double s) { return s >= 0; });
+  if (full_s_ >= 0) return true;
+  for (size_t i = 0; i < levels_.size(); ++i)
+    if (fresh(i)) return true;
+  return false;
 }
 
 void QualityLadder::record(int level, double seconds) {
-  double& slot = level < 0 ? full_s_ : measured_s_[size_t(level)];
-  slot = smooth(slot, seconds);
+  ++frames_;
+  if (level < 0) {
+    full_s_ = smooth(full_s_, seconds);
+    return;
+  }
+  double& slot = measured_s_[size_t(level)];
+  // A stale estimate is not averaged in: the machine's load may have changed since.
+  slot = smooth(fresh(size_t(level)) ? slot : -1.0, seconds);
+  measured_at_[size_t(level)] = frames_;
 }
 
 Scene reduced_scene(const Scene& scene, const QualityLevel& level) {

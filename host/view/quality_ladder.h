@@ -2,10 +2,12 @@
 // reduced level (a smaller image, light buffer and slice count) chosen to hold a
 // frame-rate target; when input stops the full quality is rendered.
 //
-// The level comes from measured frame times, not fixed guesses: a level that ran is
-// predicted by what it took (smoothed), one that has not by a line t = fixed + per_work ×
-// work fitted to the levels measured so far and to the full-quality frames (work ∝
+// The level comes from measured frame times, not fixed guesses: a level that ran lately
+// is predicted by what it took (smoothed), any other by a line t = fixed + per_work ×
+// work fitted to the levels measured lately and to the full-quality frames (work ∝
 // pixels × slices, so a level's work relative to full quality is scale² / spacing_factor).
+// "Lately" matters: a level left after one slow frame (the machine is shared) would
+// otherwise keep that time for good, and the ladder would only ever step down.
 #pragma once
 #include <vector>
 
@@ -39,10 +41,13 @@ class QualityLadder {
   double predicted_seconds(int level) const;
   Fit fit_cost() const;
   bool measured() const;
+  bool fresh(size_t level) const;
 
   double budget_s_;
   std::vector<QualityLevel> levels_;  // from full work down
   std::vector<double> measured_s_;    // smoothed seconds per level; < 0: never ran
+  std::vector<long> measured_at_;     // the frame count when each level last ran
+  long frames_ = 0;                   // frames recorded so far
   double full_s_ = -1;                // smoothed seconds of a full-quality frame
 };
 
