@@ -31,6 +31,7 @@ Usage: /usr/bin/python3 bench/view_bench.py [--build build] [--drags 3] [--secon
        /usr/bin/python3 bench/view_bench.py --chart-from bench/results/view_latency.json
 """
 import argparse
+import collections
 import csv
 import json
 import math
@@ -86,10 +87,18 @@ HOOK = r"""
   Hooked.prototype = Native.prototype;
   for (const k of ['CONNECTING', 'OPEN', 'CLOSING', 'CLOSED']) Hooked[k] = Native[k];
   window.WebSocket = Hooked;
+  // Captured on the way down and seen again on the way up: between the two the page's
+  // own handlers ran (for a move: the orbit, the patch, the panel's refresh).
+  let down = null;
   for (const type of ['pointerdown', 'pointermove', 'pointerup']) {
-    document.addEventListener(type, (e) => {
-      if (e.target && e.target.id === 'view') bench.pointer.push({type, at: performance.now()});
+    window.addEventListener(type, (e) => {
+      down = performance.now();
+      if (e.target && e.target.id === 'view') bench.pointer.push({type, at: down});
     }, true);
+    window.addEventListener(type, (e) => {
+      const p = bench.pointer[bench.pointer.length - 1];
+      if (p && p.at === down) p.handled_ms = performance.now() - down;
+    });
   }
 })();
 """
@@ -230,53 +239,70 @@ def wait_full_after(driver, release_at, timeout=120):
 
 
 # ---- one drag's numbers ----
-def analyse_drag(data, release_at):
-    pointer = data["pointer"]
-    down = next(p["at"] for p in pointer if p["type"] == "pointerdown")
-    moves = [p["at"] for p in pointer if p["type"] == "pointermove" and p["at"] <= release_at]
-    start = moves[0] if moves else down
-    headers = {h["frame"]: h for h in data["headers"]}
-    during = [f for f in data["drawn"] if f["quality"] == "interactive" and start < f["drawnAt"] <= release_at]
-    full = next(f for f in data["drawn"] if f["quality"] == "full" and f["drawnAt"] > release_at)
-    seconds = (release_at - start) / 1000
-    lat = [f["latency"] for f in during if f["latency"] is not None]
-    hs = [headers[f["frame"]] for f in during if f["frame"] in headers]
-    levels = {}
-    for h in hs:
-        key = (h["level"]["scale"], h["level"]["spacing_factor"], h["width"], h["height"])
-        levels[key] = levels.get(key, 0) + 1
-    level = max(levels, key=levels.get) if levels else (None, None, None, None)
-    fh = headers.get(full["frame"], {})
-    gaps = [b - a for a, b in zip(moves, moves[1:])]
+def level_key(h):
+    return (h["level"]["scale"], h["level"]["spacing_factor"], h["width"], h["height"])
+
+
+def level_rows(counts):
+    return [{"scale": k[0], "spacing_factor": k[1], "width": k[2], "height": k[3], "frames": v}
+            for k, v in counts.most_common()]
+
+
+def where_time_goes(pairs, data):
+    """Medians over a drag's interactive frames, each a (drawn record, frame message) pair."""
+    hs = [h for _, h in pairs]
+    stat = lambda key: median([h["stats"][key] for h in hs])
+    return {
+        **{k: stat(k) for k in ("frame_ms", "shadow_ms", "render_ms", "composite_ms")},
+        "server_ms": median([h["metaAt"] - h["t"] for h in hs if h["t"] is not None]),
+        "transfer_ms": median([h["imageAt"] - h["metaAt"] for h in hs if "imageAt" in h]),
+        "page_ms": median([f["drawnAt"] - h["imageAt"] for f, h in pairs if "imageAt" in h]),
+        "bytes": median([h.get("bytes") for h in hs]),
+        # the page's own pointermove handling (orbit, patch, panel refresh)
+        "move_handler_ms": median([p.get("handled_ms") for p in data["pointer"] if p["type"] == "pointermove"]),
+        # patch sent to its scene echo: the server thread's validation and the round trip
+        "echo_ms": median([at - sent["at"] for sent, at in zip(data["sent"], data["scenes"])]),
+    }
+
+
+def frame_sequence(pairs, start):
+    """Every frame drawn, in order: what the ladder chose and what it cost."""
+    return [{"at_ms": round(f["drawnAt"] - start, 1), "quality": f["quality"],
+             "latency_ms": f["latency"] and round(f["latency"], 1), "scale": h["level"]["scale"],
+             "spacing_factor": h["level"]["spacing_factor"], "frame_ms": round(h["stats"]["frame_ms"], 1)}
+            for f, h in pairs]
+
+
+def drag_rates(data, moves, during, release_at):
+    """The drag's pace (pointer moves, patches) and what the page drew: fps and latency."""
+    seconds = (release_at - moves[0]) / 1000
+    lat = [f["latency"] for f, _ in during if f["latency"] is not None]
     return {
         "drag_s": seconds,
         "moves": len(moves),
-        "move_interval_ms": median(gaps),
+        "move_interval_ms": median([b - a for a, b in zip(moves, moves[1:])]),
         "patches_sent": sum(1 for s in data["sent"] if s["interactive"] and s["at"] <= release_at),
         "frames": len(during),
-        "fps": len(during) / seconds if seconds > 0 else None,
+        "fps": len(during) / seconds,
         "latency_median_ms": median(lat),
         "latency_p90_ms": percentile(lat, 0.9),
-        "level": {"scale": level[0], "spacing_factor": level[1], "width": level[2], "height": level[3],
-                  "share": levels.get(level, 0) / max(1, len(hs))},
-        "levels": [{"scale": k[0], "spacing_factor": k[1], "width": k[2], "height": k[3], "frames": v}
-                   for k, v in sorted(levels.items(), key=lambda kv: -kv[1])],
-        "interactive": {
-            "frame_ms": median([h["stats"]["frame_ms"] for h in hs]),
-            "shadow_ms": median([h["stats"]["shadow_ms"] for h in hs]),
-            "render_ms": median([h["stats"]["render_ms"] for h in hs]),
-            "composite_ms": median([h["stats"]["composite_ms"] for h in hs]),
-            "server_ms": median([h["metaAt"] - h["t"] for h in hs if h["t"] is not None]),
-            "transfer_ms": median([h["imageAt"] - h["metaAt"] for h in hs if "imageAt" in h]),
-            "page_ms": median([f["drawnAt"] - headers[f["frame"]]["imageAt"] for f in during
-                               if "imageAt" in headers.get(f["frame"], {})]),
-            "bytes": median([h.get("bytes") for h in hs]),
-            # patch sent to its scene echo: the server thread's validation and the round trip
-            "echo_ms": median([at - sent["at"] for sent, at in zip(data["sent"], data["scenes"])]),
-        },
+    }
+
+
+def analyse_drag(data, release_at):
+    moves = [p["at"] for p in data["pointer"] if p["type"] == "pointermove" and p["at"] <= release_at]
+    headers = {h["frame"]: h for h in data["headers"]}
+    pairs = [(f, headers[f["frame"]]) for f in data["drawn"] if f["frame"] in headers and f["drawnAt"] > moves[0]]
+    during = [(f, h) for f, h in pairs if f["quality"] == "interactive" and f["drawnAt"] <= release_at]
+    full, fh = next((f, h) for f, h in pairs if f["quality"] == "full" and f["drawnAt"] > release_at)
+    return {
+        **drag_rates(data, moves, during, release_at),
+        "levels": level_rows(collections.Counter(level_key(h) for _, h in during)),
+        "interactive": where_time_goes(during, data),
+        "sequence": frame_sequence([p for p in pairs if p[0]["drawnAt"] <= full["drawnAt"]], moves[0]),
         "release_to_full_s": (full["drawnAt"] - release_at) / 1000,
-        "full_frame_ms": fh.get("stats", {}).get("frame_ms"),
-        "full_stats": fh.get("stats"),
+        "full_frame_ms": fh["stats"]["frame_ms"],
+        "full_stats": fh["stats"],
         "full_page_ms": full["drawnAt"] - fh["imageAt"] if "imageAt" in fh else None,
         "full_bytes": fh.get("bytes"),
     }
@@ -285,12 +311,11 @@ def analyse_drag(data, release_at):
 def summarise(name, ranks, drags):
     def m(key, sub=None):
         return median([(d[sub] if sub else d)[key] for d in drags])
-    levels = {}
+    levels = collections.Counter()
     for d in drags:
         for lv in d["levels"]:
-            key = (lv["scale"], lv["spacing_factor"], lv["width"], lv["height"])
-            levels[key] = levels.get(key, 0) + lv["frames"]
-    top = max(levels, key=levels.get) if levels else (None,) * 4
+            levels[(lv["scale"], lv["spacing_factor"], lv["width"], lv["height"])] += lv["frames"]
+    top = levels.most_common(1)[0][0] if levels else (None,) * 4
     return {
         "config": f"{name}, {ranks} rank{'s' if ranks > 1 else ''}", "scene": name, "ranks": ranks,
         "drags": len(drags),
@@ -326,9 +351,10 @@ def run_config(args, driver, name, ranks):
             time.sleep(0.5)
             d = analyse_drag(collect(driver), release_at)
             drags.append(d)
+            lv = d["levels"][0]
             print(f"  {name} {ranks}r drag {i + 1}: {d['fps']:.1f} fps, latency {d['latency_median_ms']:.0f}/"
-                  f"{d['latency_p90_ms']:.0f} ms, level {d['level']['scale']}x{d['level']['spacing_factor']} "
-                  f"{d['level']['width']}x{d['level']['height']}, release->full {d['release_to_full_s']:.2f} s "
+                  f"{d['latency_p90_ms']:.0f} ms, level {lv['scale']}x{lv['spacing_factor']} "
+                  f"{lv['width']}x{lv['height']}, release->full {d['release_to_full_s']:.2f} s "
                   f"(render {d['full_frame_ms']:.0f} ms); moves every {d['move_interval_ms']:.1f} ms",
                   flush=True)
             time.sleep(1.0)
@@ -342,10 +368,12 @@ def screenshot(args, driver):
     server = Server(args.build, SCENES["frog"], 1, args.bricks2, args.fps)
     try:
         open_page(driver, server.url)
-        driver.execute_script("document.getElementById('show-stats').click()")
-        time.sleep(1.5)  # the stats overlay and histogram settle
-        driver.execute_script("document.getElementById('tf').scrollIntoView({block: 'center'})")
-        time.sleep(0.5)
+        driver.execute_script("""
+          const box = document.getElementById('show-stats');
+          if (!box.checked) box.click();  // the overlay: what the frame cost
+          const tf = document.getElementById('tf');
+          if (tf.getBoundingClientRect().bottom > innerHeight) tf.scrollIntoView({block: 'center'});""")
+        time.sleep(1.5)  # the overlay and the histogram settle
         os.makedirs(os.path.dirname(os.path.abspath(args.screenshot)), exist_ok=True)
         driver.save_screenshot(args.screenshot)
         print(f"screenshot {args.screenshot}: {Image.open(args.screenshot).size}")
@@ -358,7 +386,7 @@ CSV_KEYS = ["config", "scene", "ranks", "drags", "fps", "latency_median_ms", "la
             "full_frame_ms", "level_scale", "level_spacing_factor", "level_width", "level_height", "level_share",
             "interactive_frame_ms", "interactive_shadow_ms", "interactive_render_ms", "interactive_composite_ms",
             "interactive_server_ms", "interactive_transfer_ms", "interactive_page_ms", "interactive_bytes",
-            "interactive_echo_ms",
+            "interactive_echo_ms", "interactive_move_handler_ms",
             "move_interval_ms"]
 
 
@@ -379,25 +407,32 @@ def chart(result, path):
     x = range(len(rows))
     fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
     ax = axes[0]
-    ax.bar(x, [r["fps"] for r in rows], color="tab:blue")
+    bars = ax.bar(x, [r["fps"] for r in rows], color="tab:blue")
+    # the level most drawn: what that frame rate bought
+    ax.bar_label(bars, [f"{r['fps']:.1f}\n{r['level_width']}×{r['level_height']}" for r in rows], fontsize=7)
     ax.axhline(TARGET_FPS, color="tab:red", linestyle="--", label=f"target {TARGET_FPS:g} fps")
     ax.set_title("frames drawn per second while dragging")
     ax.set_ylabel("fps")
     ax = axes[1]
     med = [r["latency_median_ms"] for r in rows]
     p90 = [r["latency_p90_ms"] for r in rows]
-    ax.bar([i - 0.2 for i in x], med, width=0.4, label="median", color="tab:green")
-    ax.bar([i + 0.2 for i in x], p90, width=0.4, label="p90", color="tab:olive")
+    ax.bar_label(ax.bar([i - 0.2 for i in x], med, width=0.4, label="median", color="tab:green"), fmt="%.0f",
+                 fontsize=7)
+    ax.bar_label(ax.bar([i + 0.2 for i in x], p90, width=0.4, label="p90", color="tab:olive"), fmt="%.0f",
+                 fontsize=7)
     ax.axhline(1000 / TARGET_FPS, color="tab:red", linestyle=":", label="one frame at 10 fps")
     ax.set_title("input to display while dragging")
     ax.set_ylabel("ms")
     ax = axes[2]
-    ax.bar(x, [r["release_to_full_s"] for r in rows], color="tab:purple", label="release → full frame drawn")
-    ax.bar(x, [r["full_frame_ms"] / 1000 for r in rows], width=0.4, color="tab:gray", label="its render (frame_ms)")
+    ax.bar_label(ax.bar(x, [r["release_to_full_s"] for r in rows], color="tab:purple",
+                        label="release → full frame drawn"), fmt="%.2f", fontsize=7)
+    ax.bar(x, [r["full_frame_ms"] / 1000 for r in rows], width=0.4, color="tab:gray",
+           label="of which its render (stats.frame_ms)")
     ax.axhline(TARGET_RELEASE_S, color="tab:red", linestyle="--", label=f"target {TARGET_RELEASE_S:g} s")
     ax.set_title("release to full-quality frame")
     ax.set_ylabel("s")
     for ax in axes:
+        ax.margins(y=0.15)
         ax.set_xticks(list(x))
         ax.set_xticklabels(names, rotation=20, ha="right", fontsize=8)
         ax.legend(fontsize=7)
