@@ -431,11 +431,11 @@ def chart(result, path):
     ax.axhline(TARGET_RELEASE_S, color="tab:red", linestyle="--", label=f"target {TARGET_RELEASE_S:g} s")
     ax.set_title("release to full-quality frame")
     ax.set_ylabel("s")
-    for ax in axes:
-        ax.margins(y=0.15)
+    for ax, where in zip(axes, ("upper right", "upper right", "upper left")):
+        ax.set_ylim(0, ax.get_ylim()[1] * 1.35)  # room for the legend above the bars
         ax.set_xticks(list(x))
         ax.set_xticklabels(names, rotation=20, ha="right", fontsize=8)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc=where)
     m = result["machine"]
     fig.suptitle(f"dtvr view, medians of {rows[0]['drags']} drags of {result['seconds']:g} s · {m['nproc']} cores · "
                  f"load {m['load_before']} → {m['load_after']} · {m['date']}", fontsize=9)
