@@ -21,6 +21,15 @@ find_package(JPEG REQUIRED)  # libjpeg-turbo's jpeglib.h, for the viewer's frame
 find_package(Catch2 REQUIRED)
 find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
 find_package(Boost 1.74 REQUIRED)  # header-only Beast and Asio: host/view/view_server.h says why
+# libnifti2-dev: NIfTI-1 and -2 (host/io/nifti_reader.h). Found by hand: Debian 12's
+# NIFTIConfig.cmake names /usr/lib/libznz.so.3.0.0, which the package installs elsewhere.
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
+find_library(NIFTI_ZNZ_LIBRARY znz REQUIRED)
+add_library(dtvr_nifti INTERFACE)
+target_include_directories(dtvr_nifti INTERFACE ${NIFTI_INCLUDE_DIR})
+target_link_libraries(dtvr_nifti INTERFACE ${NIFTI2_LIBRARY} ${NIFTI_ZNZ_LIBRARY} ZLIB::ZLIB m)
+find_package(GDCM REQUIRED)   # libgdcm-dev: DICOM series (host/io/dicom_series.h)
 
 # Every target includes from the repository root only: #include "host/io/scene_file.h".
 set(DTVR_DEFINES CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
@@ -61,7 +70,12 @@ dtvr_sources(CORE_SOURCES host/core)
 dtvr_layer(dtvr_core SOURCES ${CORE_SOURCES} LINKS glm::glm nlohmann_json::nlohmann_json)
 dtvr_sources(IO_SOURCES host/io)
 dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG
-           JPEG::JPEG)
+           JPEG::JPEG dtvr_nifti gdcmMSFF)
+# Where "$DTVR_DATA/..." volume paths point when the environment has no DTVR_DATA
+# (host/io/data_root.h): the development machines keep the sample volumes beside the tree.
+set(DTVR_DEFAULT_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "data root of scene files when DTVR_DATA is unset (docs/scene.md)")
+set_property(SOURCE host/io/data_root.cpp APPEND PROPERTY COMPILE_DEFINITIONS DTVR_DEFAULT_DATA="${DTVR_DEFAULT_DATA}")
 
 include(EmbedKernels)
 file(GLOB DTVR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl

@@ -8,6 +8,8 @@ PKGS=(
   libopenmpi-dev openmpi-bin
   libglm-dev libopenexr-dev catch2 nlohmann-json3-dev libcli11-dev zlib1g-dev libpng-dev
   libjpeg62-turbo-dev libboost-dev  # Boost.Beast and Asio (header-only) for dtvr view
+  libnifti2-dev libgdcm-dev  # NIfTI and DICOM readers (host/io)
+  mricron-data  # tests/nifti_test.cpp: the Colin27 MRI, a real NIfTI file
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
 )

@@ -29,3 +29,7 @@ add_subdirectory(view)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME test_names COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tests/check_test_names.py ${CMAKE_SOURCE_DIR}/tests)
 add_test(NAME include_layers COMMAND Python3::Interpreter ${CMAKE_SOURCE_DIR}/tests/check_layers.py ${CMAKE_SOURCE_DIR})
+
+# cmake/fetch_data.sh against local file:// mirrors (docs/data.md).
+add_test(NAME fetch_data COMMAND ${CMAKE_SOURCE_DIR}/tests/fetch_data_test.sh ${CMAKE_SOURCE_DIR}
+         ${CMAKE_SOURCE_DIR}/../shared/data)

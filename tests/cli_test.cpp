@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -656,4 +657,79 @@ TEST_CASE("dtvr render --error-target reports the settings the pilot chose", "[c
   // The frame was rendered with what the plan says.
   CHECK(s["slice_spacing"].get<double>() == Approx(plan["slice_spacing"].get<double>()));
   CHECK(s["light_resolution"].get<int>() == plan["light_resolution"].get<int>());
+}
+
+// --- dtvr info ---
+
+namespace {
+
+// The rows of the text histogram: lines that begin with "  0." or "  1." (bin edges).
+int histogram_rows(const std::string& out) {
+  int rows = 0;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("  0.", 0) == 0) ++rows;
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("dtvr info reports a volume file: dims, type, ranges, histogram and memory", "[cli][info]") {
+  ScratchDir dir;
+  write_gzip_nrrd(dir.file("ball.nrrd"), 16, sphere_voxels(16));
+  const RunResult r = run_dtvr({"info", "ball.nrrd"}, dir.path().string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("dims:     16 x 16 x 16 (4096 voxels)"));
+  CHECK_THAT(r.out, Catch::Contains("type:     uint8"));
+  CHECK_THAT(r.out, Catch::Contains("values:   min 0, max 200"));
+  CHECK_THAT(r.out, Catch::Contains("TF range: [0, 255] (SPEC 1: the whole uint8 range)"));
+  CHECK(histogram_rows(r.out) == 16);
+  // 200/255 = 0.784 falls in bin 12 (0.750-0.812); the ball is ~18% of the voxels.
+  CHECK_THAT(r.out, Catch::Contains("0.750-0.812  ") && Catch::Contains("#"));
+  CHECK_THAT(r.out, Catch::Contains("memory:   4.0 KiB of voxels in host memory (uint8 a voxel)"));
+  CHECK_THAT(r.out, Catch::Contains("on one device (uchar a voxel)"));
+  CHECK_THAT(r.out, !Catch::Contains("ranks:"));
+}
+
+TEST_CASE("dtvr info --np plans the brick split and each rank's share", "[cli][info]") {
+  ScratchDir dir;
+  write_gzip_nrrd(dir.file("ball.nrrd"), 16, sphere_voxels(16));
+  const RunResult r = run_dtvr({"info", "ball.nrrd", "--np", "4"}, dir.path().string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("ranks:    4, bricks 2,2,1 (suggested)"));
+  for (int rank = 0; rank < 4; ++rank)
+    CHECK_THAT(r.out, Catch::Contains("rank " + std::to_string(rank) + ": bricks [" + std::to_string(rank) +
+                                      "], 25.0% of the voxels"));
+  const RunResult given = run_dtvr({"info", "ball.nrrd", "--np", "2", "--bricks", "1,1,4"}, dir.path().string());
+  REQUIRE(given.exit_code == 0);
+  CHECK_THAT(given.out, Catch::Contains("ranks:    2, bricks 1,1,4 (given)"));
+  CHECK_THAT(given.out, Catch::Contains("rank 0: bricks [") && Catch::Contains("50.0% of the voxels"));
+}
+
+TEST_CASE("dtvr info reads a scene: its volume, its range and its bricks", "[cli][info]") {
+  ScratchDir dir;
+  write_gzip_nrrd(dir.file("ball.nrrd"), 16, sphere_voxels(16));
+  json scene = small_scene({{"file", "ball.nrrd"}, {"range", {0, 400}}});
+  scene["distribution"] = {{"bricks", {2, 1, 1}}};
+  write_text(dir.file("s.json"), scene.dump());
+  const RunResult r = run_dtvr({"info", "s.json", "--np", "2"}, dir.path().string());
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("TF range: [0, 400] (the scene's volume.range)"));
+  CHECK_THAT(r.out, Catch::Contains("0.500-0.562  ") && Catch::Contains("bricks 2,1,1 (given)"));
+}
+
+TEST_CASE("dtvr info without a file, with a missing one or a bad --np fails in one line", "[cli][info]") {
+  ScratchDir dir;
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"info"}, {"info", "--np", "2"}, {"info", "none.nrrd"}, {"info", "x.nrrd", "--np", "0"}}) {
+    const RunResult r = run_dtvr(args, dir.path().string());
+    CHECK(r.exit_code == 1);
+    CHECK(r.out.empty());
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK_THAT(r.err, Catch::StartsWith("dtvr: error: "));
+  }
+  CHECK_THAT(run_dtvr({"info", "none.nrrd"}, dir.path().string()).err, Catch::Contains("none.nrrd: no such file"));
 }

@@ -3,6 +3,7 @@
 //   dtvr orbit --scene S.json --frames N --json OUT.json         the paper's benchmark
 //   dtvr view [--scene S.json] [--port P] [options]              the viewer (SPEC §7,
 //                                                               host/cli/view_command.h)
+//   dtvr info FILE|SCENE [--np N] [--bricks X,Y,Z]              plan a job (host/cli/info_command.h)
 //   dtvr devices                                                list OpenCL devices
 // Every option is declared once, with its range and help (file_options and
 // orbit_options here, the render options in host/cli/render_options.h); parsing, the
@@ -22,6 +23,7 @@
 #include "comm/mpi_communicator.h"
 #include "host/cli/job.h"
 #include "host/cli/options.h"
+#include "host/cli/info_command.h"
 #include "host/cli/view_command.h"
 #include "host/cli/orbit.h"
 #include "host/cli/progress.h"
@@ -85,11 +87,15 @@ std::string usage() {
          "  dtvr view [--scene S.json] [--port P] [--bind ADDR] [--token T] [--fps F] [render options]\n"
          "      serves the scene to a browser (SPEC section 7): prints the URL to open; drag to orbit,\n"
          "      edit light and transfer function; under mpirun rank 0 serves and every rank renders\n"
+         "  dtvr info FILE|SCENE [--np N] [--bricks X,Y,Z]\n"
+         "      a volume (any format) or a scene's: dims, spacing, type, value and TF ranges, a histogram,\n"
+         "      memory; with --np the brick split and each rank's share, to plan a cluster job\n"
          "  dtvr devices                   list OpenCL platforms and devices\n"
          "options of render (orbit takes them too):\n" +
          dtvr::format_options(dtvr::concat(file_options(), dtvr::render_options())) +
          "options of orbit:\n" + dtvr::format_options(orbit_options()) +
          "options of view:\n" + dtvr::format_options(dtvr::view_options()) +
+         "options of info:\n" + dtvr::format_options(dtvr::info_options()) +
          "Under mpirun -np N every rank takes a share of the bricks; rank 0 writes the files.\n"
          "On a terminal, long runs (--method reference, orbit) show their progress on stderr.\n";
 }
@@ -213,6 +219,7 @@ int run_command(int argc, char** argv, Session& session, std::string& failure) {
   if (command == "render") return run_render(argc, argv, session);
   if (command == "orbit") return run_orbit(argc, argv, session);
   if (command == "view") return dtvr::run_view(argc, argv, session);
+  if (command == "info") return dtvr::run_info(argc, argv, session);
   if (command == "devices") return session.rank == 0 ? run_devices() : 0;
   if (command == "--help" || command == "-h" || command == "help") {
     if (session.rank == 0) std::fputs(usage().c_str(), stdout);

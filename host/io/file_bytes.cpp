@@ -40,6 +40,20 @@ std::vector<uint8_t> read_bytes(const std::string& path, uint64_t offset, uint64
   return out;
 }
 
+std::string dims_text(const glm::ivec3& d) {
+  return "[" + std::to_string(d.x) + "," + std::to_string(d.y) + "," + std::to_string(d.z) + "]";
+}
+
+uint64_t checked_voxel_count(const glm::ivec3& dims, const std::string& context) {
+  if (dims.x < 1 || dims.y < 1 || dims.z < 1)
+    throw Error(context + "dims " + dims_text(dims) + " must all be at least 1");
+  const uint64_t n = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
+  if (n > kMaxVoxels)
+    throw Error(context + "dims " + dims_text(dims) + " give " + std::to_string(n) +
+                " voxels, more than the 2^34 supported");
+  return n;
+}
+
 static bool host_is_big_endian() {
   const uint16_t one = 1;
   uint8_t first;

@@ -17,6 +17,14 @@ std::string byte_count_mismatch(uint64_t expected, uint64_t found, const char* w
 uint64_t file_size_or_fail(const std::string& path);
 // Reads exactly `count` bytes at `offset`; the caller has checked that they exist.
 std::vector<uint8_t> read_bytes(const std::string& path, uint64_t offset, uint64_t count);
+// Voxel counts at most 2^34: far above any volume we could render, and low enough that a
+// byte count (at most 8 bytes a voxel) never overflows 64 bits.
+constexpr uint64_t kMaxVoxels = uint64_t(1) << 34;
+// "[x,y,z]"
+std::string dims_text(const glm::ivec3& dims);
+// dims.x*dims.y*dims.z, checked before anything is sized from it: every axis at least 1
+// and at most kMaxVoxels in all; `context` prefixes the message ("volume.dims: f.raw: ").
+uint64_t checked_voxel_count(const glm::ivec3& dims, const std::string& context);
 // Swaps voxel bytes from the file's order into the host's.
 void to_host_order(std::vector<uint8_t>& bytes, VoxelType type, bool big_endian);
 

@@ -17,6 +17,7 @@
 
 #include "host/core/camera.h"
 #include "host/core/error.h"
+#include "host/io/data_root.h"
 #include "host/io/procedural.h"
 
 namespace dtvr {
@@ -218,7 +219,7 @@ VolumeDesc read_volume(const json& j, const std::string& base_dir) {
     const std::string name = read_string(*file, child(path, "file"));
     if (name.empty()) fail(child(path, "file"), "must not be empty");
     // operator/ keeps an absolute name as it is and anchors a relative one at base_dir.
-    d.file = (std::filesystem::path(base_dir) / name).lexically_normal().string();
+    d.file = (std::filesystem::path(base_dir) / expand_data_root(name)).lexically_normal().string();
   } else {
     d.procedural = read_string(*procedural, child(path, "procedural"));
     const auto names = procedural_names();

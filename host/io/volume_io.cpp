@@ -1,6 +1,7 @@
 // Loading a volume as the scene describes it (SPEC §1, §4): a .raw file (dims and type
 // from the scene), a NRRD file (.nrrd with attached header, .nhdr with a detached one;
-// raw or gzip encoding) or a procedural volume. Whatever the source, the voxels end up in
+// raw or gzip encoding), a NIfTI file (.nii, .nii.gz: host/io/nifti_reader.h), a folder
+// of DICOM slices (host/io/dicom_series.h) or a procedural volume. Whatever the source, the voxels end up in
 // host byte order, the scene's dims/type are checked against the file's, and the scene's
 // spacing and range override the file's.
 //
@@ -18,9 +19,12 @@
 #include <sstream>
 
 #include "host/core/error.h"
+#include "host/io/data_root.h"
+#include "host/io/dicom_series.h"
 #include "host/io/file_bytes.h"
 #include "host/io/gzip.h"
 #include "host/io/header_text.h"
+#include "host/io/nifti_reader.h"
 #include "host/io/nrrd_header.h"
 #include "host/io/procedural.h"
 
@@ -29,29 +33,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Far above any volume we could render, and low enough that a byte count (at most
-// 4 bytes a voxel) never overflows 64 bits.
-constexpr uint64_t kMaxVoxels = uint64_t(1) << 34;
-
-std::string dims_text(const glm::ivec3& d) {
-  return "[" + std::to_string(d.x) + "," + std::to_string(d.y) + "," + std::to_string(d.z) + "]";
-}
-
 std::string vec_text(const glm::dvec3& v) {
   std::ostringstream s;
   s << "[" << v.x << "," << v.y << "," << v.z << "]";
   return s.str();
-}
-
-// Checks dims before anything is sized from them; `context` prefixes the message.
-uint64_t checked_voxel_count(const glm::ivec3& dims, const std::string& context) {
-  if (dims.x < 1 || dims.y < 1 || dims.z < 1)
-    throw Error(context + "dims " + dims_text(dims) + " must all be at least 1");
-  const uint64_t n = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
-  if (n > kMaxVoxels)
-    throw Error(context + "dims " + dims_text(dims) + " give " + std::to_string(n) +
-                " voxels, more than the 2^34 supported");
-  return n;
 }
 
 // Where a volume's voxel bytes are, and how they are stored.
@@ -159,17 +144,40 @@ Volume load_raw(const VolumeDesc& desc) {
   return v;
 }
 
+// ".nii" or ".nii.gz", in any case.
+bool is_nifti(const std::string& file) {
+  const std::string name = lower(fs::path(file).filename().string());
+  const auto ends_with = [&](const std::string& tail) {
+    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  return ends_with(".nii") || ends_with(".nii.gz");
+}
+
+// A missing file under the data root most likely means the sample volumes were never
+// fetched: say how to get them rather than only "no such file".
+void check_data_root_file(const std::string& file) {
+  const std::string root = data_root() + "/";
+  if (file.compare(0, root.size(), root) != 0 || fs::exists(file)) return;
+  fail_file(file, "no such file (" +
+                      (data_root_from_environment() ? "DTVR_DATA is " + data_root()
+                                                    : "DTVR_DATA is unset, so the data root is " + data_root()) +
+                      "; fetch the sample volumes with cmake/fetch_data.sh DIR, then set DTVR_DATA=DIR)");
+}
+
 Volume load_source(const VolumeDesc& desc) {
   if (!desc.procedural.empty()) {
     if (!desc.dims) throw Error("volume.dims: required for a procedural volume");
     return make_procedural(desc.procedural, *desc.dims);
   }
   if (desc.file.empty()) throw Error("volume: needs a file or a procedural name");
+  check_data_root_file(desc.file);
+  if (fs::is_directory(desc.file)) return load_dicom_series(desc.file);
   const std::string ext = lower(fs::path(desc.file).extension().string());
   if (ext == ".raw") return load_raw(desc);
   if (ext == ".nrrd") return load_nrrd(desc.file, false);
   if (ext == ".nhdr") return load_nrrd(desc.file, true);
-  fail_file(desc.file, "unknown volume format " + shown(ext) + " (expected .raw, .nrrd or .nhdr)");
+  if (is_nifti(desc.file)) return load_nifti(desc.file);
+  fail_file(desc.file, "unknown volume format " + shown(ext) + " (expected .raw, .nrrd, .nhdr, .nii, .nii.gz or a DICOM series folder)");
 }
 
 // The scene may restate dims and type; if it does they must agree with the source, since
