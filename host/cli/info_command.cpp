@@ -118,6 +118,8 @@ void print_split(const Subject& s, int ranks) {
   const JobSplit plan = split_job(s.volume, given ? s.bricks : suggest_bricks(s.volume.dims, ranks), ranks);
   std::printf("ranks:    %d, bricks %d,%d,%d (%s); each brick's device buffer holds a ghost layer\n", ranks,
               plan.counts.x, plan.counts.y, plan.counts.z, given ? "given" : "suggested");
+  std::printf("  host memory per rank: %s (every rank loads the whole volume)\n",
+              bytes_text(s.volume.bytes.size()).c_str());
   for (size_t r = 0; r < plan.ranks.size(); ++r) {
     const RankShare& share = plan.ranks[r];
     std::string ids;
