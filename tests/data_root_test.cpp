@@ -12,7 +12,7 @@
 #include "host/io/data_root.h"
 #include "host/io/volume_io.h"
 #include "tests/temp_dir.h"
-#include "tests/volume_scene.h"
+#include "tests/volume_loading.h"
 
 using namespace dtvr;
 

@@ -19,9 +19,11 @@
 #include "host/io/dicom_series.h"
 #include "host/io/volume_io.h"
 #include "tests/temp_dir.h"
-#include "tests/volume_scene.h"
+#include "tests/volume_loading.h"
 
 using namespace dtvr;
+using dtvr::testing::load_error;
+using dtvr::testing::load_file;
 using dtvr::testing::TempDir;
 
 namespace {
@@ -89,26 +91,11 @@ std::string write_series(const TempDir& dir, const std::string& folder, SliceSpe
   return dir.file(folder);
 }
 
-Volume load(const std::string& path) {
-  VolumeDesc d;
-  d.file = path;
-  return load_volume(d);
-}
-
-std::string error_of(const std::string& path) {
-  try {
-    load(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 }  // namespace
 
 TEST_CASE("dicom: a series folder loads sorted by position, with its spacing", "[dicom]") {
   TempDir dir;
-  const Volume v = load(write_series(dir, "series"));
+  const Volume v = load_file(write_series(dir, "series"));
   CHECK(v.dims == glm::ivec3(kSize, kSize, 8));
   CHECK(v.type == VoxelType::UInt16);
   CHECK(v.spacing.x == Approx(0.5));
@@ -123,7 +110,7 @@ TEST_CASE("dicom: rescale slope and intercept give float32 values", "[dicom]") {
   SliceSpec ct;
   ct.slope = 2.0;
   ct.inter = -1024.0;
-  const Volume v = load(write_series(dir, "ct", ct));
+  const Volume v = load_file(write_series(dir, "ct", ct));
   REQUIRE(v.type == VoxelType::Float32);
   CHECK(v.value(0, 0, 0) == -1024.0);
   CHECK(v.value(4, 0, 3) == 2.0 * 304 - 1024.0);
@@ -133,28 +120,28 @@ TEST_CASE("dicom: a gap, a mixed series and a rotated orientation are errors nam
   TempDir dir;
   const std::string gap = write_series(dir, "gap");
   std::filesystem::remove(dir.file("gap/f2.dcm"));  // slice 5 (z = 20) is missing
-  CHECK_THAT(error_of(gap), Catch::StartsWith(dir.file("gap/f1.dcm") + ": uneven slice spacing: 4 after f3.dcm"));
+  CHECK_THAT(load_error(gap), Catch::StartsWith(dir.file("gap/f1.dcm") + ": uneven slice spacing: 4 after f3.dcm"));
 
   const std::string mixed = write_series(dir, "mixed");
   SliceSpec other;
   other.z = 26;
   other.series = "1.2.3.999";
   write_slice(dir.file("mixed/g.dcm"), other);
-  CHECK_THAT(error_of(mixed), Catch::StartsWith(dir.file("mixed/g.dcm") + ": Series Instance UID 1.2.3.999 differs") &&
+  CHECK_THAT(load_error(mixed), Catch::StartsWith(dir.file("mixed/g.dcm") + ": Series Instance UID 1.2.3.999 differs") &&
                                   Catch::Contains("(the folder must hold one series)"));
 
   SliceSpec tilted;
   const double c = std::cos(0.2), s = std::sin(0.2);
   const double cosines[6] = {c, s, 0, -s, c, 0};
   std::copy(cosines, cosines + 6, tilted.orientation);
-  CHECK_THAT(error_of(write_series(dir, "tilted", tilted)), Catch::Contains("is not axis-aligned"));
+  CHECK_THAT(load_error(write_series(dir, "tilted", tilted)), Catch::Contains("is not axis-aligned"));
 
   // Rows along -x: the normal (row x column) points down z, so the slices run from
   // z = 24 to z = 10; axis flips are accepted and the voxels kept in that order.
   SliceSpec flipped;
   const double mirrored[6] = {-1, 0, 0, 0, 1, 0};
   std::copy(mirrored, mirrored + 6, flipped.orientation);
-  const Volume v = load(write_series(dir, "flipped", flipped));
+  const Volume v = load_file(write_series(dir, "flipped", flipped));
   CHECK(v.value(3, 5, 0) == 703);
   CHECK(v.value(3, 5, 7) == 3);
 }
@@ -163,18 +150,18 @@ TEST_CASE("dicom: a stray file, an empty folder and a duplicate position are ref
   TempDir dir;
   const std::string series = write_series(dir, "s");
   dir.write("s/notes.txt", "not a slice");
-  CHECK(error_of(series) == dir.file("s/notes.txt") + ": not a DICOM file (a series folder holds DICOM slices only)");
+  CHECK(load_error(series) == dir.file("s/notes.txt") + ": not a DICOM file (a series folder holds DICOM slices only)");
   std::filesystem::remove(dir.file("s/notes.txt"));
   dir.write("s/.hidden", "ignored");
-  CHECK(load(series).dims.z == 8);
+  CHECK(load_file(series).dims.z == 8);
 
   std::filesystem::create_directories(dir.path / "empty");
-  CHECK(error_of(dir.file("empty")) == dir.file("empty") + ": no DICOM files in the folder");
+  CHECK(load_error(dir.file("empty")) == dir.file("empty") + ": no DICOM files in the folder");
 
   SliceSpec again;
   again.z = 12;
   write_slice(dir.file("s/dup.dcm"), again);
-  CHECK_THAT(error_of(series), Catch::Contains("at the same position as"));
+  CHECK_THAT(load_error(series), Catch::Contains("at the same position as"));
 }
 
 TEST_CASE("dicom: a scene names the folder, and its dims must agree", "[dicom]") {

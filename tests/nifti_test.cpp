@@ -18,10 +18,12 @@
 #include "host/io/nifti_reader.h"
 #include "host/io/volume_io.h"
 #include "tests/temp_dir.h"
-#include "tests/volume_scene.h"
+#include "tests/volume_loading.h"
 
 using namespace dtvr;
 using Bytes = std::vector<uint8_t>;
+using dtvr::testing::load_error;
+using dtvr::testing::load_file;
 using dtvr::testing::TempDir;
 
 namespace {
@@ -113,12 +115,6 @@ std::string write_nii(const TempDir& dir, const std::string& name, const Bytes& 
   return path;
 }
 
-Volume load(const std::string& path) {
-  VolumeDesc d;
-  d.file = path;
-  return load_volume(d);
-}
-
 std::vector<int> ramp(int n, int first) {
   std::vector<int> v(size_t(n), 0);
   for (int i = 0; i < n; ++i) v[size_t(i)] = first + i;
@@ -128,15 +124,6 @@ std::vector<int> ramp(int n, int first) {
 template <typename T>
 std::vector<T> cast_all(const std::vector<int>& values) {
   return std::vector<T>(values.begin(), values.end());
-}
-
-std::string error_of(const std::string& path) {
-  try {
-    load(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 }  // namespace
@@ -155,7 +142,7 @@ TEST_CASE("nifti: every kept datatype loads with its dims, spacing and values", 
     s.datatype = c.datatype;
     s.bitpix = c.bitpix;
     s.pixdim = glm::dvec3(-0.5, 2.0, 3.0);  // a flipped axis: spacing is its length
-    const Volume v = load(write_nii(dir, "v" + std::to_string(c.datatype) + ".nii", nifti_file(s, c.voxels)));
+    const Volume v = load_file(write_nii(dir, "v" + std::to_string(c.datatype) + ".nii", nifti_file(s, c.voxels)));
     CHECK(v.dims == glm::ivec3(3, 4, 2));
     CHECK(v.type == c.type);
     CHECK(v.spacing == glm::dvec3(0.5, 2.0, 3.0));
@@ -175,7 +162,7 @@ TEST_CASE("nifti: gzip and NIfTI-2 files read like NIfTI-1", "[nifti]") {
       const std::string path = write_nii(dir, "v" + std::to_string(version) + ext, nifti_file(s, voxel_bytes(values)));
       CHECK(read_nifti_header(path).version == version);
       CHECK(read_nifti_header(path).gzip == (ext[4] != 0));
-      const Volume v = load(path);
+      const Volume v = load_file(path);
       CHECK(v.type == VoxelType::Int16);
       CHECK(v.bytes == voxel_bytes(values));
       CHECK(v.range_lo == -300);
@@ -189,24 +176,24 @@ TEST_CASE("nifti: scl_slope and scl_inter give float32 values, and wider types c
   NiftiSpec s;
   s.slope = 2.0;
   s.inter = -10.0;
-  const Volume scaled = load(write_nii(dir, "s.nii", nifti_file(s, voxel_bytes(cast_all<uint8_t>(ramp(24, 0))))));
+  const Volume scaled = load_file(write_nii(dir, "s.nii", nifti_file(s, voxel_bytes(cast_all<uint8_t>(ramp(24, 0))))));
   REQUIRE(scaled.type == VoxelType::Float32);
   CHECK(scaled.value(0, 0, 0) == -10.0);
   CHECK(scaled.value(2, 3, 1) == 2.0 * 23 - 10.0);
 
   s.slope = 1.0;
   s.inter = 0.0;  // (1, 0): no scaling, so uint8 stays uint8
-  CHECK(load(write_nii(dir, "u.nii", nifti_file(s, Bytes(24, 9)))).type == VoxelType::UInt8);
+  CHECK(load_file(write_nii(dir, "u.nii", nifti_file(s, Bytes(24, 9)))).type == VoxelType::UInt8);
 
   s.datatype = DT_FLOAT64;
   s.bitpix = 64;
-  const Volume wide = load(write_nii(dir, "d.nii", nifti_file(s, voxel_bytes(cast_all<double>(ramp(24, -1))))));
+  const Volume wide = load_file(write_nii(dir, "d.nii", nifti_file(s, voxel_bytes(cast_all<double>(ramp(24, -1))))));
   CHECK(wide.type == VoxelType::Float32);
   CHECK(wide.value(1, 0, 0) == 0.0);
   CHECK(wide.value(2, 3, 1) == 22.0);
   s.datatype = DT_INT32;
   s.bitpix = 32;
-  const Volume ints = load(write_nii(dir, "i.nii", nifti_file(s, voxel_bytes(cast_all<int32_t>(ramp(24, 100000))))));
+  const Volume ints = load_file(write_nii(dir, "i.nii", nifti_file(s, voxel_bytes(cast_all<int32_t>(ramp(24, 100000))))));
   CHECK(ints.type == VoxelType::Float32);
   CHECK(ints.value(2, 3, 1) == 100023.0);
 }
@@ -216,20 +203,20 @@ TEST_CASE("nifti: a truncated file, a bad magic and an unknown datatype are one-
   NiftiSpec s;
   Bytes file = nifti_file(s, Bytes(24, 1));
   file.resize(file.size() - 5);
-  CHECK(error_of(write_nii(dir, "t.nii", file)) ==
+  CHECK(load_error(write_nii(dir, "t.nii", file)) ==
         dir.file("t.nii") + ": expected 24 bytes of voxel data, found 19 (truncated?)");
-  CHECK_THAT(error_of(write_nii(dir, "t.nii.gz", file)), Catch::Contains("cannot read 24 bytes of voxel data"));
+  CHECK_THAT(load_error(write_nii(dir, "t.nii.gz", file)), Catch::Contains("cannot read 24 bytes of voxel data"));
 
   Bytes bad = nifti_file(s, Bytes(24, 1));
   std::memcpy(bad.data() + 344, "xyz", 4);
-  CHECK(error_of(write_nii(dir, "m.nii", bad)) ==
+  CHECK(load_error(write_nii(dir, "m.nii", bad)) ==
         dir.file("m.nii") + ": bad magic: not a NIfTI-1 or NIfTI-2 file (ANALYZE 7.5 headers are not read)");
-  CHECK_THAT(error_of(write_nii(dir, "e.nii", Bytes(20, 0))), Catch::Contains("not a NIfTI-1 or NIfTI-2 file"));
-  CHECK_THAT(error_of(dir.file("missing.nii")), Catch::Contains("no such file"));
+  CHECK_THAT(load_error(write_nii(dir, "e.nii", Bytes(20, 0))), Catch::Contains("not a NIfTI-1 or NIfTI-2 file"));
+  CHECK_THAT(load_error(dir.file("missing.nii")), Catch::Contains("no such file"));
 
   s.datatype = DT_COMPLEX64;
   s.bitpix = 64;
-  CHECK_THAT(error_of(write_nii(dir, "c.nii", nifti_file(s, Bytes(24 * 8, 0)))),
+  CHECK_THAT(load_error(write_nii(dir, "c.nii", nifti_file(s, Bytes(24 * 8, 0)))),
              Catch::Contains("datatype COMPLEX64 is not supported"));
 }
 
@@ -237,22 +224,22 @@ TEST_CASE("nifti: a 4D series and a rotated sform are refused, a flipped permuta
   TempDir dir;
   NiftiSpec s;
   s.dims = {3, 4, 2, 2};
-  CHECK_THAT(error_of(write_nii(dir, "4d.nii", nifti_file(s, Bytes(48, 0)))),
+  CHECK_THAT(load_error(write_nii(dir, "4d.nii", nifti_file(s, Bytes(48, 0)))),
              Catch::Contains("a 4D image (axis 4 has 2 entries): dtvr renders one 3D volume"));
   s.dims = {3, 4, 2, 1};  // a time axis of one volume is a 3D volume
-  CHECK(load(write_nii(dir, "4d1.nii", nifti_file(s, Bytes(24, 0)))).dims == glm::ivec3(3, 4, 2));
+  CHECK(load_file(write_nii(dir, "4d1.nii", nifti_file(s, Bytes(24, 0)))).dims == glm::ivec3(3, 4, 2));
 
   s.sform_code = 1;
   const double c = std::cos(0.3), n = std::sin(0.3);
   const double rotated[3][4] = {{c, -n, 0, 0}, {n, c, 0, 0}, {0, 0, 1, 0}};
   std::memcpy(s.srow, rotated, sizeof(rotated));
-  CHECK_THAT(error_of(write_nii(dir, "rot.nii", nifti_file(s, Bytes(24, 0)))),
+  CHECK_THAT(load_error(write_nii(dir, "rot.nii", nifti_file(s, Bytes(24, 0)))),
              Catch::Contains("sform rotates or shears the voxel grid (axis i points along") &&
                  Catch::Contains("axis-aligned grids only"));
 
   const double permuted[3][4] = {{0, -2, 0, 0}, {1, 0, 0, 0}, {0, 0, -3, 0}};
   std::memcpy(s.srow, permuted, sizeof(permuted));
-  CHECK(load(write_nii(dir, "perm.nii", nifti_file(s, Bytes(24, 0)))).dims == glm::ivec3(3, 4, 2));
+  CHECK(load_file(write_nii(dir, "perm.nii", nifti_file(s, Bytes(24, 0)))).dims == glm::ivec3(3, 4, 2));
 }
 
 TEST_CASE("nifti: a scene names a .nii.gz, and its dims and type must agree with the file", "[nifti]") {
@@ -276,7 +263,7 @@ TEST_CASE("nifti: the Colin27 MRI of mricron-data loads as 181x217x181 uint8 at 
   CHECK(h.version == 1);
   CHECK(h.gzip);
   CHECK(h.datatype_name == "UINT8");
-  const Volume v = load(kColin27);
+  const Volume v = load_file(kColin27);
   CHECK(v.dims == glm::ivec3(181, 217, 181));
   CHECK(v.type == VoxelType::UInt8);
   CHECK(v.spacing == glm::dvec3(1.0));
