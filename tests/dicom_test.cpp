@@ -146,7 +146,7 @@ TEST_CASE("dicom: a gap, a mixed series and a rotated orientation are errors nam
   CHECK(v.value(3, 5, 7) == 3);
 }
 
-TEST_CASE("dicom: a stray file, an empty folder and a duplicate position are refused", "[dicom]") {
+TEST_CASE("dicom: a stray file, an empty folder, a truncated slice and a duplicate position are refused", "[dicom]") {
   TempDir dir;
   const std::string series = write_series(dir, "s");
   dir.write("s/notes.txt", "not a slice");
@@ -162,6 +162,14 @@ TEST_CASE("dicom: a stray file, an empty folder and a duplicate position are ref
   again.z = 12;
   write_slice(dir.file("s/dup.dcm"), again);
   CHECK_THAT(load_error(series), Catch::Contains("at the same position as"));
+  std::filesystem::remove(dir.file("s/dup.dcm"));
+
+  const std::string f3 = dir.file("s/f3.dcm");
+  std::filesystem::resize_file(f3, std::filesystem::file_size(f3) - 100);  // 100 bytes short of the pixels
+  CHECK_THAT(load_error(series), Catch::StartsWith(f3 + ": expected 512 bytes of pixel data, found 4") &&
+                                     Catch::EndsWith(" (truncated?)"));
+  std::filesystem::resize_file(f3, 500);  // cut inside the header: GDCM cannot parse it
+  CHECK(load_error(series) == f3 + ": not a DICOM file (a series folder holds DICOM slices only)");
 }
 
 TEST_CASE("dicom: a scene names the folder, and its dims must agree", "[dicom]") {

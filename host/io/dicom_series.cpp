@@ -67,6 +67,18 @@ void read_pixel_format(const gdcm::File& file, DicomSlice& s) {
     fail_file(s.path, "pixel type " + s.pixel_type + " is not supported (8-, 16- or 32-bit integers, float32 or float64 are)");
 }
 
+// Uncompressed pixel data must be whole: from `data_start`, where the pixel data's value
+// begins, the file holds every pixel. Checked
+// before a volume is sized from the header's rows and columns, and needed because GDCM
+// reads a file cut inside its pixels without complaint. Compressed data decode on load.
+void check_pixel_bytes(const gdcm::File& file, const DicomSlice& s, uint64_t data_start) {
+  if (file.GetHeader().GetDataSetTransferSyntax().IsEncapsulated()) return;
+  const uint64_t expected = uint64_t(s.dims.x) * uint64_t(s.dims.y) * uint64_t(s.pixel_bytes);
+  const uint64_t size = file_size_or_fail(s.path);
+  const uint64_t found = size > data_start ? size - data_start : 0;
+  if (found < expected) fail_file(s.path, byte_count_mismatch(expected, found, "pixel data"));
+}
+
 // A unit vector along one axis, either sign: which axis (0..2), or -1.
 int axis_of(const glm::dvec3& d) {
   int a = 0;
@@ -192,7 +204,9 @@ DicomSlice read_dicom_slice(const std::string& path) {
   file_size_or_fail(path);
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
-  if (!reader.ReadUpToTag(gdcm::Tag(0x7fe0, 0x0010)))
+  const gdcm::Tag pixel_data(0x7fe0, 0x0010);
+  // Skipping the pixel data leaves the stream where its value begins.
+  if (!reader.ReadUpToTag(pixel_data, {pixel_data}))
     fail_file(path, "not a DICOM file (a series folder holds DICOM slices only)");
   const gdcm::File& file = reader.GetFile();
   DicomSlice s;
@@ -203,6 +217,7 @@ DicomSlice read_dicom_slice(const std::string& path) {
   while (!s.series_uid.empty() && s.series_uid.back() == '\0') s.series_uid.pop_back();  // UI padding
   read_pixel_format(file, s);
   read_image_values(file, s);
+  check_pixel_bytes(file, s, reader.GetStreamCurrentPosition());
   return s;
 }
 
