@@ -207,6 +207,11 @@ TEST_CASE("nifti: a truncated file, a bad magic and an unknown datatype are one-
         dir.file("t.nii") + ": expected 24 bytes of voxel data, found 19 (truncated?)");
   CHECK_THAT(load_error(write_nii(dir, "t.nii.gz", file)), Catch::Contains("cannot read 24 bytes of voxel data"));
 
+  NiftiSpec huge = s;
+  huge.dims = {4096, 4096, 1024};  // 16 GiB promised by a file of a few hundred bytes
+  CHECK_THAT(load_error(write_nii(dir, "huge.nii.gz", nifti_file(huge, Bytes(24, 1)))),
+             Catch::Contains("the header promises 17179869184 bytes of voxel data, more than"));
+
   Bytes bad = nifti_file(s, Bytes(24, 1));
   std::memcpy(bad.data() + 344, "xyz", 4);
   CHECK(load_error(write_nii(dir, "m.nii", bad)) ==

@@ -113,10 +113,20 @@ void read_scaling(const nifti_image& nim, NiftiHeader& h, const std::string& pat
   h.inter = nim.scl_inter;
 }
 
-// An uncompressed file must hold every voxel the header promises (gzip: known on load).
+// deflate expands at most 1032-fold, so a .nii.gz smaller than this cannot hold its voxels.
+constexpr uint64_t kMaxDeflateRatio = 1032;
+
+// An uncompressed file must hold every voxel the header promises; a gzip one can only be
+// bounded here (its truncation shows on load), so that a small file cannot have the
+// library allocate the header's dims.
 void check_data_size(const NiftiHeader& h, const std::string& path) {
-  if (h.gzip) return;
   const uint64_t size = file_size_or_fail(path);
+  if (h.gzip) {
+    if (h.data_bytes / kMaxDeflateRatio > size)
+      fail_file(path, "the header promises " + std::to_string(h.data_bytes) + " bytes of voxel data, more than " +
+                          std::to_string(size) + " gzip bytes can hold (truncated or corrupt?)");
+    return;
+  }
   const uint64_t found = size > h.data_offset ? size - h.data_offset : 0;
   if (found < h.data_bytes) fail_file(path, byte_count_mismatch(h.data_bytes, found, "voxel data"));
 }

@@ -29,7 +29,8 @@ struct NiftiHeader {
 
 // Reads and checks the header of `path`. Throws a one-line dtvr::Error naming the file:
 // not NIfTI (bad magic), a 4D series, an unsupported datatype, a rotated or sheared
-// grid, dims beyond 2^34 voxels, or (uncompressed) fewer voxel bytes than the header says.
+// grid, dims beyond 2^34 voxels, fewer voxel bytes than the header says (uncompressed),
+// or more than the gzip file could hold at deflate's largest ratio (.nii.gz).
 NiftiHeader read_nifti_header(const std::string& path);
 
 // Loads the volume. uint8, int16, uint16 and float32 stay as they are; int8, int32,
