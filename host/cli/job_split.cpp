@@ -1,5 +1,7 @@
 #include "host/cli/job_split.h"
 
+#include <cstdint>
+
 #include "host/slicing/assignment.h"
 
 namespace dtvr {
@@ -25,10 +27,15 @@ uint64_t voxels_of(const glm::ivec3& lo, const glm::ivec3& hi) {
 
 glm::ivec3 suggest_bricks(const glm::ivec3& dims, int n) {
   glm::ivec3 counts(1);
+  // Whether axis a's bricks are longer than axis b's (a tie goes to the less cut axis).
+  const auto longer = [&](int a, int b) {
+    const int64_t la = int64_t(dims[a]) * counts[b], lb = int64_t(dims[b]) * counts[a];
+    return la > lb || (la == lb && counts[a] < counts[b]);
+  };
   for (int f : prime_factors_descending(n)) {
     int best = -1;
     for (int a = 0; a < 3; ++a)
-      if (counts[a] * f <= dims[a] && (best < 0 || dims[a] * counts[best] > dims[best] * counts[a])) best = a;
+      if (int64_t(counts[a]) * f <= dims[a] && (best < 0 || longer(a, best))) best = a;
     if (best >= 0) counts[best] *= f;
   }
   return counts;
