@@ -10,6 +10,7 @@ PKGS=(
   libjpeg62-turbo-dev libboost-dev  # Boost.Beast and Asio (header-only) for dtvr view
   libnifti2-dev libgdcm-dev  # NIfTI and DICOM readers (host/io)
   mricron-data  # tests/nifti_test.cpp: the Colin27 MRI, a real NIfTI file
+  curl  # cmake/fetch_data.sh and its test
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
 )
