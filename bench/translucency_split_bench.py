@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Translucency across bricks: the exact scheme (each shadow map carries the light its
 brick scatters, composed in light order) against the paper's cheaper one
-(--scattering-split local: each brick's scattered light alone), on 1-4 MPI ranks with
-one brick per rank: seam error against the single-brick image, and frame time from
-`dtvr orbit` (average over --frames frames of a turning volume), all in one run.
+(--scattering-split local: each brick's scattered light alone) and against shadows
+only (the same scene without light.scattering: what translucency costs), on 1-4 MPI
+ranks with one brick per rank: seam error against the single-brick image, and frame
+time from `dtvr orbit` (average over --frames frames of a turning volume), all in one run.
 
 The scene is the translucent default (scenes/default_translucent.json) with spread 0
 (the exact scheme's domain) and early termination off (SPEC 6's condition for the 1e-4
@@ -25,13 +26,19 @@ SPLITS = {1: "1,1,1", 2: "2,1,1", 3: "3,1,1", 4: "2,2,1"}
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "POCL_MAX_PTHREAD_COUNT": "1"}
 
 
-def scene_file(folder, size):
+MODES = ("exact", "local", "shadows")
+
+
+def scene_file(folder, size, translucent):
     with open(os.path.join(ROOT, "scenes", "default_translucent.json")) as f:
         scene = json.load(f)
-    scene["light"]["scattering"]["spread"] = 0
+    if translucent:
+        scene["light"]["scattering"]["spread"] = 0
+    else:
+        del scene["light"]["scattering"]
     scene["quality"]["early_termination"] = False
     scene["image"]["width"] = scene["image"]["height"] = size
-    path = os.path.join(folder, "scene.json")
+    path = os.path.join(folder, "scene.json" if translucent else "shadows.json")
     with open(path, "w") as f:
         json.dump(scene, f)
     return path
@@ -53,7 +60,7 @@ def chart(rows, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
-    for mode, marker in (("exact", "o"), ("local", "s")):
+    for mode, marker in (("exact", "o"), ("local", "s"), ("shadows", "^")):
         pts = [r for r in rows if r["mode"] == mode]
         ax.plot([r["frame_ms"] for r in pts], [max(r["seam_max"], 1e-8) for r in pts], marker=marker, linestyle="", markersize=7, label=mode)
         for r in pts:
@@ -67,6 +74,38 @@ def chart(rows, path):
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
+
+
+def measure(dtvr, bench, tmp, ranks, split, mode, scenes, singles, frames):
+    translucent = mode != "shadows"
+    image = os.path.join(tmp, f"{mode}_{ranks}.exr")
+    common = ["--scene", scenes[translucent], "--bricks", split, "--calibrate", "off"]
+    if translucent:
+        common += ["--scattering-split", mode]
+    mpirun(ranks, [dtvr, "render", "--out", image] + common)
+    orbit = os.path.join(tmp, f"orbit_{mode}_{ranks}.json")
+    mpirun(ranks, [dtvr, "orbit", "--frames", str(frames), "--json", orbit] + common)
+    with open(orbit) as f:
+        summary = json.load(f)
+    diff = compare(bench, image, singles[translucent])
+    fps = summary["average_fps"]
+    print(f"{mode:7s} {ranks} ranks ({split}): {1000.0 / fps:8.1f} ms/frame, "
+          f"max difference {diff['max_abs']:.2e}, RMS {diff['rms']:.2e}", file=sys.stderr)
+    return {"mode": mode, "ranks": ranks, "bricks": split, "seam_max": diff["max_abs"],
+            "seam_rms": diff["rms"], "frame_ms": 1000.0 / fps,
+            "shadow_overhead": summary["shadow_overhead"],
+            "bytes_sent_per_rank_per_frame": summary["bytes_sent_per_rank_per_frame"]}
+
+
+def print_table(rows):
+    print("| ranks | bricks | shadows only: ms/frame | exact: ms/frame | exact: max diff | local: ms/frame | "
+          "local: max diff | exact / shadows | exact / local |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for ranks, split in SPLITS.items():
+        e, l, s = (next(r for r in rows if r["ranks"] == ranks and r["mode"] == m) for m in MODES)
+        print(f"| {ranks} | {split} | {s['frame_ms']:.0f} | {e['frame_ms']:.0f} | {e['seam_max']:.1e} | "
+              f"{l['frame_ms']:.0f} | {l['seam_max']:.1e} | {e['frame_ms'] / s['frame_ms']:.2f} | "
+              f"{e['frame_ms'] / l['frame_ms']:.2f} |")
 
 
 def main():
@@ -86,33 +125,15 @@ def main():
     bench = os.path.join(args.build, "bench", "dtvr-bench")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        scene = scene_file(tmp, args.size)
-        single = os.path.join(tmp, "single.exr")
-        subprocess.run([dtvr, "render", "--scene", scene, "--out", single], check=True)
+        scenes = {True: scene_file(tmp, args.size, True), False: scene_file(tmp, args.size, False)}
+        singles = {}
+        for translucent, scene in scenes.items():
+            singles[translucent] = os.path.join(tmp, f"single_{translucent}.exr")
+            subprocess.run([dtvr, "render", "--scene", scene, "--out", singles[translucent]], check=True)
         for ranks, split in SPLITS.items():
-            for mode in ("exact", "local"):
-                image = os.path.join(tmp, f"{mode}_{ranks}.exr")
-                common = ["--scene", scene, "--bricks", split, "--scattering-split", mode, "--calibrate", "off"]
-                mpirun(ranks, [dtvr, "render", "--out", image] + common)
-                orbit = os.path.join(tmp, f"orbit_{mode}_{ranks}.json")
-                mpirun(ranks, [dtvr, "orbit", "--frames", str(args.frames), "--json", orbit] + common)
-                with open(orbit) as f:
-                    summary = json.load(f)
-                diff = compare(bench, image, single)
-                fps = summary["average_fps"]
-                rows.append({"mode": mode, "ranks": ranks, "bricks": split, "seam_max": diff["max_abs"],
-                             "seam_rms": diff["rms"], "frame_ms": 1000.0 / fps,
-                             "shadow_overhead": summary["shadow_overhead"],
-                             "bytes_sent_per_rank_per_frame": summary["bytes_sent_per_rank_per_frame"]})
-                print(f"{mode:6s} {ranks} ranks ({split}): {1000.0 / fps:8.1f} ms/frame, "
-                      f"max difference {diff['max_abs']:.2e}, RMS {diff['rms']:.2e}", file=sys.stderr)
-    print("| ranks | bricks | exact: ms/frame | exact: max diff | local: ms/frame | local: max diff | exact / local |")
-    print("|---|---|---|---|---|---|---|")
-    for ranks, split in SPLITS.items():
-        e = next(r for r in rows if r["ranks"] == ranks and r["mode"] == "exact")
-        l = next(r for r in rows if r["ranks"] == ranks and r["mode"] == "local")
-        print(f"| {ranks} | {split} | {e['frame_ms']:.0f} | {e['seam_max']:.1e} | {l['frame_ms']:.0f} | "
-              f"{l['seam_max']:.1e} | {e['frame_ms'] / l['frame_ms']:.2f} |")
+            for mode in MODES:
+                rows.append(measure(dtvr, bench, tmp, ranks, split, mode, scenes, singles, args.frames))
+    print_table(rows)
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"what": __doc__.splitlines()[0], "frames": args.frames, "size": args.size,
