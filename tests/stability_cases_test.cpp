@@ -131,13 +131,13 @@ TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]
 
 TEST_CASE("stability: near-transparent transfer function with very fine slicing", "[device][stability-cases]") {
   // Opacity <= 0.002 per voxel, ambient 1 (so the light cannot matter), 40 px: the float32
-  // slicer against the double reference, relative RMS error. Measured: 9.5e-4 (spacing
-  // 0.5), 1.4e-4 (0.05), then it GROWS as slices get finer: 6.1e-4 (0.01, ~3400 slices),
-  // 3.1e-3 (0.0025). The two accumulation orders agree to 2.3e-6 at 0.01, so the order
-  // is not the cause: alpha = 1 - exp(-sigma * h) cancels in float32 when sigma * h ~ 1e-5
-  // (kernels/slice.cl at every vector width; -expm1() there measured 1.6e-5 at 0.01, see the
-  // docs/accuracy.md). Bounds: the finest error no worse than the coarse one, and the orders within
-  // 1e-5 of each other.
+  // slicer against the double reference, relative RMS error. With alpha = 1 - exp(-sigma h)
+  // it GREW as slices got finer: 9.5e-4 (spacing 0.5), 1.4e-4 (0.05), 6.1e-4 (0.01, ~3400
+  // slices), 3.1e-3 (0.0025): 1 - exp cancels in float32 when sigma * h ~ 1e-5. The two
+  // accumulation orders agree to 2.3e-6 at 0.01, so the order is not the cause. With
+  // -expm1() (kernels/slice.cl at every vector width; docs/accuracy.md) it converges:
+  // 9.5e-4, 9.8e-5, 1.6e-5. Bounds: 3e-4 at 0.05; at 0.01 at most 6e-5 and half the error
+  // at 0.05 (1 - exp measures 6.1e-4, 4.4 times the error at 0.05); the orders within 1e-5.
   const Volume volume = stability_blobs(24);
   Scene s = light_angle_scene(volume, 180, 40);
   set_near_transparent_tf(s, 0.002);
@@ -145,16 +145,17 @@ TEST_CASE("stability: near-transparent transfer function with very fine slicing"
   const Image ref = reference(s, volume, 0.05, 0.05);
   Scene back = s;
   back.light.direction = -s.light.direction;  // the same planes, processed back to front
-  double coarse = 0;
+  double at_005 = 0;
   for (double spacing : {0.5, 0.05, 0.01}) {
     const Image ftb = slicing(s, volume, spacing, 32), btf = slicing(back, volume, spacing, 32);
     REQUIRE(all_finite(ftb));
     const double ef = relative_rms(ftb, ref), eb = relative_rms(btf, ref), between = relative_rms(ftb, btf);
     WARN("near-transparent, spacing " << spacing << ": relative rms error front to back " << ef
                                       << ", back to front " << eb << ", between them " << between);
-    if (spacing == 0.5) coarse = ef;
     if (spacing == 0.05) CHECK(ef <= 3e-4);
-    if (spacing == 0.01) CHECK(ef <= coarse);
+    if (spacing == 0.05) at_005 = ef;
+    if (spacing == 0.01) CHECK(ef <= 6e-5);
+    if (spacing == 0.01) CHECK(ef <= 0.5 * at_005);
     CHECK(between <= 1e-5);
   }
 }
