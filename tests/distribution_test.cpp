@@ -7,9 +7,12 @@
 // to rise by more than 5%. (The same checks under mpirun: tests/mpi_render_main.cpp.)
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 
 #include "host/cl/cl_runtime.h"
+#include "host/slicing/assignment.h"
+#include "host/slicing/brick.h"
 #include "tests/test_scenes.h"
 
 using namespace dtvr;
@@ -125,6 +128,11 @@ TEST_CASE("bricks on two devices of different speeds (SPEC 6, load balance)", "[
   if (std::max(s0, s1) > 1.25 * std::min(s0, s1))
     CHECK(workers[fast]["bricks"].get<int>() > workers[slow]["bricks"].get<int>());
   CHECK(workers[0]["bricks"].get<int>() + workers[1]["bricks"].get<int>() == 16);
+  // Whatever the speeds measured, the renderer used exactly the placement they imply.
+  const std::vector<int> expected = assign_by_speed(brick_costs(make_bricks(volume, s.distribution.bricks)), {s0, s1});
+  CHECK(r.stats["worker_of_brick"].get<std::vector<int>>() == expected);
+  for (int w = 0; w < 2; ++w)
+    CHECK(workers[w]["bricks"].get<int>() == int(std::count(expected.begin(), expected.end(), w)));
 }
 
 TEST_CASE("bricks stream through a device memory cap smaller than the volume", "[device][distribution]") {
@@ -133,10 +141,23 @@ TEST_CASE("bricks stream through a device memory cap smaller than the volume", "
   s.distribution.bricks = {2, 2, 2};
   RenderOptions o;
   o.distributed.calibrate = false;
-  const Image all = render(s, volume, o).image;
-  o.distributed.device_memory_cap = volume.voxel_count() * 4 / 4;  // a quarter of the volume
-  const Image streamed = render(s, volume, o).image;
-  CHECK(image_difference(all, streamed).max_abs == 0.0);
+  const RenderResult all = render(s, volume, o);
+  const size_t cap = volume.voxel_count() * 4 / 4;  // a quarter of the volume
+  o.distributed.device_memory_cap = cap;
+  const RenderResult streamed = render(s, volume, o);
+  CHECK(image_difference(all.image, streamed.image).max_abs == 0.0);
+  // What was resident, measured on the bricks' buffers: uncapped, every brick goes up
+  // once and together they exceed the cap; capped, no device holds more than the cap at
+  // once, so some brick that pass 1 released goes up again in pass 2.
+  const int bricks = 8 - streamed.stats["bricks_skipped"].get<int>();
+  const auto& uncapped = all.stats["device_memory"], capped = streamed.stats["device_memory"];
+  REQUIRE(capped.size() == 1);
+  CHECK(uncapped[0]["uploads"].get<int>() == bricks);
+  CHECK(uncapped[0]["peak_resident_bytes"].get<size_t>() > cap);
+  CHECK(capped[0]["cap_bytes"].get<size_t>() == cap);
+  CHECK(capped[0]["peak_resident_bytes"].get<size_t>() <= cap);
+  CHECK(capped[0]["peak_resident_bytes"].get<size_t>() > 0);
+  CHECK(capped[0]["uploads"].get<int>() > bricks);
 }
 
 // Issue "model no more than a scene needs": a brick whose value range the TF hides takes

@@ -11,6 +11,14 @@
 
 namespace dtvr {
 
+std::vector<double> brick_costs(const std::vector<Brick>& bricks) {
+  std::vector<double> cost;
+  for (const Brick& b : bricks)
+    cost.push_back(double(b.voxel_hi.x - b.voxel_lo.x) * (b.voxel_hi.y - b.voxel_lo.y) *
+                   (b.voxel_hi.z - b.voxel_lo.z));
+  return cost;
+}
+
 std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
   for (int a = 0; a < 3; ++a)
     if (counts[a] < 1 || counts[a] > volume.dims[a])

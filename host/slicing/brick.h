@@ -31,6 +31,9 @@ bool brick_visible(const Brick& brick, const Volume& volume, const TransferFunct
 // voxel along each axis. Throws dtvr::Error when a count exceeds the voxels on its axis.
 std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts);
 
+// Each brick's own voxel count: the cost by which bricks are placed on workers.
+std::vector<double> brick_costs(const std::vector<Brick>& bricks);
+
 // The brick with a buffer reaching `ghost` voxels beyond its own on every side (clamped
 // to the volume). One ghost voxel is what trilinear sampling needs; the pass-2 light
 // sweep over the brick grown by the light margin needs more.

@@ -36,6 +36,7 @@ void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick) {
                 " bytes) to " + device_.info().name + ": " + cl_error_text(e));
   }
   resident_ = true;
+  ++uploads_;
 }
 
 void BrickBuffers::release_voxels() {

@@ -49,6 +49,8 @@ class BrickBuffers {
   BrickBuffers(ClDevice& device, bool half_planes);
 
   bool resident() const { return resident_; }
+  // How many times the voxels went up to the device (what a memory cap makes stream).
+  int uploads() const { return uploads_; }
   // Uploads the brick's buffer range unless resident. Throws dtvr::Error when the device
   // cannot hold it.
   void upload_voxels(const Volume& volume, const Brick& brick);
@@ -89,6 +91,7 @@ class BrickBuffers {
   bool half_;
   cl::Buffer voxels_;
   bool resident_ = false;
+  int uploads_ = 0;
   TransferTable table_;  // host copy, for the running integrals
   DeviceTable lookup_, cumulative_;
   bool cumulative_current_ = false;

@@ -81,6 +81,7 @@ class BrickRenderer {
   // bricks than fit.
   size_t voxel_bytes() const;
   bool resident() const { return buffers_.resident(); }
+  int uploads() const { return buffers_.uploads(); }
   void release_voxels();
   void upload_voxels();
   // Fits the buffer to what `frame` needs (the ghost layer its pass-2 light sweep

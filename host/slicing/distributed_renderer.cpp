@@ -173,6 +173,10 @@ struct DistributedRenderer::Frame {
     std::vector<CompositeStats> composite;   // per local visible brick
     uint64_t bytes_before = 0, shadow_bytes = 0;     // remote bytes: before the frame, in pass 1
     std::atomic<uint64_t> shadow_message_bytes{0};  // every map message, local or remote
+    // Per local device: the most voxel bytes resident at once, and the voxel uploads
+    // before the frame (what a memory cap does, measured on the buffers themselves).
+    std::vector<size_t> peak_resident;
+    std::vector<int> uploads_before;
     Clock::time_point start, shadow_done, render_done, composite_done;
   };
   const Scene& scene;
@@ -192,12 +196,9 @@ DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volu
   for (const DeviceInfo& info : select_devices(options.devices))
     local_->devices.push_back(std::make_unique<ClDevice>(info));
   find_workers();
-  std::vector<double> cost, worker_speed;
-  for (const Brick& b : bricks_)
-    cost.push_back(double(b.voxel_hi.x - b.voxel_lo.x) * (b.voxel_hi.y - b.voxel_lo.y) *
-                   (b.voxel_hi.z - b.voxel_lo.z));
+  std::vector<double> worker_speed;
   for (const Worker& w : workers_) worker_speed.push_back(w.speed);
-  placement_.worker_of_brick = assign_by_speed(cost, worker_speed);
+  placement_.worker_of_brick = assign_by_speed(brick_costs(bricks_), worker_speed);
   place_local_bricks();
 }
 
@@ -262,6 +263,8 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   c.shadow.resize(local_->devices.size());
   c.render.resize(local_->devices.size());
   c.bytes_before = local_->network->remote_bytes_sent();
+  c.peak_resident.assign(local_->devices.size(), 0);
+  for (size_t d = 0; d < local_->devices.size(); ++d) c.uploads_before.push_back(voxel_uploads(int(d)));
 
   if (ranks_) ranks_->barrier();
   c.start = Clock::now();
@@ -325,6 +328,37 @@ void DistributedRenderer::abort_all(const std::string& why) {
   if (ranks_) ranks_->abort(why);
 }
 
+// The bricks of local device d whose voxels are on it now, by their buffers' own state.
+std::vector<const BrickRenderer*> DistributedRenderer::bricks_on_device(int d) const {
+  std::vector<const BrickRenderer*> on_device;
+  for (auto& [id, r] : local_->renderers)
+    if (placement_.worker_of_brick[id] == local_->worker_of_device[d]) on_device.push_back(r.get());
+  return on_device;
+}
+
+int DistributedRenderer::voxel_uploads(int d) const {
+  int uploads = 0;
+  for (const BrickRenderer* r : bricks_on_device(d)) uploads += r->uploads();
+  return uploads;
+}
+
+void DistributedRenderer::note_resident_bytes(Frame& f, int d) const {
+  size_t bytes = 0;
+  for (const BrickRenderer* r : bricks_on_device(d))
+    if (r->resident()) bytes += r->voxel_bytes();
+  f.counts.peak_resident[d] = std::max(f.counts.peak_resident[d], bytes);
+}
+
+nlohmann::json DistributedRenderer::device_memory_json(const Frame& f) const {
+  nlohmann::json memory = nlohmann::json::array();
+  for (size_t d = 0; d < local_->devices.size(); ++d)
+    memory.push_back({{"device", local_->devices[d]->info().name},
+                      {"cap_bytes", options_.device_memory_cap},
+                      {"peak_resident_bytes", f.counts.peak_resident[d]},
+                      {"uploads", voxel_uploads(int(d)) - f.counts.uploads_before[d]}});
+  return memory;
+}
+
 void DistributedRenderer::make_resident(const ResidencyStep& step) {
   for (int b : step.release) local_->renderers.at(b)->release_voxels();
   if (step.upload) local_->renderers.at(step.brick)->upload_voxels();
@@ -349,6 +383,7 @@ void DistributedRenderer::shadow_pass(Frame& f) {
     for (size_t i = 0; i < senders.size(); ++i) {
       make_resident(f.residency[d].shadow_pass[i]);
       send_shadow_maps(f, senders[i], f.counts.shadow[d]);
+      note_resident_bytes(f, d);
     }
   });
 }
@@ -380,6 +415,7 @@ void DistributedRenderer::render_pass(Frame& f) {
                                         f.scene.light.scattering.on() && !options_.local_scattering));
       make_resident(f.residency[d].render_pass[i]);
       Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);
+      note_resident_bytes(f, d);
       std::lock_guard<std::mutex> lock(framelets_mutex);
       f.framelets[b] = std::move(framelet);
     }
@@ -472,6 +508,8 @@ nlohmann::json DistributedRenderer::frame_stats(const Frame& f) const {
           {"bricks", int(bricks_.size())},
           {"bricks_skipped", f.plan.hidden},
           {"workers", workers_json()},
+          {"worker_of_brick", placement_.worker_of_brick},
+          {"device_memory", device_memory_json(f)},  // this rank's devices
           {"compositing", composite_strategy_name(options_.strategy)},
           {"wire", wire_format_name(options_.wire)},
           {"slices", slices.count},

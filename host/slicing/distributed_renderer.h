@@ -86,6 +86,10 @@ class DistributedRenderer {
   void on_each_worker(const std::function<void(int, int)>& fn);
   void abort_all(const std::string& why);
   void make_resident(const ResidencyStep& step);
+  std::vector<const BrickRenderer*> bricks_on_device(int d) const;
+  int voxel_uploads(int d) const;
+  void note_resident_bytes(Frame& f, int d) const;
+  nlohmann::json device_memory_json(const Frame& f) const;
   void send_shadow_maps(Frame& f, int brick, PassStats& stats);
   void shadow_pass(Frame& f);
   void render_pass(Frame& f);
