@@ -201,11 +201,15 @@ TEST_CASE("binary swap on a power of two moves (m-1) images in the rounds", "[co
 TEST_CASE("pipeline steps: n-1 ring steps and the gather", "[comm]") {
   std::vector<Image> layers;
   for (int r = 0; r < 5; ++r) layers.push_back(random_layer(8, 8, r));
+  const auto start = std::chrono::steady_clock::now();
   const Outcome out = run_composite(layers, {4, 2, 0, 1, 3}, CompositeStrategy::ParallelPipeline, 2,
                                     cpu_backend());
+  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   for (const CompositeStats& s : out.stats) {
     CHECK(s.steps == 5);
-    CHECK(s.ms >= 0.0);
+    // Each rank's own call, timed: some time passed, and no more than the whole run took.
+    CHECK(s.ms > 0.0);
+    CHECK(s.ms <= wall_ms);
   }
 }
 

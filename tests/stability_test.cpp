@@ -39,4 +39,9 @@ TEST_CASE("the switch between back-to-front and front-to-back at 90 degrees does
   WARN("image change per degree: median " << median << ", at the switch " << at_switch[0] << " and "
                                           << at_switch[1]);
   for (double c : at_switch) CHECK(c <= 2.0 * median);
+  // The light turns a degree a frame, so the shading changes every frame: an image that
+  // never changed (a light ignored, a stale frame) would pass the bound above with 0.
+  // Measured median 1.0e-3; a fifth of it is still far above float rounding.
+  CHECK(median >= 2e-4);
+  CHECK(elsewhere.front() > 0.0);
 }

@@ -413,16 +413,30 @@ TEST_CASE("damaged NRRD files fail with dtvr::Error, never a crash", "[volume_io
   }
   write_file(path, whole);
   REQUIRE_NOTHROW(load_volume(file_desc(path)));
-  // Single flipped bytes: either still loadable or a dtvr::Error, nothing else.
+  const Volume intact = load_volume(file_desc(path));
+  // Single flipped bytes: a dtvr::Error of one line naming the file, or (a byte that
+  // says nothing about the voxels: the comment line, a field name turned unknown, the gzip
+  // header's MTIME, XFL and OS at offsets 4-9) the intact voxels; never other voxels.
+  // gzip's CRC-32 and length catch every flip in the deflate stream and its trailer.
+  const size_t gzip_start = whole.size() - gzip(encode(ramp<uint16_t>(0, 1), false)).size();
+  int loaded = 0;
   for (size_t n = 0; n < whole.size(); ++n) {
+    CAPTURE(n);
     Bytes damaged = whole;
     damaged[n] ^= 0xff;
     write_file(path, damaged);
     try {
-      load_volume(file_desc(path));
-    } catch (const Error&) {
+      const Volume v = load_volume(file_desc(path));
+      CHECK(v.dims == intact.dims);
+      CHECK(v.bytes == intact.bytes);
+      CHECK((n < gzip_start || (n >= gzip_start + 4 && n <= gzip_start + 9)));
+      ++loaded;
+    } catch (const Error& e) {
+      CHECK_THAT(e.what(), Catch::Contains(path) && !Catch::Contains("\n"));
     }
   }
+  // Measured: 40 of the 156 load (26 comment bytes, 8 of "spacings: ", 6 gzip header bytes).
+  CHECK(loaded <= 40);
 }
 
 TEST_CASE("procedural volumes through load_volume", "[volume_io]") {
@@ -439,13 +453,13 @@ TEST_CASE("procedural volumes through load_volume", "[volume_io]") {
   REQUIRE_THROWS_WITH(load_volume(d), Catch::Contains("volume.spacing"));
 }
 
-TEST_CASE("shared data: headsq.nrrd", "[volume_io][data]") {
+// Only where the data set is there at configure time (tests/CMakeLists.txt): a clean
+// checkout (CI) has no ../shared/data, and a test that passed there without reading
+// anything would claim a check that never ran. Where it is compiled, it must read.
 #ifdef DTVR_SHARED_DATA_DIR
+TEST_CASE("shared data: headsq.nrrd", "[volume_io][data]") {
   const std::string path = std::string(DTVR_SHARED_DATA_DIR) + "/headsq.nrrd";
-  if (!fs::exists(path)) {
-    WARN("skipped: " << path << " is missing");
-    return;
-  }
+  REQUIRE(fs::exists(path));
   const Volume v = load_volume(file_desc(path));
   CHECK(v.dims == glm::ivec3(64, 64, 93));
   CHECK(v.type == VoxelType::UInt16);
@@ -455,7 +469,5 @@ TEST_CASE("shared data: headsq.nrrd", "[volume_io][data]") {
   CHECK(v.bytes.size() == size_t(64) * 64 * 93 * 2);
   CHECK(v.range_lo >= 0.0);
   CHECK(v.range_hi > 1000.0);  // a CT head: bone well above soft tissue
-#else
-  WARN("skipped: DTVR_SHARED_DATA_DIR is not defined");
-#endif
 }
+#endif
