@@ -5,7 +5,15 @@ target_link_libraries(dtvr_tests PRIVATE dtvr_cli dtvr_micro Catch2::Catch2)
 target_compile_definitions(dtvr_tests PRIVATE
   DTVR_BINARY="$<TARGET_FILE:dtvr>"
   DTVR_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  DTVR_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
+  DTVR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+# The real data sets beside the repository (README): a clean checkout, as CI has, lacks
+# them, so the test that reads one exists only where they are (and fails if they go).
+set(DTVR_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data")
+if(EXISTS "${DTVR_SHARED_DATA}/headsq.nrrd")
+  target_compile_definitions(dtvr_tests PRIVATE DTVR_SHARED_DATA_DIR="${DTVR_SHARED_DATA}")
+else()
+  message(STATUS "dtvr: ${DTVR_SHARED_DATA}/headsq.nrrd is absent; the shared-data test is not built")
+endif()
 add_dependencies(dtvr_tests dtvr)
 include(Catch)
 # --warn NoTests: an entry whose filter matches no test case fails instead of passing

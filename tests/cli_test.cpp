@@ -73,11 +73,11 @@ class ScratchDir {
   fs::path dir_;
 };
 
-// Runs DTVR_BINARY with `args` in folder `cwd`. `env_prefix` holds space-separated
-// NAME=VALUE assignments added to the child's environment. stdout and stderr go to files
+// Runs argv_strings[0] with the rest as its arguments in folder `cwd`. `env_prefix`
+// holds space-separated NAME=VALUE assignments added to the child's environment. stdout and stderr go to files
 // in a capture folder outside `cwd`, so they never show up as "left-over output".
-RunResult run_dtvr(const std::vector<std::string>& args, const std::string& cwd,
-                   const std::string& env_prefix = "") {
+RunResult run_program(std::vector<std::string> argv_strings, const std::string& cwd,
+                      const std::string& env_prefix) {
   ScratchDir capture("dtvr_cli_capture_");
   const std::string out_path = capture.file("stdout"), err_path = capture.file("stderr");
   std::vector<std::string> env;
@@ -86,8 +86,6 @@ RunResult run_dtvr(const std::vector<std::string>& args, const std::string& cwd,
     std::string assignment;
     while (ss >> assignment) env.push_back(assignment);
   }
-  std::vector<std::string> argv_strings = {DTVR_BINARY};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& s : argv_strings) argv.push_back(&s[0]);
   argv.push_back(nullptr);
@@ -122,6 +120,13 @@ RunResult run_dtvr(const std::vector<std::string>& args, const std::string& cwd,
   return r;
 }
 
+RunResult run_dtvr(const std::vector<std::string>& args, const std::string& cwd,
+                   const std::string& env_prefix = "") {
+  std::vector<std::string> argv = {DTVR_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run_program(argv, cwd, env_prefix);
+}
+
 // --- Checks ---
 
 std::vector<std::string> lines_of(const std::string& text) {
@@ -144,14 +149,15 @@ std::string describe(const RunResult& r) {
          "--- stderr ---\n" + r.err + "--------------";
 }
 
-// A clean failure: exited (no crash) with a non-zero code, stderr is exactly one line
-// "dtvr: error: ..." that contains every keyword, and `dir` holds exactly what it held
-// before the run (no output image, stats file or *.tmp-* file).
+// A clean failure: exited (no crash) with a non-zero code, nothing on stdout, stderr is
+// exactly one line "dtvr: error: ..." that contains every keyword, and `dir` holds exactly
+// what it held before the run (no output image, stats file or *.tmp-* file).
 void check_clean_failure(const RunResult& r, const fs::path& dir,
                          const std::set<std::string>& before,
                          const std::vector<std::string>& keywords) {
   INFO(describe(r));
   CHECK(r.exit_code > 0);  // negative: killed by a signal
+  CHECK(r.out.empty());    // no result printed for a run that failed
   const auto lines = lines_of(r.err);
   CHECK(lines.size() == 1);
   REQUIRE(!lines.empty());
@@ -252,6 +258,10 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
+
+// mpirun as root, with more ranks than cores, one PoCL thread a rank (as tests/mpi).
+const std::string kMpiEnv = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                            "OMPI_MCA_rmaps_base_oversubscribe=1 POCL_MAX_PTHREAD_COUNT=1";
 
 // An empty vendors folder: the ocl-icd loader then finds no platform at all.
 std::string no_platform_env(const fs::path& empty_dir) {
@@ -493,19 +503,98 @@ std::vector<BadInput> bad_inputs() {
   return cases;
 }
 
-}  // namespace
-
-TEST_CASE("bad input ends with one error line, a non-zero exit and no file", "[cli]") {
-  for (const BadInput& c : bad_inputs()) {
+// The cases of `dtvr <command>` each end cleanly (check_clean_failure).
+void check_bad_inputs(const std::string& command, const std::vector<BadInput>& cases) {
+  for (const BadInput& c : cases) {
     DYNAMIC_SECTION(c.name) {
       ScratchDir dir;
-      std::vector<std::string> args = {"render"};
+      std::vector<std::string> args = {command};
       args = concat(args, c.setup(dir));
       args = concat(args, c.args);
       const auto before = listing(dir.path());
       const RunResult r = run_dtvr(args, dir.path().string(), c.env);
       INFO("case: " << c.name);
       check_clean_failure(r, dir.path(), before, c.keywords);
+    }
+  }
+}
+
+// orbit reads the same scene and options as render, plus its own, and writes --json.
+std::vector<BadInput> bad_orbit_inputs() {
+  const json base = procedural_scene();
+  using P = json::json_pointer;
+  const auto plain_file = [base](const ScratchDir& d) {
+    write_text(d.file("plain"), "not a folder");
+    return scene_file(base)(d);
+  };
+  const auto folder = [base](const ScratchDir& d) {
+    fs::create_directory(d.file("taken"));
+    return scene_file(base)(d);
+  };
+  return {
+      {"missing scene file",
+       [](const ScratchDir&) { return std::vector<std::string>{"--scene", "nope.json"}; }, {},
+       {"nope.json"}},
+      {"unknown key", scene_file(with(base, P("/camera/zoom"), 2)), {}, {"camera.zoom"}},
+      {"unknown option", scene_file(base), {"--frobnicate", "1"}, {"--frobnicate"}},
+      {"--frames 0", scene_file(base), {"--frames", "0"}, {"--frames"}},
+      {"--method reference", scene_file(base), {"--method", "reference"}, {"orbit"}},
+      {"--json folder does not exist", scene_file(base), {"--json", "nodir/o.json"}, {"nodir"}},
+      {"--json under a plain file", plain_file, {"--json", "plain/o.json"}, {"plain"}},
+      // Found only when the summary is written, after the frames: nothing may stay behind.
+      {"--json names a folder", folder, {"--frames", "1", "--size", "16x16", "--json", "taken"}, {"taken"}},
+  };
+}
+
+}  // namespace
+
+TEST_CASE("bad input ends with one error line, a non-zero exit and no file", "[cli]") {
+  check_bad_inputs("render", bad_inputs());
+}
+
+TEST_CASE("bad input to orbit ends with one error line, a non-zero exit and no file", "[cli]") {
+  check_bad_inputs("orbit", bad_orbit_inputs());
+}
+
+// Under mpirun every rank reads the scene; rank 0 alone reports (SPEC §5's one line), the
+// job ends non-zero and no rank writes an image.
+// A disk that fills while the image is written, as `ulimit -f` makes it (a shell wrapper
+// sets the limit, then becomes dtvr): the one error line says why, no file stays. The CPU
+// reference renders it, since PoCL's kernel builds write files past such a limit too.
+TEST_CASE("a full disk (ulimit -f) ends with the reason and no file", "[cli]") {
+  for (const std::string out : {"x.exr", "x.png"}) {
+    DYNAMIC_SECTION(out) {
+      ScratchDir dir;
+      write_text(dir.file("scene.json"), procedural_scene().dump(2));
+      const auto before = listing(dir.path());
+      const RunResult r = run_program({"/bin/sh", "-c", "ulimit -f 2 && exec \"$0\" \"$@\"", DTVR_BINARY, "render",
+                                       "--scene", "scene.json", "--size", "128x128", "--method", "reference",
+                                       "--reference-step", "1", "--out", out},
+                                      dir.path().string(), "");
+      check_clean_failure(r, dir.path(), before, {out, "File too large"});
+    }
+  }
+}
+
+TEST_CASE("bad input under mpirun -np 2: one error line, from rank 0", "[cli][mpi]") {
+  const json base = procedural_scene();
+  for (const std::string& command : {"render", "orbit"}) {
+    DYNAMIC_SECTION(command) {
+      ScratchDir dir;
+      write_text(dir.file("scene.json"), with(base, json::json_pointer("/camera/zoom"), 2).dump(2));
+      const auto before = listing(dir.path());
+      const RunResult r = run_program({DTVR_MPIEXEC, "-np", "2", "--oversubscribe", DTVR_BINARY, command,
+                                       "--scene", "scene.json", "--out", "x.png", "--json", "o.json"},
+                                      dir.path().string(), kMpiEnv);
+      INFO(describe(r));
+      CHECK(r.exit_code > 0);
+      std::vector<std::string> errors;
+      for (const std::string& line : lines_of(r.err))
+        if (line.find("dtvr: error: ") != std::string::npos) errors.push_back(line);
+      REQUIRE(errors.size() == 1);
+      CHECK(errors[0].rfind("dtvr: error: ", 0) == 0);
+      CHECK(errors[0].find("camera.zoom") != std::string::npos);
+      CHECK(listing(dir.path()) == before);
     }
   }
 }

@@ -1,20 +1,29 @@
 // Tests of image output (SPEC §5): exact float EXR round trips, PNG compositing over the
 // background with the sRGB curve, and atomic writes that leave no partial or temporary
-// file behind on success or failure.
+// file behind on success, failure (a full disk as `ulimit -f`), SIGINT or SIGTERM.
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "host/core/error.h"
 #include "host/core/image.h"
+#include "host/io/atomic_file.h"
 #include "host/io/image_io.h"
 #include "tests/test_images.h"
 
@@ -162,4 +171,78 @@ TEST_CASE("a successful write replaces an existing file", "[image]") {
   dtvr::write_exr(second, path);
   CHECK(dtvr::read_exr(path).pixel(0, 0)[2] == 3.0f);
   CHECK(dir.listing() == std::set<std::string>{"again.exr"});
+}
+
+namespace {
+
+// Runs fn in a forked child; returns its wait status. The child ends with _exit(0) if
+// fn returns, or 1 if fn throws, so a signal is the only other ending.
+int in_child(const std::function<void()>& fn) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    // As in dtvr, which has no handlers of its own (Catch's would report the signal).
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    try {
+      fn();
+    } catch (...) {
+      ::_exit(1);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+}  // namespace
+
+TEST_CASE("SIGINT or SIGTERM during a write removes the temporary and ends the process", "[image]") {
+  for (const int sig : {SIGINT, SIGTERM}) {
+    INFO("signal " << sig);
+    TempDir dir;
+    const std::string path = dir.file("out.bin");
+    const int status = in_child([&] {
+      dtvr::write_atomically(path, "test", [&](const std::string& temporary) {
+        std::ofstream(temporary) << "half of the bytes";
+        REQUIRE(fs::exists(temporary));
+        ::raise(sig);  // as if Ctrl-C (or mpirun passing it on) came now
+      });
+    });
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == sig);
+    CHECK(dir.listing().empty());
+  }
+  // Outside a write the process's own handling stands: ignored stays ignored.
+  TempDir dir;
+  const int status = in_child([&] {
+    std::signal(SIGTERM, SIG_IGN);
+    dtvr::write_text_atomically(dir.file("a.txt"), "a");
+    ::raise(SIGTERM);
+  });
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(dir.listing() == std::set<std::string>{"a.txt"});
+}
+
+TEST_CASE("a write past ulimit -f fails with the reason and leaves no file", "[image]") {
+  TempDir dir;
+  const std::string path = dir.file("big.exr");
+  std::string error;
+  const int status = in_child([&] {
+    const rlimit limit{4096, 4096};  // bytes: far less than the image
+    REQUIRE(::setrlimit(RLIMIT_FSIZE, &limit) == 0);
+    try {
+      dtvr::Image noise(128, 128);  // does not compress below the limit
+      for (size_t i = 0; i < noise.rgba.size(); ++i) noise.rgba[i] = float((i * 2654435761u) % 1000) / 1000.0f;
+      dtvr::write_image(noise, glm::dvec4(0), path);
+    } catch (const dtvr::Error& e) {
+      const bool said_why = std::string(e.what()) == path + ": cannot write EXR: File too large";
+      ::_exit(said_why ? 3 : 4);
+    }
+  });
+  CHECK(WIFEXITED(status));  // not killed by SIGXFSZ
+  CHECK(WEXITSTATUS(status) == 3);
+  CHECK(dir.listing().empty());
 }

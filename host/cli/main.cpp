@@ -202,8 +202,9 @@ int run_orbit(int argc, char** argv, Session& session) {
   summary["compositing"] = dtvr::composite_strategy_name(job.options.distributed.strategy);
   summary["width"] = job.scene.image.width;
   summary["height"] = job.scene.image.height;
-  print_orbit_summary(summary, frames);
+  // The file first: a run whose --json cannot be written reports only the error.
   if (o.has("--json")) dtvr::write_text_atomically(o.get<std::string>("--json", ""), summary.dump(2) + "\n");
+  print_orbit_summary(summary, frames);
   return 0;
 }
 

@@ -1,16 +1,74 @@
 #include "host/io/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 
 #include "host/core/error.h"
 
 namespace dtvr {
+
+namespace {
+
+// The temporary being written, for the signal handler below: a fixed buffer, since a
+// handler may not allocate, and a flag set only once the path in it is complete.
+char in_flight_path[4096];
+volatile std::sig_atomic_t in_flight = 0;
+
+// SIGINT or SIGTERM (Ctrl-C, or mpirun passing either on) while a temporary exists:
+// remove it, then die of the signal as if no handler were there (SA_RESETHAND restored
+// the default action; the raised signal arrives once the handler returns).
+extern "C" void remove_in_flight_and_die(int sig) {
+  if (in_flight) ::unlink(in_flight_path);
+  ::raise(sig);
+}
+
+// While one temporary exists: the handler on SIGINT and SIGTERM (unless the process
+// ignores them, as dtvr view's other ranks do), and SIGXFSZ ignored, so that a write past
+// `ulimit -f` fails with EFBIG, which is reported, instead of killing dtvr with the
+// temporary left behind. One at a time (the mutex): the handler knows a single path.
+class InFlightTemporary {
+ public:
+  explicit InFlightTemporary(const std::string& path) : lock_(mutex()) {
+    std::snprintf(in_flight_path, sizeof in_flight_path, "%s", path.c_str());
+    in_flight = path.size() < sizeof in_flight_path;
+    struct sigaction remove {};
+    remove.sa_handler = remove_in_flight_and_die;
+    remove.sa_flags = SA_RESETHAND;
+    sigemptyset(&remove.sa_mask);
+    for (int i = 0; i < 2; ++i) {
+      ::sigaction(kSignals[i], nullptr, &old_[i]);
+      if (old_[i].sa_handler != SIG_IGN) ::sigaction(kSignals[i], &remove, nullptr);
+    }
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    ::sigaction(SIGXFSZ, &ignore, &old_[2]);
+  }
+  ~InFlightTemporary() {
+    for (int i = 0; i < 3; ++i) ::sigaction(kSignals[i], &old_[i], nullptr);
+    in_flight = 0;
+  }
+  InFlightTemporary(const InFlightTemporary&) = delete;
+  InFlightTemporary& operator=(const InFlightTemporary&) = delete;
+
+ private:
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGXFSZ};
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  struct sigaction old_[3];
+};
+
+}  // namespace
 
 void write_atomically(const std::string& path, const char* what,
                       const std::function<void(const std::string&)>& write_to) {
@@ -20,6 +78,7 @@ void write_atomically(const std::string& path, const char* what,
       path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
   const std::string failed = path + ": cannot write " + what + ": ";
   std::error_code ignored;
+  const InFlightTemporary guard(temporary);
   try {
     write_to(temporary);
   } catch (const std::exception& e) {

@@ -9,7 +9,9 @@ namespace dtvr {
 
 // Calls write_to(temporary_path), then renames it onto `path` (atomic within one file
 // system). On any failure the temporary is removed and dtvr::Error("<path>: cannot
-// write <what>: <reason>") is thrown.
+// write <what>: <reason>") is thrown; a write past `ulimit -f` is such a failure ("File
+// too large"). SIGINT or SIGTERM while the temporary exists removes it, then ends the
+// process as the signal would have. Writes in one process take turns.
 void write_atomically(const std::string& path, const char* what,
                       const std::function<void(const std::string&)>& write_to);
 // Writes the bytes that make_bytes() returns to `path` atomically. make_bytes runs
