@@ -15,6 +15,7 @@
 #include "comm/collectives.h"
 #include "comm/cl_compose_backend.h"
 #include "host/core/error.h"
+#include "host/slicing/fault_injection.h"
 #include "host/slicing/frame_setup.h"
 #include "host/io/procedural.h"
 #include "comm/subgroup_communicator.h"
@@ -378,6 +379,7 @@ void DistributedRenderer::send_shadow_maps(Frame& f, int brick, PassStats& stats
 }
 
 void DistributedRenderer::shadow_pass(Frame& f) {
+  inject_fault_at_pass("shadow", ranks_ ? ranks_->rank() : 0);
   on_each_worker([&](int d, int w) {
     const std::vector<int>& senders = f.plan.shadow_senders[w];
     for (size_t i = 0; i < senders.size(); ++i) {
@@ -404,6 +406,7 @@ std::vector<int> DistributedRenderer::senders_along_light(const Frame& f, int b)
 
 // Pass 2: light buffers from the received maps, then framelets.
 void DistributedRenderer::render_pass(Frame& f) {
+  inject_fault_at_pass("render", ranks_ ? ranks_->rank() : 0);
   std::mutex framelets_mutex;
   on_each_worker([&](int d, int w) {
     const std::vector<int>& bricks = f.plan.renders[w];
@@ -427,6 +430,7 @@ void DistributedRenderer::render_pass(Frame& f) {
 // Pass 3: ordered compositing of the framelets, one participant per visible brick.
 // Returns the image on the root brick's rank (or on the only brick's), else nothing.
 Image DistributedRenderer::composite_pass(Frame& f) {
+  inject_fault_at_pass("composite", ranks_ ? ranks_->rank() : 0);
   const FramePlan& plan = f.plan;
   const int width = f.scene.image.width, height = f.scene.image.height;
   std::vector<int> local_bricks;

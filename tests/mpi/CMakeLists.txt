@@ -34,8 +34,17 @@ foreach(np 1 2 3 4)
                        ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 600 LABELS mpi)
 endforeach()
 
-# A rank killed in the middle of an orbit ends the job, naming a rank, within 60 s.
-add_test(NAME mpi_render_dead_rank
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dead_rank.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>)
-set_tests_properties(mpi_render_dead_rank PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
-                     TIMEOUT 120 LABELS mpi PASS_REGULAR_EXPRESSION "PASS")
+# A rank that dies as each of the three passes starts (killed, or failing) ends the job
+# within 60 s, and the message names that rank (dead_rank.sh says how; its exit status
+# is the verdict).
+foreach(fault shadow:1:kill render:2:kill composite:1:kill shadow:2:fail render:1:fail composite:2:fail)
+  string(REPLACE ":" ";" parts ${fault})
+  list(GET parts 0 pass)
+  list(GET parts 1 rank)
+  list(GET parts 2 how)
+  add_test(NAME mpi_render_dead_rank_${pass}_${how}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dead_rank.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>
+                   ${pass} ${rank} ${how})
+  set_tests_properties(mpi_render_dead_rank_${pass}_${how} PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
+                       TIMEOUT 120 LABELS mpi)
+endforeach()

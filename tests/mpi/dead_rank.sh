@@ -1,39 +1,39 @@
 #!/usr/bin/env bash
-# A rank that dies mid-job (killed with SIGKILL during an orbit) must end the whole job
-# with a non-zero exit and a message naming the rank, within a bounded time, not hang.
-# Usage: dead_rank.sh MPIEXEC DTVR
+# A rank that dies in one of a frame's three passes must end the whole job with a
+# non-zero exit and a message naming that rank, within a bounded time, not hang.
+# The death is timed to the pass by dtvr's test hook (host/slicing/fault_injection.h):
+#   kill: the rank SIGKILLs itself as the pass starts; Open MPI's mpiexec names it
+#         ("process rank R ... exited on signal 9"), since a killed rank cannot speak;
+#   fail: the rank throws as the pass starts; dtvr's own line names it
+#         ("dtvr: error: rank R: ...") and the job aborts.
+# Either way the hook's own text must show that rank R died in that pass, and no other
+# rank may be named as the one that died.
+# Usage: dead_rank.sh MPIEXEC DTVR PASS RANK HOW   (PASS shadow|render|composite, HOW kill|fail)
 set -u
-mpiexec=$1
-dtvr=$2
+mpiexec=$1 dtvr=$2 pass=$3 rank=$4 how=$5
 err=$(mktemp)
-POCL_MAX_PTHREAD_COUNT=1 DTVR_COMM_TIMEOUT=10 "$mpiexec" -np 3 --oversubscribe \
-  -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
-  "$dtvr" orbit --frames 100000 --size 96x96 --bricks 3,1,1 >/dev/null 2>"$err" &
-job=$!
-# Wait until the three ranks are rendering, then kill one of them.
-for _ in $(seq 1 100); do
-  [ "$(pgrep -f -c "$dtvr orbit")" -ge 3 ] && break
-  sleep 0.2
-done
-sleep 3
-victim=$(pgrep -f "$dtvr orbit" | sort -n | sed -n 2p)
-[ -n "$victim" ] || { echo "FAIL: no rank to kill"; kill $job; exit 1; }
-kill -9 "$victim"
+trap 'rm -f "$err"' EXIT
 start=$(date +%s)
-for _ in $(seq 1 600); do  # at most 60 s
-  kill -0 $job 2>/dev/null || break
-  sleep 0.1
-done
-if kill -0 $job 2>/dev/null; then
-  echo "FAIL: the job still runs 60 s after a rank died"
-  pkill -9 -f "$dtvr orbit"
-  exit 1
-fi
-wait $job
+DTVR_TEST_DIE_IN_PASS=$pass DTVR_TEST_DIE_RANK=$rank DTVR_TEST_DIE_HOW=$how \
+  POCL_MAX_PTHREAD_COUNT=1 DTVR_COMM_TIMEOUT=10 \
+  timeout 60 "$mpiexec" -np 3 --oversubscribe \
+  -x DTVR_TEST_DIE_IN_PASS -x DTVR_TEST_DIE_RANK -x DTVR_TEST_DIE_HOW \
+  -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
+  "$dtvr" orbit --frames 3 --size 48x48 --bricks 3,1,1 >/dev/null 2>"$err"
 status=$?
-elapsed=$(( $(date +%s) - start ))
-echo "job ended with status $status ${elapsed} s after the kill"
-grep -m1 -i "rank" "$err"
-[ $status -ne 0 ] || { echo "FAIL: exit status 0"; exit 1; }
-grep -qi "rank [0-9]" "$err" || { echo "FAIL: no message naming a rank"; exit 1; }
+echo "job ended with status $status after $(( $(date +%s) - start )) s; its stderr:"
+cat "$err"
+fail() { echo "FAIL: $*"; exit 1; }
+[ $status -ne 124 ] || fail "the job still ran after 60 s"
+[ $status -ne 0 ] || fail "exit status 0"
+verb=$([ "$how" = kill ] && echo "is killed" || echo "fails")
+grep -q "test fault: rank $rank $verb at the start of the $pass pass" "$err" ||
+  fail "rank $rank did not die at the start of the $pass pass"
+if [ "$how" = kill ]; then
+  grep -Eq "process rank $rank .*(signal 9|Killed)" "$err" || fail "mpiexec does not name rank $rank"
+  ! grep -Eo "process rank [0-9]+" "$err" | grep -vq "rank $rank\$" || fail "another rank is named"
+else
+  grep -q "^dtvr: error: rank $rank: test fault" "$err" || fail "no dtvr error line naming rank $rank"
+  ! grep -Eo "^dtvr: error: rank [0-9]+" "$err" | grep -vq "rank $rank\$" || fail "another rank is named"
+fi
 echo "PASS"
