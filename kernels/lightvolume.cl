@@ -220,6 +220,11 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
   const FV h = length / CONVERT_FV(max(n, (IV)(1)));
 
   FV cr = (FV)(0.0f), cg = (FV)(0.0f), cb = (FV)(0.0f), T = (FV)(1.0f);
+  /* The opacity so far, 1 - T, kept on its own: summing what each sample adds (T alpha)
+   * keeps its relative precision, where T *= 1 - alpha rounds 1 - alpha to within
+   * 6e-8 of 1 at every sample, which for alpha ~ 1e-5 over thousands of steps grew the
+   * error as steps got finer (tests/stability_cases_test.cpp, as in the slice kernels). */
+  FV a = (FV)(0.0f);
   IV samples = (IV)(0);
   IV live = n > 0;
   const int n_max = max_lane(n);
@@ -252,13 +257,14 @@ __kernel void cast_rays(FrameParams params, float step, float w0, float dw, int 
     cr += w_red * tf_lookup(tf_r, ti, tw) * P->light_color[0];
     cg += w_green * tf_lookup(tf_g, ti, tw) * P->light_color[1];
     cb += w_blue * tf_lookup(tf_b, ti, tw) * P->light_color[2];
-    T *= 1.0f - alpha;
-    live &= NOT((1.0f - T) > P->eye_termination);
+    a += T * alpha;
+    T = 1.0f - a;
+    live &= NOT(a > P->eye_termination);
   }
   const int pixel = y * P->image_w + x0;
 #define STORE_PIXEL(c, n)                                                                  \
   if (n < count) {                                                                         \
-    vstore4((float4)(LANE(cr, c), LANE(cg, c), LANE(cb, c), 1.0f - LANE(T, c)), pixel + n, image); \
+    vstore4((float4)(LANE(cr, c), LANE(cg, c), LANE(cb, c), LANE(a, c)), pixel + n, image);      \
     counts[pixel + n] = LANE(samples, c);                                                  \
   }
   LANES(STORE_PIXEL)

@@ -160,6 +160,33 @@ TEST_CASE("stability: near-transparent transfer function with very fine slicing"
   }
 }
 
+TEST_CASE("stability: the light-volume ray caster with a near-transparent TF and fine steps",
+          "[device][stability-cases][lightvolume]") {
+  // The same near-transparent case for --method lightvolume (kernels/lightvolume.cl).
+  // Ambient 1, so the light volume's resolution cannot matter. Relative RMS error at step
+  // 0.05 / 0.01: 5.3e-7 / 2.4e-6 with -expm1(-sigma h) and the opacity summed on its own;
+  // 9.8e-5 / 6.1e-4 with 1 - exp(-sigma h); 1.2e-4 / 7.1e-4 with -expm1 but T *= 1 - alpha
+  // (the kernel before this test: its error grew as steps got finer). Bounds: 1e-5 and
+  // 2e-5, each 4-20x above the measurement and 10x below either float cancellation.
+  const Volume volume = stability_blobs(24);
+  Scene s = light_angle_scene(volume, 180, 40);
+  set_near_transparent_tf(s, 0.002);
+  s.light.ambient = 1.0;
+  const Image ref = reference(s, volume, 0.05, 0.05);
+  RenderOptions o;
+  o.method = Method::LightVolume;
+  o.light_volume_resolution = 16;
+  double error[2];
+  const double steps[2] = {0.05, 0.01};
+  for (int i = 0; i < 2; ++i) {
+    s.quality.slice_spacing = steps[i];
+    error[i] = relative_rms(render(s, volume, o).image, ref);
+    WARN("lightvolume near-transparent, step " << steps[i] << ": relative rms error " << error[i]);
+  }
+  CHECK(error[0] <= 1e-5);
+  CHECK(error[1] <= 2e-5);
+}
+
 TEST_CASE("stability: a narrow TF spike aliases until the spacing resolves it", "[device][stability-cases]") {
   // A spike of TF width 0.02 on a radial field: a shell 0.32 voxel thick. Unlit (ambient
   // 1), so only the eye sampling aliases; 40 px. Measured relative RMS error: 0.64
