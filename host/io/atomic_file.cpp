@@ -30,22 +30,24 @@ extern "C" void remove_in_flight_and_die(int sig) {
   ::raise(sig);
 }
 
-// While one temporary exists: the handler on SIGINT and SIGTERM (unless the process
-// ignores them, as dtvr view's other ranks do), and SIGXFSZ ignored, so that a write past
+// While one temporary exists: the handler on SIGINT and SIGTERM where they would kill
+// the process (a process that ignores them, as dtvr view's other ranks do, or handles
+// them itself keeps its own way), and SIGXFSZ ignored, so that a write past
 // `ulimit -f` fails with EFBIG, which is reported, instead of killing dtvr with the
 // temporary left behind. One at a time (the mutex): the handler knows a single path.
 class InFlightTemporary {
  public:
   explicit InFlightTemporary(const std::string& path) : lock_(mutex()) {
     std::snprintf(in_flight_path, sizeof in_flight_path, "%s", path.c_str());
-    in_flight = path.size() < sizeof in_flight_path;
+    in_flight = path.size() < sizeof in_flight_path;  // a longer path is not cut to another
     struct sigaction remove {};
     remove.sa_handler = remove_in_flight_and_die;
     remove.sa_flags = SA_RESETHAND;
     sigemptyset(&remove.sa_mask);
     for (int i = 0; i < 2; ++i) {
       ::sigaction(kSignals[i], nullptr, &old_[i]);
-      if (old_[i].sa_handler != SIG_IGN) ::sigaction(kSignals[i], &remove, nullptr);
+      const bool default_action = !(old_[i].sa_flags & SA_SIGINFO) && old_[i].sa_handler == SIG_DFL;
+      if (default_action) ::sigaction(kSignals[i], &remove, nullptr);
     }
     struct sigaction ignore {};
     ignore.sa_handler = SIG_IGN;

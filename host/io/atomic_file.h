@@ -11,7 +11,7 @@ namespace dtvr {
 // system). On any failure the temporary is removed and dtvr::Error("<path>: cannot
 // write <what>: <reason>") is thrown; a write past `ulimit -f` is such a failure ("File
 // too large"). SIGINT or SIGTERM while the temporary exists removes it, then ends the
-// process as the signal would have. Writes in one process take turns.
+// process as the signal would have (where the process left them at their default). Writes in one process take turns.
 void write_atomically(const std::string& path, const char* what,
                       const std::function<void(const std::string&)>& write_to);
 // Writes the bytes that make_bytes() returns to `path` atomically. make_bytes runs
