@@ -22,6 +22,7 @@
 
 #include "host/slicing/brick_renderer.h"
 #include "host/slicing/frame_plan.h"
+#include "host/slicing/shadow_message.h"
 #include "comm/wire_format.h"
 #include "comm/communicator.h"
 #include "comm/compositing.h"
@@ -103,11 +104,5 @@ class DistributedRenderer {
   BrickPlacement placement_;
   std::unique_ptr<Local> local_;
 };
-
-// Serialisation of a transmittance plane (rect + values; 1 is "empty" for the sparse
-// formats) and, with translucency, its scattered light, for the shadow-map messages.
-// Throws dtvr::Error on a malformed message.
-std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format);
-Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, bool scattering = false);
 
 }  // namespace dtvr

@@ -14,7 +14,6 @@ namespace beast = boost::beast;
 namespace {
 // A client that opens a connection and sends nothing is dropped after this.
 constexpr auto kReadTimeout = std::chrono::seconds(30);
-constexpr unsigned kMaxHeadBytes = 16 * 1024;
 }  // namespace
 
 HttpSession::HttpSession(boost::asio::ip::tcp::socket socket, ServerContext& context)

@@ -21,6 +21,8 @@ using HttpResponse = http::response<http::string_body>;
 
 // Bodies, request heads and WebSocket messages over this are refused (SPEC §7).
 constexpr size_t kMaxBodyBytes = 1 << 20;
+// A request's head (request line and headers) over this is refused.
+constexpr unsigned kMaxHeadBytes = 16 * 1024;
 
 class WsSession;
 

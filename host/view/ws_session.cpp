@@ -1,8 +1,7 @@
 #include "host/view/ws_session.h"
 
-#include <optional>
-
 #include "host/core/error.h"
+#include "host/view/view_message.h"
 
 namespace dtvr {
 
@@ -12,27 +11,6 @@ namespace websocket = beast::websocket;
 namespace {
 
 nlohmann::json error_message(const std::string& message) { return {{"type", "error"}, {"message", message}}; }
-
-// The fields of a {"type": "patch"} message, checked; throws dtvr::Error.
-struct PatchMessage {
-  nlohmann::json patch;
-  bool interactive = false;
-  std::optional<double> t;
-};
-PatchMessage read_patch_message(const nlohmann::json& m) {
-  PatchMessage p;
-  if (!m.contains("patch") || !m["patch"].is_object()) throw Error("patch message: \"patch\" must be a JSON object");
-  p.patch = m["patch"];
-  if (m.contains("interactive")) {
-    if (!m["interactive"].is_boolean()) throw Error("patch message: \"interactive\" must be true or false");
-    p.interactive = m["interactive"].get<bool>();
-  }
-  if (m.contains("t") && !m["t"].is_null()) {
-    if (!m["t"].is_number()) throw Error("patch message: \"t\" must be a number");
-    p.t = m["t"].get<double>();
-  }
-  return p;
-}
 
 }  // namespace
 
@@ -69,13 +47,9 @@ void WsSession::read_message() {
 
 void WsSession::on_message(const std::string& text) {
   try {
-    const nlohmann::json m = nlohmann::json::parse(text);
-    if (!m.is_object() || m.value("type", "") != "patch") throw Error("expected {\"type\": \"patch\", ...}");
-    const PatchMessage p = read_patch_message(m);
+    const PatchMessage p = parse_view_message(text);
     const nlohmann::json scene = context_.state.apply_patch(p.patch, p.interactive, p.t);
     send_to_all(context_, {{"type", "scene"}, {"scene", scene}});
-  } catch (const nlohmann::json::parse_error&) {
-    send_text(error_message("message: invalid JSON"));
   } catch (const Error& e) {
     send_text(error_message(e.what()));
   }

@@ -1,0 +1,37 @@
+#include "host/view/view_message.h"
+
+#include "host/core/error.h"
+
+namespace dtvr {
+
+namespace {
+
+PatchMessage read_patch_message(const nlohmann::json& m) {
+  PatchMessage p;
+  if (!m.contains("patch") || !m["patch"].is_object()) throw Error("patch message: \"patch\" must be a JSON object");
+  p.patch = m["patch"];
+  if (m.contains("interactive")) {
+    if (!m["interactive"].is_boolean()) throw Error("patch message: \"interactive\" must be true or false");
+    p.interactive = m["interactive"].get<bool>();
+  }
+  if (m.contains("t") && !m["t"].is_null()) {
+    if (!m["t"].is_number()) throw Error("patch message: \"t\" must be a number");
+    p.t = m["t"].get<double>();
+  }
+  return p;
+}
+
+}  // namespace
+
+PatchMessage parse_view_message(const std::string& text) {
+  nlohmann::json m;
+  try {
+    m = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    throw Error("message: invalid JSON");
+  }
+  if (!m.is_object() || m.value("type", "") != "patch") throw Error("expected {\"type\": \"patch\", ...}");
+  return read_patch_message(m);
+}
+
+}  // namespace dtvr
