@@ -9,17 +9,20 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
-find_package(OpenCL REQUIRED)
-find_package(Threads REQUIRED)
-find_package(MPI REQUIRED COMPONENTS CXX)
+# DTVR_FUZZ builds only the libFuzzer targets of tests/fuzz (a build folder of its own,
+# clang only): the layers they parse with, instrumented by ASan and UBSan, and nothing
+# that needs OpenCL or MPI.
+option(DTVR_FUZZ "Build only the libFuzzer targets (tests/fuzz; clang)" OFF)
+if(DTVR_FUZZ)
+  include(Fuzzing)
+endif()
+
 find_package(glm REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)  # libjpeg-turbo's jpeglib.h, for the viewer's frames
-find_package(Catch2 REQUIRED)
-find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
 find_package(Boost 1.74 REQUIRED)  # header-only Beast and Asio: host/view/view_server.h says why
 
 # Every target includes from the repository root only: #include "host/io/scene_file.h".
@@ -64,6 +67,18 @@ dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::
            JPEG::JPEG)
 
 include(EmbedKernels)
+if(DTVR_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
+find_package(OpenCL REQUIRED)
+find_package(Threads REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
+find_package(Catch2 REQUIRED)
+find_package(CLI11 REQUIRED)  # header-only; host/cli/options.cpp says why
+
 file(GLOB DTVR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl
      ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.h)
 dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp embedded_kernel_files ${DTVR_KERNEL_FILES})

@@ -1,0 +1,53 @@
+# libFuzzer targets (DTVR_FUZZ=ON, cmake/Fuzzing.cmake): one executable a file. Each
+# links the layers it parses with (dtvr_core, dtvr_io, built here with the sanitizers)
+# and compiles the few sources it needs from the layers above, since linking those
+# layers would pull in OpenCL and MPI (docs/reliability.md says how to run them).
+find_package(Threads REQUIRED)
+
+set(DTVR_FUZZ_WIRE_SOURCES ${CMAKE_SOURCE_DIR}/comm/wire_format.cpp
+    ${CMAKE_SOURCE_DIR}/host/slicing/shadow_message.cpp ${CMAKE_SOURCE_DIR}/host/slicing/pass_results.cpp
+    ${CMAKE_SOURCE_DIR}/host/slicing/slice_geometry.cpp)
+file(GLOB DTVR_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/view/page/*)
+dtvr_embed_files(${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp embedded_page_files host/view/page.h PageFile
+                 ${DTVR_PAGE_FILES})
+set(DTVR_FUZZ_VIEW_SOURCES ${CMAKE_SOURCE_DIR}/host/view/view_message.cpp)
+set(DTVR_FUZZ_HTTP_SOURCES ${CMAKE_SOURCE_DIR}/host/view/http_routes.cpp ${CMAKE_SOURCE_DIR}/host/view/page.cpp
+    ${CMAKE_SOURCE_DIR}/host/view/token.cpp ${CMAKE_SOURCE_DIR}/host/view/view_state.cpp
+    ${CMAKE_SOURCE_DIR}/host/view/volume_cache.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp)
+
+# Runs per CTest entry: enough to replay the seed corpus and explore around it, a few
+# seconds to half a minute a target on one core under ASan.
+set(DTVR_FUZZ_RUNS 20000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
+
+function(dtvr_fuzz_target NAME)
+  cmake_parse_arguments(F "" "" "SOURCES;LINKS" ${ARGN})
+  add_executable(${NAME} ${NAME}.cpp ${F_SOURCES})
+  target_link_libraries(${NAME} PRIVATE dtvr_io ${F_LINKS})
+  target_compile_options(${NAME} PRIVATE ${DTVR_WARNINGS})
+  target_link_options(${NAME} PRIVATE -fsanitize=fuzzer)
+  # The corpus is copied to the build folder: libFuzzer adds what it finds to its first
+  # corpus folder, and the repository's seeds must stay as they are.
+  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME})
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${NAME})
+  set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
+  add_test(NAME ${NAME}
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+                   $<TARGET_FILE:${NAME}> -runs=${DTVR_FUZZ_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
+                   -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
+                   ${work} ${seeds})
+  set_tests_properties(${NAME} PROPERTIES LABELS fuzz TIMEOUT 300)
+  add_test(NAME ${NAME}_corpus_folder COMMAND ${CMAKE_COMMAND} -E make_directory ${work} ${artifacts})
+  set_tests_properties(${NAME}_corpus_folder PROPERTIES LABELS fuzz FIXTURES_SETUP ${NAME}_corpus)
+  set_tests_properties(${NAME} PROPERTIES FIXTURES_REQUIRED ${NAME}_corpus)
+endfunction()
+
+dtvr_fuzz_target(fuzz_scene)
+dtvr_fuzz_target(fuzz_volume)
+dtvr_fuzz_target(fuzz_image)
+dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
+dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})
+dtvr_fuzz_target(fuzz_http SOURCES ${DTVR_FUZZ_HTTP_SOURCES} LINKS Boost::headers Threads::Threads)
+
+# The tool that made corpus/fuzz_wire (real messages of every format): not a test.
+add_executable(make_wire_seeds make_wire_seeds.cpp ${DTVR_FUZZ_WIRE_SOURCES})
+target_link_libraries(make_wire_seeds PRIVATE dtvr_io)

@@ -1,0 +1,95 @@
+// Fuzz target: every volume reader through load_volume (volume_io.h), on a file written
+// to a temporary folder. The first byte picks the reader:
+//   0: .raw   bytes 1-12 dims (3 little-endian int32), 13 type, 14 endian; the rest is the file
+//   1: .nrrd  the rest is the file (attached header, raw or gzip voxels)
+//   2: .nhdr  the rest up to the first NUL is the header, after it data.raw (its data file)
+//   3: procedural  bytes 1-12 dims, 13 picks the volume
+// A rejection must be a dtvr::Error. An accepted volume must hold exactly
+// dims.x * dims.y * dims.z voxels (computed without overflow): a reader that sizes or
+// checks the data by a wrapped product returns fewer bytes than the dims promise.
+// Run with -malloc_limit_mb: the readers must check sizes against the file before they
+// allocate, so a tiny input never asks for gigabytes.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "host/core/error.h"
+#include "host/io/procedural.h"
+#include "host/io/volume_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path& folder() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("dtvr_fuzz_volume_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string write(const std::string& name, const uint8_t* data, size_t size) {
+  const std::string path = (folder() / name).string();
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), std::streamsize(size));
+  return path;
+}
+
+glm::ivec3 read_dims(const uint8_t* p) {
+  int32_t d[3];
+  std::memcpy(d, p, sizeof d);
+  return {d[0], d[1], d[2]};
+}
+
+double exact_voxels(const glm::ivec3& d) { return double(d.x) * double(d.y) * double(d.z); }
+
+dtvr::VolumeDesc describe(const uint8_t* data, size_t size) {
+  dtvr::VolumeDesc desc;
+  const uint8_t mode = data[0] % 4;
+  if (mode == 1) desc.file = write("v.nrrd", data + 1, size - 1);
+  if (mode == 2) {
+    const auto* nul = static_cast<const uint8_t*>(std::memchr(data + 1, 0, size - 1));
+    const size_t header = nul ? size_t(nul - data - 1) : size - 1;
+    desc.file = write("v.nhdr", data + 1, header);
+    write("data.raw", data + 1 + header + (nul ? 1 : 0), size - 1 - header - (nul ? 1 : 0));
+  }
+  if ((mode == 0 || mode == 3) && size >= 15) {
+    desc.dims = read_dims(data + 1);
+    if (mode == 0) {
+      desc.type = dtvr::VoxelType(data[13] % 4);
+      desc.big_endian = data[14] & 1;
+      desc.file = write("v.raw", data + 15, size - 15);
+    } else {
+      const auto names = dtvr::procedural_names();
+      desc.procedural = names[data[13] % names.size()];
+    }
+  }
+  return desc;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const dtvr::VolumeDesc desc = describe(data, size);
+  if (desc.file.empty() && desc.procedural.empty()) return 0;
+  // Generating a valid procedural volume of up to 2^30 voxels is legal but slow; only
+  // small ones are generated, and any over the 2^30 limit must be refused.
+  const bool over_limit = desc.dims && exact_voxels(*desc.dims) > std::ldexp(1.0, 30);
+  if (!desc.procedural.empty() && !over_limit && exact_voxels(*desc.dims) > 1 << 16) return 0;
+  try {
+    const dtvr::Volume v = dtvr::load_volume(desc);
+    if (over_limit) std::abort();
+    if (double(v.bytes.size()) != exact_voxels(v.dims) * double(dtvr::voxel_type_size(v.type))) std::abort();
+    if (!(v.range_lo <= v.range_hi)) std::abort();
+  } catch (const dtvr::Error&) {
+  }
+  return 0;
+}
