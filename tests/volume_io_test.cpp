@@ -425,6 +425,26 @@ TEST_CASE("damaged NRRD files fail with dtvr::Error, never a crash", "[volume_io
   }
 }
 
+// Found by fuzz_volume (docs/reliability.md): 2^21 * 2^21 * 2^22 voxels wrap a 64-bit
+// product to 0, which passed the 2^34 limit and "matched" an empty data section, so a
+// volume claiming 2^64 voxels loaded with no bytes at all.
+TEST_CASE("dims whose voxel count overflows 64 bits are refused", "[volume_io][fuzz]") {
+  TempDir tmp;
+  const std::string nrrd = tmp.file("wrap.nrrd");
+  write_file(nrrd, std::string("NRRD0004\ntype: float\ndimension: 3\nsizes: 2097152 2097152 4194304\n"
+                           "endian: little\nencoding: raw\n\n") + Bytes());
+  REQUIRE_LOAD_ERROR(file_desc(nrrd), "2^34");
+  VolumeDesc raw = file_desc(tmp.file("wrap.raw"));
+  write_file(raw.file, Bytes());
+  raw.dims = glm::ivec3(1 << 21, 1 << 21, 1 << 22);
+  raw.type = VoxelType::Float32;
+  REQUIRE_LOAD_ERROR(raw, "2^34");
+  VolumeDesc procedural;
+  procedural.procedural = "sphere";
+  procedural.dims = glm::ivec3(1 << 21, 1 << 21, 1 << 22);
+  REQUIRE_THROWS_WITH(load_volume(procedural), Catch::Contains("exceed 2^30 voxels"));
+}
+
 TEST_CASE("procedural volumes through load_volume", "[volume_io]") {
   VolumeDesc d;
   d.procedural = "sphere";
