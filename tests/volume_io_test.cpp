@@ -445,6 +445,19 @@ TEST_CASE("dims whose voxel count overflows 64 bits are refused", "[volume_io][f
   REQUIRE_THROWS_WITH(load_volume(procedural), Catch::Contains("exceed 2^30 voxels"));
 }
 
+// Found by fuzz_volume: a gzip NRRD whose sizes promise 32 GB made the reader allocate
+// (and zero) the 32 GB before inflating its 23 bytes. Deflate expands at most 1032:1, so
+// such a promise is refused from the compressed size before anything is allocated.
+TEST_CASE("gzip data too small for the promised size are refused before allocating", "[volume_io][fuzz]") {
+  TempDir tmp;
+  const std::string path = tmp.file("bomb.nrrd");
+  write_file(path, std::string("NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\nendian: little\n"
+                               "encoding: gzip\n\n") + gzip(Bytes{1, 2, 3}));
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE_LOAD_ERROR(file_desc(path), "cannot hold");
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1));  // nothing was zeroed
+}
+
 TEST_CASE("procedural volumes through load_volume", "[volume_io]") {
   VolumeDesc d;
   d.procedural = "sphere";
