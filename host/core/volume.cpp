@@ -27,6 +27,15 @@ size_t voxel_type_size(VoxelType type) {
   return 0;
 }
 
+std::optional<uint64_t> voxel_count_within(const glm::ivec3& dims, uint64_t limit) {
+  uint64_t n = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (dims[a] < 1 || uint64_t(dims[a]) > limit / n) return std::nullopt;
+    n *= uint64_t(dims[a]);
+  }
+  return n;
+}
+
 static double value_at_index(const Volume& v, size_t idx) {
   const uint8_t* p = v.bytes.data() + idx * voxel_type_size(v.type);
   switch (v.type) {

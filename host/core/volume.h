@@ -3,6 +3,7 @@
 // endianness on load). int16 is kept as int16 here; the device path converts as needed.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,10 @@ enum class VoxelType { UInt8, Int16, UInt16, Float32 };
 
 const char* voxel_type_name(VoxelType type);
 size_t voxel_type_size(VoxelType type);
+// dims.x * dims.y * dims.z when every dim is at least 1 and the product is at most
+// `limit`, else nothing. The check divides instead of multiplying, since three ints can
+// multiply past 2^64 and wrap to a small count (or to 0) that would pass any limit.
+std::optional<uint64_t> voxel_count_within(const glm::ivec3& dims, uint64_t limit);
 
 struct Volume {
   glm::ivec3 dims{0};

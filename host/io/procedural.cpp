@@ -208,7 +208,7 @@ Volume make_procedural(const std::string& name, const glm::ivec3& dims) {
   if (dims.x < 1 || dims.y < 1 || dims.z < 1)
     throw Error("volume.dims: " + dims_text + " must all be at least 1 (procedural " + name + ")");
   // 2^30 voxels is 4 GiB of float blobs: far beyond any use, and generation would take minutes.
-  if (uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z) > (uint64_t(1) << 30))
+  if (!voxel_count_within(dims, uint64_t(1) << 30))
     throw Error("volume.dims: " + dims_text + " exceed 2^30 voxels (procedural " + name + ")");
   return g->second(dims);
 }

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <new>
+#include <optional>
 #include <sstream>
 
 #include "host/core/error.h"
@@ -47,11 +48,9 @@ std::string vec_text(const glm::dvec3& v) {
 uint64_t checked_voxel_count(const glm::ivec3& dims, const std::string& context) {
   if (dims.x < 1 || dims.y < 1 || dims.z < 1)
     throw Error(context + "dims " + dims_text(dims) + " must all be at least 1");
-  const uint64_t n = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
-  if (n > kMaxVoxels)
-    throw Error(context + "dims " + dims_text(dims) + " give " + std::to_string(n) +
-                " voxels, more than the 2^34 supported");
-  return n;
+  const std::optional<uint64_t> n = voxel_count_within(dims, kMaxVoxels);
+  if (!n) throw Error(context + "dims " + dims_text(dims) + " give more than the 2^34 voxels supported");
+  return *n;
 }
 
 // Where a volume's voxel bytes are, and how they are stored.
