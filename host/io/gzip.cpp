@@ -11,6 +11,10 @@ namespace {
 
 // zlib counts bytes in 32-bit uInt, so large buffers go through it in chunks.
 constexpr size_t kZlibChunk = size_t(1) << 30;
+// Deflate's densest code, a 258-byte match in 2 bits, expands at most 1032:1 (zlib's
+// FAQ, "maximum compression ratio"), so `in` can never hold more than this many bytes
+// a byte: a header that promises more is refused before the output is allocated.
+constexpr uint64_t kMaxDeflateRatio = 1032;
 
 // One inflate stream from `in` into exactly `expected` bytes, with one byte of room past
 // the end to notice data beyond it.
@@ -95,6 +99,9 @@ class ExactInflater {
 
 std::vector<uint8_t> inflate_exactly(const std::string& path, const std::vector<uint8_t>& in,
                                      uint64_t expected) {
+  if (expected / kMaxDeflateRatio > in.size())
+    fail_file(path, "gzip data of " + std::to_string(in.size()) + " bytes cannot hold the " +
+                        std::to_string(expected) + " bytes expected (deflate expands at most 1032:1)");
   ExactInflater inflater(in, expected);
   const std::string error = inflater.run();
   if (!error.empty()) fail_file(path, error);
