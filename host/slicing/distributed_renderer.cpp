@@ -310,13 +310,14 @@ std::vector<int> DistributedRenderer::senders_along_light(const Frame& f, int b)
 // Pass 2: light buffers from the received maps, then framelets.
 void DistributedRenderer::render_pass(Frame& f) {
   std::mutex framelets_mutex;
+  const Rect grid{0, 0, f.setup.light.res_u, f.setup.light.res_v};
   on_each_worker([&](int d, int w) {
     const std::vector<int>& bricks = f.plan.renders[w];
     for (size_t i = 0; i < bricks.size(); ++i) {
       const int b = bricks[i];
       std::vector<Plane> incoming;
       for (int a : senders_along_light(f, b))
-        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire,
+        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire, grid,
                                         f.scene.light.scattering.on() && !options_.local_scattering));
       make_resident(f.residency[d].render_pass[i]);
       Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);

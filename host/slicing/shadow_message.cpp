@@ -37,15 +37,26 @@ std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat
   return out;
 }
 
-Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, bool scattering) {
+namespace {
+
+// Compared in 64 bits: x0 + w of a corrupt message can overflow int.
+bool inside(const Rect& r, const Rect& grid) {
+  return r.w >= 0 && r.h >= 0 && r.x0 >= grid.x0 && r.y0 >= grid.y0 &&
+         int64_t(r.x0) + r.w <= int64_t(grid.x0) + grid.w && int64_t(r.y0) + r.h <= int64_t(grid.y0) + grid.h;
+}
+
+}  // namespace
+
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, const Rect& grid, bool scattering) {
   const size_t head = scattering ? 20 : 16;
   if (bytes.size() < head) throw Error("shadow map message too short");
   int32_t h[4];
   std::memcpy(h, bytes.data(), 16);
   Plane p;
   p.rect = Rect{h[0], h[1], h[2], h[3]};
-  if (p.rect.w < 0 || p.rect.h < 0 || p.rect.w > (1 << 16) || p.rect.h > (1 << 16))
-    throw Error("shadow map message has a bad rectangle");
+  if (!inside(p.rect, grid))
+    throw Error("shadow map message: its rectangle (" + std::to_string(p.rect.x0) + ", " + std::to_string(p.rect.y0) +
+                ") " + std::to_string(p.rect.w) + "x" + std::to_string(p.rect.h) + " lies outside the receiver's light grid");
   const size_t n = size_t(p.rect.w) * p.rect.h;
   size_t body = bytes.size() - head;
   if (scattering) {

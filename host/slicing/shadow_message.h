@@ -14,8 +14,11 @@ namespace dtvr {
 
 // Serialisation of a transmittance plane (rect + values; 1 is "empty" for the sparse
 // formats) and, with translucency, its scattered light, for the shadow-map messages.
-// Throws dtvr::Error on a malformed message.
 std::vector<uint8_t> pack_plane(const Plane& plane, const Rect& part, WireFormat format);
-Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, bool scattering = false);
+// The plane of a message for a receiver whose light grid is `grid` ({0, 0, res_u,
+// res_v}): the message's rectangle must lie inside it, which also bounds what is
+// allocated before the values are decoded. Throws dtvr::Error on a malformed message.
+Plane unpack_plane(const std::vector<uint8_t>& bytes, WireFormat format, const Rect& grid,
+                   bool scattering = false);
 
 }  // namespace dtvr

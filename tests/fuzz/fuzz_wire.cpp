@@ -25,7 +25,7 @@ constexpr dtvr::Rect kGrid{0, 0, 256, 256};
 constexpr dtvr::Rect kBuffer{16, 8, 64, 48};
 
 void shadow_map(const std::vector<uint8_t>& message, dtvr::WireFormat format, bool scattering) {
-  const dtvr::Plane p = dtvr::unpack_plane(message, format, scattering);
+  const dtvr::Plane p = dtvr::unpack_plane(message, format, kGrid, scattering);
   const size_t n = size_t(p.rect.w) * size_t(p.rect.h);
   if (p.values.size() != n) std::abort();
   for (const auto& g : p.generated)
