@@ -30,7 +30,9 @@ PatchMessage parse_view_message(const std::string& text) {
   } catch (const nlohmann::json::parse_error&) {
     throw Error("message: invalid JSON");
   }
-  if (!m.is_object() || m.value("type", "") != "patch") throw Error("expected {\"type\": \"patch\", ...}");
+  // value() with a JSON default: a "type" that is not a string compares unequal rather
+  // than throwing the library's type_error.
+  if (!m.is_object() || m.value("type", nlohmann::json()) != "patch") throw Error("expected {\"type\": \"patch\", ...}");
   return read_patch_message(m);
 }
 
