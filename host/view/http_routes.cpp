@@ -137,7 +137,10 @@ bool authorized(const HttpRequest& request, const std::string& token) {
 }
 
 HttpResponse json_response(const HttpRequest& request, http::status status, const nlohmann::json& body) {
-  return body_response(request, status, "application/json", body.dump() + "\n");
+  // An error may quote the request's path, whose bytes need not be UTF-8: they become
+  // U+FFFD instead of a type_error thrown out of the handler.
+  return body_response(request, status, "application/json",
+                       body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 HttpResponse error_response(const HttpRequest& request, http::status status, const std::string& message) {

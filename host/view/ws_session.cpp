@@ -55,7 +55,10 @@ void WsSession::on_message(const std::string& text) {
   }
 }
 
-void WsSession::send_text(const nlohmann::json& message) { enqueue({message.dump(), nullptr}); }
+// As json_response: text from the peer that is not UTF-8 must not throw here.
+void WsSession::send_text(const nlohmann::json& message) {
+  enqueue({message.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), nullptr});
+}
 
 void WsSession::send_frame(const FramePtr& frame) {
   // Drop a frame still waiting (not the one being written: its halves belong together).
