@@ -5,6 +5,7 @@
 #include "host/core/error.h"
 #include "host/io/image_encode.h"
 #include "host/io/scene_file.h"
+#include "host/view/network_json.h"
 #include "host/view/page.h"
 #include "host/view/token.h"
 
@@ -35,13 +36,8 @@ HttpResponse page_response(const HttpRequest& request, const std::string& path) 
 }
 
 HttpResponse post_scene(ServerContext& context, const HttpRequest& request) {
-  nlohmann::json patch;
   try {
-    patch = nlohmann::json::parse(request.body());
-  } catch (const nlohmann::json::parse_error&) {
-    return error_response(request, http::status::bad_request, "scene patch: invalid JSON");
-  }
-  try {
+    const nlohmann::json patch = parse_network_json(request.body(), "scene patch");
     return json_response(request, http::status::ok, context.state.apply_patch(patch, false, std::nullopt));
   } catch (const Error& e) {
     return error_response(request, http::status::bad_request, e.what());

@@ -1,6 +1,7 @@
 #include "host/view/view_message.h"
 
 #include "host/core/error.h"
+#include "host/view/network_json.h"
 
 namespace dtvr {
 
@@ -24,12 +25,7 @@ PatchMessage read_patch_message(const nlohmann::json& m) {
 }  // namespace
 
 PatchMessage parse_view_message(const std::string& text) {
-  nlohmann::json m;
-  try {
-    m = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    throw Error("message: invalid JSON");
-  }
+  const nlohmann::json m = parse_network_json(text, "message");
   // value() with a JSON default: a "type" that is not a string compares unequal rather
   // than throwing the library's type_error.
   if (!m.is_object() || m.value("type", nlohmann::json()) != "patch") throw Error("expected {\"type\": \"patch\", ...}");

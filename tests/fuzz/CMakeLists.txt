@@ -10,8 +10,9 @@ set(DTVR_FUZZ_WIRE_SOURCES ${CMAKE_SOURCE_DIR}/comm/wire_format.cpp
 file(GLOB DTVR_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/view/page/*)
 dtvr_embed_files(${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp embedded_page_files host/view/page.h PageFile
                  ${DTVR_PAGE_FILES})
-set(DTVR_FUZZ_VIEW_SOURCES ${CMAKE_SOURCE_DIR}/host/view/view_message.cpp)
-set(DTVR_FUZZ_HTTP_SOURCES ${CMAKE_SOURCE_DIR}/host/view/http_routes.cpp ${CMAKE_SOURCE_DIR}/host/view/page.cpp
+set(DTVR_FUZZ_VIEW_SOURCES ${CMAKE_SOURCE_DIR}/host/view/view_message.cpp ${CMAKE_SOURCE_DIR}/host/view/network_json.cpp)
+set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/view/http_routes.cpp
+    ${CMAKE_SOURCE_DIR}/host/view/page.cpp
     ${CMAKE_SOURCE_DIR}/host/view/token.cpp ${CMAKE_SOURCE_DIR}/host/view/view_state.cpp
     ${CMAKE_SOURCE_DIR}/host/view/volume_cache.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp)
 
