@@ -45,6 +45,13 @@ TEST_CASE("a path that is not UTF-8 is answered with a JSON error", "[view][http
   CHECK(answer(request(http::verb::get, "/no-such-\xc3(.html")).result() == http::status::not_found);
 }
 
+// Found by fuzz_http: "GET ?a HTTP/1.1" has an empty path, and the page handler's
+// path.substr(1) threw std::out_of_range out of route_request.
+TEST_CASE("a request target without a path is a 404", "[view][http_routes][fuzz]") {
+  for (const char* target : {"?a9", "", "*", "index.html"})
+    CHECK(answer(request(http::verb::get, target)).result() == http::status::not_found);
+}
+
 // Found by fuzz_view_message: a scene patch nested 100000 levels deep overflowed the stack
 // in the JSON library's recursive copy; POST /api/scene shares the depth limit.
 TEST_CASE("a scene patch nested too deep is a 400", "[view][http_routes][fuzz]") {
