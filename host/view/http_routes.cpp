@@ -29,6 +29,8 @@ HttpResponse body_response(const HttpRequest& request, http::status status, cons
 }
 
 HttpResponse page_response(const HttpRequest& request, const std::string& path) {
+  // A target need not start with '/' ("?a", "*", ""): no page has such a name.
+  if (path.empty() || path[0] != '/') return error_response(request, http::status::not_found, "no such page: " + path);
   const std::string name = path == "/" ? "index.html" : path.substr(1);
   const PageFile* file = find_page_file(name);
   if (!file) return error_response(request, http::status::not_found, "no such page: " + path);
