@@ -23,6 +23,12 @@ struct Header {
 };
 static_assert(sizeof(Header) == 16, "wire header is 16 bytes");
 
+// memcpy for counts that may be 0: an empty vector's data() may be null, and memcpy's
+// pointers must not be, even for 0 bytes.
+void copy_bytes(void* dst, const void* src, size_t n) {
+  if (n > 0) std::memcpy(dst, src, n);
+}
+
 struct Run {
   uint32_t skip, take;  // `skip` empty values, then `take` stored ones
 };
@@ -93,14 +99,14 @@ std::vector<Run> find_runs(const float* values, size_t count, int channels, floa
 
 void write_dense(uint8_t* dst, const float* values, size_t count, int channels, bool half) {
   if (!half) {
-    std::memcpy(dst, values, count * channels * sizeof(float));
+    copy_bytes(dst, values, count * channels * sizeof(float));
     return;
   }
   for (size_t i = 0; i < count * channels; ++i) put_value(dst, values[i], true);
 }
 
 void write_runs(uint8_t* dst, const float* values, const std::vector<Run>& runs, int channels, bool half) {
-  std::memcpy(dst, runs.data(), runs.size() * sizeof(Run));
+  copy_bytes(dst, runs.data(), runs.size() * sizeof(Run));
   dst += runs.size() * sizeof(Run);
   size_t i = 0;
   for (const Run& r : runs) {
@@ -119,7 +125,7 @@ std::vector<uint8_t> encode_values(const float* values, size_t count, int channe
                 " channels");
   if (format == WireFormat::Dense) {
     std::vector<uint8_t> out(count * channels * sizeof(float));
-    std::memcpy(out.data(), values, out.size());
+    copy_bytes(out.data(), values, out.size());
     return out;
   }
   const bool half = format == WireFormat::Sparse16;
@@ -167,7 +173,7 @@ void read_runs(const Header& h, const uint8_t* src, float* out, size_t count, in
                bool half, const std::string& what) {
   auto bad = [&](const std::string& why) { return Error(what + ": " + why); };
   std::vector<Run> list(h.runs);
-  std::memcpy(list.data(), src, list.size() * sizeof(Run));
+  copy_bytes(list.data(), src, list.size() * sizeof(Run));
   src += list.size() * sizeof(Run);
   size_t i = 0, stored = 0;
   for (const Run& r : list) {
@@ -190,7 +196,7 @@ void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, 
     if (size != count * channels * sizeof(float))
       throw Error(what + ": message has " + std::to_string(size) + " bytes, expected " +
                   std::to_string(count * channels * sizeof(float)));
-    std::memcpy(out, bytes, size);
+    copy_bytes(out, bytes, size);
     return;
   }
   const Header h = checked_header(bytes, size, count, channels, what);
@@ -199,7 +205,7 @@ void decode_values(const uint8_t* bytes, size_t size, float* out, size_t count, 
   if (h.layout == kRuns32 || h.layout == kRuns16) {
     read_runs(h, src, out, count, channels, empty, half, what);
   } else if (!half) {
-    std::memcpy(out, src, count * channels * sizeof(float));
+    copy_bytes(out, src, count * channels * sizeof(float));
   } else {
     for (size_t i = 0; i < count * channels; ++i) out[i] = get_value(src, true);
   }
