@@ -10,6 +10,7 @@ PKGS=(
   libjpeg62-turbo-dev libboost-dev  # Boost.Beast and Asio (header-only) for dtvr view
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
+  clang libclang-rt-14-dev  # tests/fuzz: libFuzzer, ASan and UBSan (cmake/run_fuzz.sh)
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -27,13 +27,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// This process's folder for the files it writes, removed when the process exits.
+struct Folder {
+  fs::path path = fs::temp_directory_path() / ("dtvr_fuzz_volume_" + std::to_string(::getpid()));
+  Folder() { fs::create_directories(path); }
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 const fs::path& folder() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("dtvr_fuzz_volume_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const Folder dir;
+  return dir.path;
 }
 
 std::string write(const std::string& name, const uint8_t* data, size_t size) {
