@@ -63,3 +63,10 @@ TEST_CASE("a scene patch nested too deep is a 400", "[view][http_routes][fuzz]")
   CHECK(r.result() == http::status::bad_request);
   CHECK_THAT(r.body(), Catch::Contains("nested deeper than"));
 }
+
+// Found by fuzz_view_message (the same parser): "1e999" in a POSTed patch is a 400.
+TEST_CASE("a scene patch with a number too large for a double is a 400", "[view][http_routes][fuzz]") {
+  const HttpResponse r = answer(request(http::verb::post, "/api/scene", R"({"camera": {"height": 1e999}})"));
+  CHECK(r.result() == http::status::bad_request);
+  CHECK_THAT(r.body(), Catch::Contains("scene patch: invalid JSON"));
+}

@@ -283,6 +283,15 @@ TEST_CASE("parse_scene checks procedural volumes", "[scene]") {
   CHECK(starts_with(parse_error(j), "camera.height:"));
 }
 
+// Found by fuzz_scene (docs/reliability.md): nlohmann::json reports a number too large
+// for a double ("1e999") as out_of_range, not parse_error, and that escaped as an
+// exception of the JSON library instead of the file's one-line error.
+TEST_CASE("a scene file with a number too large for a double is invalid JSON", "[scene][fuzz]") {
+  TempDir dir;
+  const std::string huge = dir.write("huge.json", "{ \"camera\": { \"height\": 1e999 } }\n");
+  CHECK_THROWS_WITH(dtvr::load_scene_file(huge), Catch::StartsWith(huge + ": invalid JSON: ") && !Catch::Contains("\n"));
+}
+
 TEST_CASE("load_scene_file reports unreadable and malformed files", "[scene]") {
   TempDir dir;
   const std::string missing = (dir.path / "missing.json").string();

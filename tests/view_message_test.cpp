@@ -40,3 +40,10 @@ TEST_CASE("a message nested too deep is an error", "[view][view_message][fuzz]")
   text += "1" + std::string(depth, '}') + "}";
   CHECK_THROWS_WITH(parse_view_message(text), Catch::Contains("nested deeper than"));
 }
+
+// Found by fuzz_view_message: a number too large for a double ("1e999") is nlohmann's
+// out_of_range, not parse_error, and escaped the WebSocket handler.
+TEST_CASE("a message with a number too large for a double is invalid JSON", "[view][view_message][fuzz]") {
+  CHECK_THROWS_WITH(parse_view_message(R"({"type": "patch", "patch": {"camera": {"height": 111111e1111}}})"),
+                    "message: invalid JSON");
+}
