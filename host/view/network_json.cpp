@@ -14,7 +14,7 @@ nlohmann::json parse_network_json(const std::string& text, const std::string& wh
   };
   try {
     return nlohmann::json::parse(text, bound);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {  // parse_error, or out_of_range for a number like 1e999
     throw Error(what + ": invalid JSON");
   } catch (const TooDeep&) {
     throw Error(what + ": nested deeper than " + std::to_string(kMaxNetworkJsonDepth) + " levels");
