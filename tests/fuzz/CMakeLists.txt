@@ -17,11 +17,14 @@ set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/vi
     ${CMAKE_SOURCE_DIR}/host/view/volume_cache.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_page.cpp)
 
 # Runs per CTest entry: enough to replay the seed corpus and explore around it, a few
-# seconds to half a minute a target on one core under ASan.
+# seconds to half a minute a target on one core under ASan (RUNS: fewer for a slow one).
 set(DTVR_FUZZ_RUNS 20000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
 
 function(dtvr_fuzz_target NAME)
-  cmake_parse_arguments(F "" "" "SOURCES;LINKS" ${ARGN})
+  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS" ${ARGN})
+  if(NOT F_RUNS)
+    set(F_RUNS ${DTVR_FUZZ_RUNS})
+  endif()
   add_executable(${NAME} ${NAME}.cpp ${F_SOURCES})
   target_link_libraries(${NAME} PRIVATE dtvr_io ${F_LINKS})
   target_compile_options(${NAME} PRIVATE ${DTVR_WARNINGS})
@@ -33,7 +36,7 @@ function(dtvr_fuzz_target NAME)
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
   add_test(NAME ${NAME}
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
-                   $<TARGET_FILE:${NAME}> -runs=${DTVR_FUZZ_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
+                   $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
                    -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
                    ${work} ${seeds})
   set_tests_properties(${NAME} PROPERTIES LABELS fuzz TIMEOUT 300)
@@ -43,7 +46,7 @@ function(dtvr_fuzz_target NAME)
 endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
-dtvr_fuzz_target(fuzz_volume)
+dtvr_fuzz_target(fuzz_volume RUNS 10000)  # a file written and read per input
 dtvr_fuzz_target(fuzz_image)
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
 dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})
