@@ -18,7 +18,8 @@ set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/vi
 
 # Runs per CTest entry: enough to replay the seed corpus and explore around it, a few
 # seconds to half a minute a target on one core under ASan (RUNS: fewer for a slow one).
-set(DTVR_FUZZ_RUNS 20000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
+# All six take about 35 s on 2 cores (docs/reliability.md).
+set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
 
 function(dtvr_fuzz_target NAME)
   cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS" ${ARGN})
@@ -46,8 +47,8 @@ function(dtvr_fuzz_target NAME)
 endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
-dtvr_fuzz_target(fuzz_volume RUNS 10000)  # a file written and read per input
-dtvr_fuzz_target(fuzz_image)
+dtvr_fuzz_target(fuzz_volume RUNS 20000)  # a file written and read per input
+dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
 dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})
 dtvr_fuzz_target(fuzz_http SOURCES ${DTVR_FUZZ_HTTP_SOURCES} LINKS Boost::headers Threads::Threads)
