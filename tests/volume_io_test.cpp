@@ -439,6 +439,39 @@ TEST_CASE("damaged NRRD files fail with dtvr::Error, never a crash", "[volume_io
   CHECK(loaded <= 40);
 }
 
+// Found by fuzz_volume (docs/reliability.md): 2^21 * 2^21 * 2^22 voxels wrap a 64-bit
+// product to 0, which passed the 2^34 limit and "matched" an empty data section, so a
+// volume claiming 2^64 voxels loaded with no bytes at all.
+TEST_CASE("dims whose voxel count overflows 64 bits are refused", "[volume_io][fuzz]") {
+  TempDir tmp;
+  const std::string nrrd = tmp.file("wrap.nrrd");
+  write_file(nrrd, std::string("NRRD0004\ntype: float\ndimension: 3\nsizes: 2097152 2097152 4194304\n"
+                           "endian: little\nencoding: raw\n\n") + Bytes());
+  REQUIRE_LOAD_ERROR(file_desc(nrrd), "2^34");
+  VolumeDesc raw = file_desc(tmp.file("wrap.raw"));
+  write_file(raw.file, Bytes());
+  raw.dims = glm::ivec3(1 << 21, 1 << 21, 1 << 22);
+  raw.type = VoxelType::Float32;
+  REQUIRE_LOAD_ERROR(raw, "2^34");
+  VolumeDesc procedural;
+  procedural.procedural = "sphere";
+  procedural.dims = glm::ivec3(1 << 21, 1 << 21, 1 << 22);
+  REQUIRE_THROWS_WITH(load_volume(procedural), Catch::Contains("exceed 2^30 voxels"));
+}
+
+// Found by fuzz_volume: a gzip NRRD whose sizes promise 32 GB made the reader allocate
+// (and zero) the 32 GB before inflating its 23 bytes. Deflate expands at most 1032:1, so
+// such a promise is refused from the compressed size before anything is allocated.
+TEST_CASE("gzip data too small for the promised size are refused before allocating", "[volume_io][fuzz]") {
+  TempDir tmp;
+  const std::string path = tmp.file("bomb.nrrd");
+  write_file(path, std::string("NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\nendian: little\n"
+                               "encoding: gzip\n\n") + gzip(Bytes{1, 2, 3}));
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE_LOAD_ERROR(file_desc(path), "cannot hold");
+  CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1));  // nothing was zeroed
+}
+
 TEST_CASE("procedural volumes through load_volume", "[volume_io]") {
   VolumeDesc d;
   d.procedural = "sphere";

@@ -4,8 +4,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "host/core/error.h"
+#include "host/core/volume.h"
 
 namespace dtvr {
 
@@ -47,11 +49,10 @@ std::string dims_text(const glm::ivec3& d) {
 uint64_t checked_voxel_count(const glm::ivec3& dims, const std::string& context) {
   if (dims.x < 1 || dims.y < 1 || dims.z < 1)
     throw Error(context + "dims " + dims_text(dims) + " must all be at least 1");
-  const uint64_t n = uint64_t(dims.x) * uint64_t(dims.y) * uint64_t(dims.z);
-  if (n > kMaxVoxels)
-    throw Error(context + "dims " + dims_text(dims) + " give " + std::to_string(n) +
-                " voxels, more than the 2^34 supported");
-  return n;
+  // Multiplied without overflow: 2^21 x 2^21 x 2^22 must not wrap to 0 and pass.
+  const std::optional<uint64_t> n = voxel_count_within(dims, kMaxVoxels);
+  if (!n) throw Error(context + "dims " + dims_text(dims) + " give more than the 2^34 voxels supported");
+  return *n;
 }
 
 static bool host_is_big_endian() {

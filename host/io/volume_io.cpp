@@ -16,6 +16,7 @@
 #include <fstream>
 #include <limits>
 #include <new>
+#include <optional>
 #include <sstream>
 
 #include "host/core/error.h"

@@ -5,6 +5,7 @@
 #include "host/core/error.h"
 #include "host/io/image_encode.h"
 #include "host/io/scene_file.h"
+#include "host/view/network_json.h"
 #include "host/view/page.h"
 #include "host/view/token.h"
 
@@ -28,6 +29,8 @@ HttpResponse body_response(const HttpRequest& request, http::status status, cons
 }
 
 HttpResponse page_response(const HttpRequest& request, const std::string& path) {
+  // A target need not start with '/' ("?a", "*", ""): no page has such a name.
+  if (path.empty() || path[0] != '/') return error_response(request, http::status::not_found, "no such page: " + path);
   const std::string name = path == "/" ? "index.html" : path.substr(1);
   const PageFile* file = find_page_file(name);
   if (!file) return error_response(request, http::status::not_found, "no such page: " + path);
@@ -35,13 +38,8 @@ HttpResponse page_response(const HttpRequest& request, const std::string& path) 
 }
 
 HttpResponse post_scene(ServerContext& context, const HttpRequest& request) {
-  nlohmann::json patch;
   try {
-    patch = nlohmann::json::parse(request.body());
-  } catch (const nlohmann::json::parse_error&) {
-    return error_response(request, http::status::bad_request, "scene patch: invalid JSON");
-  }
-  try {
+    const nlohmann::json patch = parse_network_json(request.body(), "scene patch");
     return json_response(request, http::status::ok, context.state.apply_patch(patch, false, std::nullopt));
   } catch (const Error& e) {
     return error_response(request, http::status::bad_request, e.what());
@@ -137,7 +135,10 @@ bool authorized(const HttpRequest& request, const std::string& token) {
 }
 
 HttpResponse json_response(const HttpRequest& request, http::status status, const nlohmann::json& body) {
-  return body_response(request, status, "application/json", body.dump() + "\n");
+  // An error may quote the request's path, whose bytes need not be UTF-8: they become
+  // U+FFFD instead of a type_error thrown out of the handler.
+  return body_response(request, status, "application/json",
+                       body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 HttpResponse error_response(const HttpRequest& request, http::status status, const std::string& message) {
