@@ -35,8 +35,10 @@ void HttpSession::on_read(beast::error_code ec) {
   HttpRequest bare;
   bare.version(11);
   bare.keep_alive(false);
-  if (ec == http::error::body_limit || ec == http::error::header_limit)
-    return write(error_response(bare, http::status::payload_too_large, "request over 1 MiB"));
+  if (ec == http::error::body_limit)
+    return write(error_response(bare, http::status::payload_too_large, "request body over 1 MiB"));
+  if (ec == http::error::header_limit)
+    return write(error_response(bare, http::status::request_header_fields_too_large, "request head over 16 KiB"));
   if (ec) return write(error_response(bare, http::status::bad_request, "malformed request: " + ec.message()));
   HttpRequest request = parser_->release();
   if (!authorized(request, context_.token))
