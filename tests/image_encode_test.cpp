@@ -9,7 +9,6 @@
 #include <catch2/catch.hpp>
 #include <csetjmp>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -82,6 +81,11 @@ Pixels8 decode_jpeg(const std::string& bytes) {
   return rgb;
 }
 
+void require_size(const Pixels8& pixels, int width, int height) {
+  REQUIRE(pixels.width == width);
+  REQUIRE(pixels.height == height);
+}
+
 void check_rgba(const Pixels8& png, int x, int y, int r, int g, int b, int a) {
   INFO("pixel " << x << ", " << y);
   const unsigned char* p = png.pixel(x, y);
@@ -146,8 +150,7 @@ dtvr::Image detailed(int width, int height) {
 
 TEST_CASE("encode_png decodes to the 8-bit sRGB of the image over the background", "[encode]") {
   const Pixels8 png = decode_png(dtvr::encode_png(hand_made_image(), kBackground));
-  REQUIRE(png.width == 3);
-  REQUIRE(png.height == 2);
+  require_size(png, 3, 2);
   check_rgba(png, 0, 0, 124, 188, 170, 255);
   check_rgba(png, 1, 0, 124, 170, 231, 255);
   check_rgba(png, 2, 0, 255, 255, 255, 255);
@@ -171,8 +174,7 @@ TEST_CASE("encode_png is write_png's file, and its fast level the same pixels", 
   const std::string fast = dtvr::encode_png(image, kBackground, dtvr::kPngFastCompression);
   CHECK(fast != bytes);  // another zlib level, other bytes
   const Pixels8 a = decode_png(bytes), b = decode_png(fast);
-  CHECK(a.width == 64);
-  CHECK(a.height == 48);
+  require_size(a, 64, 48);
   CHECK(a.bytes == b.bytes);
   CHECK_THROWS_WITH(dtvr::encode_png(image, kBackground, 10),
                     "PNG compression level 10 is not in -1..9");
@@ -180,8 +182,7 @@ TEST_CASE("encode_png is write_png's file, and its fast level the same pixels", 
 
 TEST_CASE("encode_jpeg decodes to the same pixels within JPEG's error", "[encode]") {
   const Pixels8 jpeg = decode_jpeg(dtvr::encode_jpeg(two_blocks(), kBackground));
-  REQUIRE(jpeg.width == 32);
-  REQUIRE(jpeg.height == 16);
+  require_size(jpeg, 32, 16);
   // The decoder's smooth ("fancy") chroma upsampling, as browsers do it, blends the two
   // columns beside the edge; the rest of each block keeps its colour.
   check_all_near(jpeg, 124, 188, 170, 3, 0, 15);
@@ -192,8 +193,7 @@ TEST_CASE("encode_jpeg decodes to the same pixels within JPEG's error", "[encode
   for (int y = 0; y < 7; ++y)
     for (int x = 0; x < 13; ++x) set_pixel(odd, x, y, 0.7f, 0.1f, 0.9f, 1.0f);
   const Pixels8 small = decode_jpeg(dtvr::encode_jpeg(odd, kBackground));
-  REQUIRE(small.width == 13);
-  REQUIRE(small.height == 7);
+  require_size(small, 13, 7);
   check_all_near(small, 218, 89, 243, 3, 0, 13);
 }
 
@@ -209,18 +209,10 @@ TEST_CASE("encode_jpeg's quality trades size for error", "[encode]") {
 
 TEST_CASE("encode_exr holds the floats exactly, as write_exr's file", "[encode]") {
   ImageTempDir dir;
-  dtvr::Image image(7, 5);
-  for (size_t i = 0; i < image.rgba.size(); ++i)
-    image.rgba[i] = float(i) * 0.987654321f - 11.25f + (i % 5 == 0 ? 1e-30f : 0.0f);
-  set_pixel(image, 6, 4, 4321.875f, -0.0f, 3e25f, 0.333333f);
+  const dtvr::Image image = dtvr::testing::awkward_floats();
   const std::string bytes = dtvr::encode_exr(image);
-
   write_contents(dir.file("memory.exr"), bytes);
-  const dtvr::Image back = dtvr::read_exr(dir.file("memory.exr"));
-  REQUIRE(back.width == 7);
-  REQUIRE(back.height == 5);
-  REQUIRE(back.rgba.size() == image.rgba.size());
-  CHECK(std::memcmp(back.rgba.data(), image.rgba.data(), image.rgba.size() * sizeof(float)) == 0);
+  CHECK(dtvr::testing::same_floats(dtvr::read_exr(dir.file("memory.exr")), image));
 
   dtvr::write_exr(image, dir.file("file.exr"));
   CHECK(file_contents(dir.file("file.exr")) == bytes);

@@ -7,7 +7,6 @@
 #include <OpenEXR/ImfOutputFile.h>
 
 #include <catch2/catch.hpp>
-#include <cstring>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -27,18 +26,10 @@ using Png = dtvr::testing::Pixels8;
 
 TEST_CASE("EXR round-trips float RGBA exactly", "[image]") {
   TempDir dir;
-  dtvr::Image image(5, 3);
-  for (size_t i = 0; i < image.rgba.size(); ++i)
-    image.rgba[i] = float(i) * 0.123456789f - 3.5f + (i % 7 == 0 ? 1e-30f : 0.0f);
-  set_pixel(image, 4, 2, 1234.5678f, -0.0f, 1e20f, 0.999999f);
+  const dtvr::Image image = dtvr::testing::awkward_floats();
   const std::string path = dir.file("out.exr");
   dtvr::write_exr(image, path);
-
-  const dtvr::Image back = dtvr::read_exr(path);
-  REQUIRE(back.width == 5);
-  REQUIRE(back.height == 3);
-  REQUIRE(back.rgba.size() == image.rgba.size());
-  CHECK(std::memcmp(back.rgba.data(), image.rgba.data(), image.rgba.size() * sizeof(float)) == 0);
+  CHECK(dtvr::testing::same_floats(dtvr::read_exr(path), image));
   CHECK(dir.listing() == std::set<std::string>{"out.exr"});
 }
 

@@ -1,5 +1,6 @@
 // Helpers shared by the image tests: a temporary folder that lists what is left in it,
-// PNG decoding to 8-bit RGBA (from a file or from memory), and setting one pixel.
+// PNG decoding to 8-bit RGBA (from a file or from memory), setting one pixel, and floats
+// to check exact round trips with.
 #pragma once
 #include <png.h>
 #include <unistd.h>
@@ -78,6 +79,22 @@ inline Pixels8 decode_png(const std::string& bytes) {
 inline void set_pixel(Image& image, int x, int y, float r, float g, float b, float a) {
   float* p = image.pixel(x, y);
   p[0] = r, p[1] = g, p[2] = b, p[3] = a;
+}
+
+// 5x3 floats no 8- or 16-bit format would keep: negative, tiny, huge, -0 and a last
+// digit in the seventh place.
+inline Image awkward_floats() {
+  Image image(5, 3);
+  for (size_t i = 0; i < image.rgba.size(); ++i)
+    image.rgba[i] = float(i) * 0.123456789f - 3.5f + (i % 7 == 0 ? 1e-30f : 0.0f);
+  set_pixel(image, 4, 2, 1234.5678f, -0.0f, 1e20f, 0.999999f);
+  return image;
+}
+
+// The same size and the same float bits (so -0 differs from 0).
+inline bool same_floats(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height && a.rgba.size() == b.rgba.size() &&
+         std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(float)) == 0;
 }
 
 }  // namespace dtvr::testing

@@ -24,6 +24,7 @@
 #include <exception>
 
 #include "host/core/error.h"
+#include "host/io/srgb8.h"
 
 namespace dtvr {
 
@@ -35,14 +36,6 @@ void check_not_empty(const Image& image) {
   if (image.width <= 0 || image.height <= 0 ||
       image.rgba.size() != size_t(image.width) * image.height * 4)
     throw Error("image is empty or its pixel buffer does not match its size");
-}
-
-// Linear to sRGB (IEC 61966-2-1 piecewise curve), clamped to [0, 1], as an 8-bit value.
-uint8_t to_srgb8(double linear) {
-  if (!(linear > 0.0)) return 0;  // also maps NaN to 0
-  const double v =
-      linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-  return uint8_t(std::lround(std::min(v, 1.0) * 255.0));
 }
 
 uint8_t to_linear8(double v) {
@@ -224,6 +217,22 @@ class StringOStream : public Imf::OStream {
   size_t position_ = 0;
 };
 
+void check_setting(int value, int low, int high, const char* what) {
+  if (value < low || value > high)
+    throw Error(std::string(what) + " " + std::to_string(value) + " is not in " +
+                std::to_string(low) + ".." + std::to_string(high));
+}
+
+// The one conversion (declared in the header), then a codec's run (run_png, run_jpeg)
+// into its sink.
+template <typename Sink, typename Run>
+std::string encode_8bit(const Image& image, const glm::dvec4& background, int setting, Run run) {
+  const std::vector<uint8_t> rgba = srgb8_over_background(image, background);
+  Sink sink;
+  if (!run(sink, image.width, image.height, rgba.data(), setting)) throw Error(sink.error.message);
+  return std::move(sink.bytes);
+}
+
 }  // namespace
 
 std::vector<uint8_t> srgb8_over_background(const Image& image, const glm::dvec4& background) {
@@ -238,7 +247,7 @@ std::vector<uint8_t> srgb8_over_background(const Image& image, const glm::dvec4&
     const double alpha = double(p[3]) + transmit * background.a;
     for (int c = 0; c < 3; ++c) {
       const double premultiplied = double(p[c]) + transmit * background[c];
-      bytes[i + c] = to_srgb8(alpha > 0.0 ? premultiplied / std::min(alpha, 1.0) : 0.0);
+      bytes[i + c] = srgb8(alpha > 0.0 ? premultiplied / std::min(alpha, 1.0) : 0.0);
     }
     bytes[i + 3] = to_linear8(alpha);  // alpha is linear coverage
   }
@@ -246,23 +255,13 @@ std::vector<uint8_t> srgb8_over_background(const Image& image, const glm::dvec4&
 }
 
 std::string encode_png(const Image& image, const glm::dvec4& background, int compression) {
-  if (compression < -1 || compression > 9)
-    throw Error("PNG compression level " + std::to_string(compression) + " is not in -1..9");
-  const std::vector<uint8_t> rgba = srgb8_over_background(image, background);
-  PngSink sink;
-  if (!run_png(sink, image.width, image.height, rgba.data(), compression))
-    throw Error(sink.error.message);
-  return std::move(sink.bytes);
+  check_setting(compression, -1, 9, "PNG compression level");
+  return encode_8bit<PngSink>(image, background, compression, run_png);
 }
 
 std::string encode_jpeg(const Image& image, const glm::dvec4& background, int quality) {
-  if (quality < 1 || quality > 100)
-    throw Error("JPEG quality " + std::to_string(quality) + " is not in 1..100");
-  const std::vector<uint8_t> rgba = srgb8_over_background(image, background);
-  JpegSink sink;
-  if (!run_jpeg(sink, image.width, image.height, rgba.data(), quality))
-    throw Error(sink.error.message);
-  return std::move(sink.bytes);
+  check_setting(quality, 1, 100, "JPEG quality");
+  return encode_8bit<JpegSink>(image, background, quality, run_jpeg);
 }
 
 std::string encode_exr(const Image& image) {
