@@ -17,6 +17,18 @@ Method parse_method(const std::string& name) {
   throw Error("--method: expected slicing, lightvolume or reference, got \"" + name + "\"");
 }
 
+LightVolumeOptions light_volume_options(const RenderOptions& opt) {
+  LightVolumeOptions lo;
+  lo.devices = opt.distributed.devices;
+  lo.resolution = opt.light_volume_resolution;
+  lo.vector_width = opt.distributed.brick.vector_width;  // --vector-width (0: tuned)
+  if (opt.distributed.brick.local_x > 0 && opt.distributed.brick.local_y > 0) {  // --local-size
+    lo.local_x = opt.distributed.brick.local_x;
+    lo.local_y = opt.distributed.brick.local_y;
+  }
+  return lo;
+}
+
 static double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -38,15 +50,7 @@ RenderResult render(const Scene& scene, const Volume& volume, const RenderOption
       throw Error("--method lightvolume runs in one process only (got " + std::to_string(opt.ranks->size()) +
                   " MPI ranks)");
     const auto t0 = std::chrono::steady_clock::now();
-    LightVolumeOptions lo;
-    lo.devices = opt.distributed.devices;
-    lo.resolution = opt.light_volume_resolution;
-    lo.vector_width = opt.distributed.brick.vector_width;  // --vector-width (0: tuned)
-    if (opt.distributed.brick.local_x > 0 && opt.distributed.brick.local_y > 0) {  // --local-size
-      lo.local_x = opt.distributed.brick.local_x;
-      lo.local_y = opt.distributed.brick.local_y;
-    }
-    LightVolumeRenderer renderer(volume, lo);
+    LightVolumeRenderer renderer(volume, light_volume_options(opt));
     const double setup_ms = ms_since(t0);
     RenderResult result;
     result.image = renderer.render(scene, &result.stats);

@@ -11,6 +11,7 @@
 #include "host/slicing/brick_renderer.h"
 #include "comm/communicator.h"
 #include "host/slicing/distributed_renderer.h"
+#include "host/methods/lightvolume_renderer.h"
 #include "host/core/image.h"
 #include "host/core/scene.h"
 #include "host/core/volume.h"
@@ -37,6 +38,10 @@ struct RenderResult {
   Image image;
   nlohmann::json stats;  // what --stats writes
 };
+
+// The light-volume ray caster's settings from the render options (--device,
+// --light-volume-resolution, --vector-width, --local-size).
+LightVolumeOptions light_volume_options(const RenderOptions& options);
 
 // The scene must be resolved against the volume (resolve_scene). Throws dtvr::Error.
 RenderResult render(const Scene& scene, const Volume& volume, const RenderOptions& options);

@@ -50,13 +50,14 @@ nlohmann::json frame_numbers(const nlohmann::json& stats, double seconds) {
 
 }  // namespace
 
-// The slicer of the current volume and split, kept across frames (kernel builds, device
-// uploads and the speed calibration are paid once, not per frame).
+// The renderer of the current volume and split, kept across frames (kernel builds, device
+// uploads and the slicer's speed calibration are paid once, not per frame).
 struct FrameLoop::RendererSlot {
   std::string key;
   glm::ivec3 bricks{0};
   std::shared_ptr<const Volume> volume;
-  std::unique_ptr<DistributedRenderer> renderer;
+  std::unique_ptr<DistributedRenderer> renderer;     // --method slicing
+  std::unique_ptr<LightVolumeRenderer> light_volume;  // --method lightvolume (one process)
 };
 
 struct FrameLoop::Rendered {
@@ -99,16 +100,19 @@ nlohmann::json FrameLoop::command_for(const FrameWork& work, int& level) {
 
 Image FrameLoop::render_scene(Scene& scene, const std::shared_ptr<const Volume>& volume, const std::string& key,
                               nlohmann::json& stats) {
-  if (options_.method != Method::Slicing) return render(scene, *volume, options_).image;
   if (!slot_ || slot_->key != key || slot_->bricks != scene.distribution.bricks) {
     slot_.reset();  // the old renderer refers to its volume: drop it first
     auto slot = std::make_unique<RendererSlot>();
     slot->key = key;
     slot->bricks = scene.distribution.bricks;
     slot->volume = volume;
-    slot->renderer = std::make_unique<DistributedRenderer>(options_.ranks, *volume, slot->bricks, options_.distributed);
+    if (options_.method == Method::Slicing)
+      slot->renderer = std::make_unique<DistributedRenderer>(options_.ranks, *volume, slot->bricks, options_.distributed);
+    else
+      slot->light_volume = std::make_unique<LightVolumeRenderer>(*volume, light_volume_options(options_));
     slot_ = std::move(slot);
   }
+  if (slot_->light_volume) return slot_->light_volume->render(scene, &stats);
   return slot_->renderer->render(scene, &stats);
 }
 
@@ -137,15 +141,14 @@ FramePtr FrameLoop::make_frame(const FrameWork& work, const Rendered& rendered, 
   frame->bytes = work.full ? encode_png(rendered.image, frame->background, kPngFastCompression)
                            : encode_jpeg(rendered.image, frame->background, kInteractiveJpegQuality);
   const QualityLevel shown = level < 0 ? QualityLevel{} : ladder_.levels()[size_t(level)];
-  const Scene full = parse_scene(work.scene, "/");
   frame->meta = {{"type", "frame"},
                  {"frame", frame->number},
                  {"quality", work.full ? "full" : "interactive"},
                  {"format", frame->format},
                  {"width", rendered.image.width},
                  {"height", rendered.image.height},
-                 {"full_width", full.image.width},
-                 {"full_height", full.image.height},
+                 {"full_width", work.scene.at("image").at("width")},
+                 {"full_height", work.scene.at("image").at("height")},
                  {"t", work.t ? nlohmann::json(*work.t) : nlohmann::json()},
                  {"level", {{"scale", shown.scale}, {"spacing_factor", shown.spacing_factor}}},
                  {"stats", frame_numbers(rendered.stats, seconds)}};
@@ -162,7 +165,7 @@ void FrameLoop::describe(ViewState& state, const Volume& volume) const {
                           {{"dims", {volume.dims.x, volume.dims.y, volume.dims.z}},
                            {"spacing", {volume.spacing.x, volume.spacing.y, volume.spacing.z}}}}};
   nlohmann::json devices = nlohmann::json::array();
-  if (slot_) {
+  if (slot_ && slot_->renderer) {
     info["bricks"] = {slot_->bricks.x, slot_->bricks.y, slot_->bricks.z};
     // Device names are known on their own rank only; rank 0 knows the others by number.
     for (const DistributedRenderer::Worker& w : slot_->renderer->workers())
