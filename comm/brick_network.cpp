@@ -40,6 +40,10 @@ class BrickNetwork::Endpoint : public Communicator {
     if (net_.ranks_) net_.ranks_->abort(message);
   }
 
+  std::string peer_name(int peer) const override {
+    return "brick " + std::to_string(peer) + " (rank " + std::to_string(net_.owner_.at(size_t(peer))) + ")";
+  }
+
   uint64_t remote_bytes() const { return remote_bytes_; }
 
  private:

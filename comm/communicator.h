@@ -40,6 +40,11 @@ class Communicator {
   // group wakes every waiting endpoint with an error carrying `message`.
   virtual void abort(const std::string& message) = 0;
 
+  // How errors name a peer (or this endpoint, peer == rank()): "rank 3" here; a brick
+  // endpoint says which brick on which MPI rank, so that a user reading "bad message
+  // from brick 5 (rank 2)" knows which process to look at (issue #14).
+  virtual std::string peer_name(int peer) const { return "rank " + std::to_string(peer); }
+
   // Payload bytes this endpoint has passed to send() since it was made.
   uint64_t bytes_sent() const { return bytes_sent_; }
 

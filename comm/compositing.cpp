@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "host/core/error.h"
+#include "comm/message_fault.h"
 #include "comm/partition.h"
 #include "comm/wire_format.h"
 
@@ -60,14 +61,15 @@ struct Group {
   int steps = 0;
 
   size_t pixels() const { return size_t(width) * size_t(height); }
-  std::string where() const { return "composite: rank " + std::to_string(rank) + ": "; }
+  std::string where() const { return "composite: " + comm.peer_name(rank) + ": "; }
 
   // Pieces of this rank's layer, read from the backend, as one message; `extra` (another
   // accumulator of the same piece) is appended.
   void send_piece(int dest, int tag, PixelRange r, const std::vector<float>* extra = nullptr) {
     std::vector<float> message = backend.read(r.begin, r.count);
     if (extra) message.insert(message.end(), extra->begin(), extra->end());
-    const std::vector<uint8_t> bytes = encode_values(message.data(), message.size() / 4, 4, 0.0f, wire);
+    std::vector<uint8_t> bytes = encode_values(message.data(), message.size() / 4, 4, 0.0f, wire);
+    corrupt_message_for_test(bytes, "composite");
     comm.send(dest, tag, bytes.data(), bytes.size());
   }
   // The next message from `src` as `floats` floats; a size mismatch means the peers
@@ -76,7 +78,7 @@ struct Group {
     const std::vector<uint8_t> bytes = comm.recv(src, tag);
     std::vector<float> out(floats);
     decode_values(bytes.data(), bytes.size(), out.data(), floats / 4, 4, 0.0f, wire,
-                  where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) + ")");
+                  where() + "message from " + comm.peer_name(src) + " (tag " + std::to_string(tag) + ")");
     return out;
   }
   // Receives a piece from `src` and composes it into the layer.
@@ -106,7 +108,7 @@ Group exchange_header(Communicator& comm, ComposeBackend& backend, const Image& 
     }
     const std::vector<uint8_t> m = comm.recv(r, kTagHeader);
     if (m.size() != sizeof mine)
-      throw Error("composite: rank " + std::to_string(rank) + ": bad header from rank " + std::to_string(r));
+      throw Error("composite: " + comm.peer_name(rank) + ": bad header from " + comm.peer_name(r));
     std::memcpy(all[r].data(), m.data(), sizeof mine);
   }
   Group g{comm, backend, n, rank, order, root, layer.width, layer.height, std::vector<int>(n, -1)};

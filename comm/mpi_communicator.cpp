@@ -155,8 +155,12 @@ class MpiCommunicator : public Communicator {
   }
 
   void abort(const std::string& message) override {
-    // One write, so the lines of several dying ranks do not interleave.
-    std::cerr << ("rank " + std::to_string(rank_) + ": aborting: " + message + "\n") << std::flush;
+    // SPEC §5's one line, as the command line prints it, in one write so that the lines of
+    // several dying ranks do not interleave; a message that names this rank already
+    // (a timeout's "rank R: no message ...") is not prefixed twice.
+    const std::string me = "rank " + std::to_string(rank_) + ": ";
+    const bool named = message.compare(0, me.size(), me) == 0;
+    std::cerr << ("dtvr: error: " + (named ? "" : me) + message + "\n") << std::flush;
 #ifdef OPEN_MPI
     // Open MPI 4.1's mpirun can hang or crash (ORTE_ERROR_LOG in show_help.c) when
     // several ranks call MPI_Abort at once, which is exactly what a dead peer causes:

@@ -18,6 +18,7 @@ class SubgroupCommunicator : public Communicator {
   std::vector<uint8_t> recv(int src, int tag) override;
   void barrier() override;
   void abort(const std::string& message) override { base_.abort(message); }
+  std::string peer_name(int peer) const override { return base_.peer_name(members_.at(size_t(peer))); }
 
  private:
   Communicator& base_;

@@ -160,6 +160,40 @@ TEST_CASE("bricks stream through a device memory cap smaller than the volume", "
   CHECK(capped[0]["uploads"].get<int>() > bricks);
 }
 
+// Issue #14: a device out of memory. Without a cap from the user the device's own memory
+// caps the voxels it holds (voxel_budget_bytes), so a volume larger than a GPU streams
+// through it as under --device-memory-mb (the test above); a brick that cannot be one
+// buffer on the device is an error that names it and says what helps.
+TEST_CASE("a device's own memory caps its bricks, and a brick over its largest buffer is a clear error",
+          "[device][distribution]") {
+  DeviceInfo small;
+  small.name = "small device";
+  small.global_mem = 64ull << 20;
+  small.max_alloc = 16ull << 20;
+  CHECK(voxel_budget_bytes(small) == 48ull << 20);
+  CHECK_NOTHROW(check_brick_allocation(small, 3, 16ull << 20));
+  try {
+    check_brick_allocation(small, 3, (16ull << 20) + 1);
+    FAIL("no error for a brick over the device's largest buffer");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()) ==
+          "brick 3 needs 17 MiB in one buffer, more than small device allocates at once (16 MiB); "
+          "split the volume into more bricks (--bricks)");
+  }
+  // The renderer applies the device's budget when the user gives no cap, and the
+  // user's cap when it is tighter.
+  const Volume volume = test_volume();
+  Scene s = make_case_scene(volume, view_light_cases()[1], 24, 24);
+  s.distribution.bricks = {2, 1, 1};
+  RenderOptions o;
+  o.distributed.calibrate = false;
+  const RenderResult r = render(s, volume, o);
+  const DeviceInfo device = select_device("");
+  CHECK(r.stats["device_memory"][0]["cap_bytes"].get<size_t>() == voxel_budget_bytes(device));
+  o.distributed.device_memory_cap = 1 << 20;
+  CHECK(render(s, volume, o).stats["device_memory"][0]["cap_bytes"].get<size_t>() == size_t(1) << 20);
+}
+
 // Issue "model no more than a scene needs": a brick whose value range the TF hides takes
 // part in no pass, and the image is the same.
 TEST_CASE("bricks the transfer function hides are skipped in every pass", "[device][distribution]") {

@@ -60,6 +60,15 @@ std::vector<DeviceInfo> list_devices() {
   return out;
 }
 
+unsigned long long voxel_budget_bytes(const DeviceInfo& info) { return info.global_mem / 4 * 3; }
+
+void check_brick_allocation(const DeviceInfo& info, int brick, unsigned long long bytes) {
+  if (bytes <= info.max_alloc) return;
+  const auto mib = [](unsigned long long b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+  throw Error("brick " + std::to_string(brick) + " needs " + mib(bytes) + " in one buffer, more than " + info.name +
+              " allocates at once (" + mib(info.max_alloc) + "); split the volume into more bricks (--bricks)");
+}
+
 static std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;

@@ -21,6 +21,15 @@ struct DeviceInfo {
   unsigned long long global_mem = 0, max_alloc = 0;
 };
 
+// The bytes of brick voxels a device may hold at once when the user sets no cap: three
+// quarters of its global memory, the rest left for the light, eye and framelet buffers,
+// the kernels and the driver. Over it, bricks stream (released and uploaded again)
+// instead of failing: a volume larger than a GPU's memory still renders (issue #14).
+unsigned long long voxel_budget_bytes(const DeviceInfo& info);
+// Throws dtvr::Error, naming the brick and the device, when `bytes` of one brick's
+// voxels cannot be one buffer on it (CL_DEVICE_MAX_MEM_ALLOC_SIZE): more bricks help.
+void check_brick_allocation(const DeviceInfo& info, int brick, unsigned long long bytes);
+
 // Every device of every platform. Empty when there is no platform (no ICD installed).
 std::vector<DeviceInfo> list_devices();
 // Picks a device by index ("1") or by a case-insensitive substring of its name or type;

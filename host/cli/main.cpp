@@ -262,12 +262,13 @@ std::string current_failure() {
 
 // The one error line (SPEC §5); a rank that fails mid-frame ends the whole job.
 void report_failure(const Session& session, const std::string& failure) {
+  // Peers may be waiting on this rank mid-frame: end the whole job rather than hang it.
+  // The abort prints the line itself ("dtvr: error: rank R: ..."), once.
+  if (session.ranks && session.rendering) session.ranks->abort(failure);
   if (session.rank == 0 || session.rendering)
     std::fprintf(stderr, "dtvr: error: %s%s\n",
                  session.rank == 0 ? "" : ("rank " + std::to_string(session.rank) + ": ").c_str(),
                  failure.c_str());
-  // Peers may be waiting on this rank mid-frame: end the whole job rather than hang it.
-  if (session.ranks && session.rendering) session.ranks->abort(failure);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ BrickBuffers::BrickBuffers(ClDevice& device, bool half_planes) : device_(device)
 void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick) {
   if (resident_) return;
   const size_t bytes = brick_voxel_bytes(volume, brick);
+  check_brick_allocation(device_.info(), brick.id, bytes);
   try {
     // Read straight into the mapped buffer: on a CPU device the map is the buffer itself,
     // so a brick read from its file is never held twice in host memory (issue #13).

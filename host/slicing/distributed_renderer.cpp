@@ -16,6 +16,7 @@
 #include "comm/cl_compose_backend.h"
 #include "host/core/error.h"
 #include "host/core/process_stats.h"
+#include "comm/message_fault.h"
 #include "host/slicing/fault_injection.h"
 #include "host/slicing/frame_setup.h"
 #include "host/io/procedural.h"
@@ -279,13 +280,16 @@ void DistributedRenderer::plan_residency_here(Frame& f) {
   }
 }
 
+// The tightest of the user's device cap, the device's own memory (voxel_budget_bytes) and,
+// on CPU devices whose buffers are host memory, the device's share of --host-memory-mb.
 size_t DistributedRenderer::voxel_cap(int d) const {
-  size_t cap = options_.device_memory_cap;
-  if (!options_.host_memory_cap || local_->devices[size_t(d)]->info().type != "CPU") return cap;
+  const DeviceInfo& info = local_->devices[size_t(d)]->info();
+  size_t cap = size_t(voxel_budget_bytes(info));
+  if (options_.device_memory_cap) cap = std::min(cap, options_.device_memory_cap);
+  if (!options_.host_memory_cap || info.type != "CPU") return cap;
   size_t cpu_devices = 0;
   for (const auto& device : local_->devices) cpu_devices += device->info().type == "CPU";
-  const size_t share = options_.host_memory_cap / cpu_devices;
-  return cap ? std::min(cap, share) : share;
+  return std::min(cap, options_.host_memory_cap / cpu_devices);
 }
 
 void DistributedRenderer::check_volume(const Volume& volume, const DistributedOptions& options) {
@@ -351,7 +355,8 @@ void DistributedRenderer::send_shadow_maps(Frame& f, int brick, PassStats& stats
     Plane map = r.shadow_map(f.setup, stats, &s.exclude, &s.region);
     if (options_.local_scattering)
       for (auto& g : map.generated) g.clear();  // only T crosses bricks
-    const std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
+    std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
+    corrupt_message_for_test(msg, "shadow");
     local_->network->endpoint(brick).send(s.receiver, kShadowTag, msg.data(), msg.size());
     f.counts.shadow_message_bytes += msg.size();
   }
@@ -383,6 +388,19 @@ std::vector<int> DistributedRenderer::senders_along_light(const Frame& f, int b)
   return senders;
 }
 
+// The map brick `from` sent brick `to` in pass 1. A message that does not decode is an
+// error naming both bricks and the sender's rank: a message from another rank is input
+// too (issue #14), and "brick 3 (rank 1)" tells the user which process sent it.
+Plane DistributedRenderer::receive_shadow_map(const Frame& f, int from, int to, const Rect& grid) {
+  Communicator& endpoint = local_->network->endpoint(to);
+  const std::vector<uint8_t> bytes = endpoint.recv(from, kShadowTag);
+  try {
+    return unpack_plane(bytes, options_.wire, grid, f.scene.light.scattering.on() && !options_.local_scattering);
+  } catch (const Error& e) {
+    throw Error("brick " + std::to_string(to) + ": bad shadow map from " + endpoint.peer_name(from) + ": " + e.what());
+  }
+}
+
 // Pass 2: light buffers from the received maps, then framelets.
 void DistributedRenderer::render_pass(Frame& f) {
   inject_fault_at_pass("render", ranks_ ? ranks_->rank() : 0);
@@ -393,9 +411,7 @@ void DistributedRenderer::render_pass(Frame& f) {
     for (size_t i = 0; i < bricks.size(); ++i) {
       const int b = bricks[i];
       std::vector<Plane> incoming;
-      for (int a : senders_along_light(f, b))
-        incoming.push_back(unpack_plane(local_->network->endpoint(b).recv(a, kShadowTag), options_.wire, grid,
-                                        f.scene.light.scattering.on() && !options_.local_scattering));
+      for (int a : senders_along_light(f, b)) incoming.push_back(receive_shadow_map(f, a, b, grid));
       make_resident(f.residency[d].render_pass[i]);
       Framelet framelet = local_->renderers.at(b)->render(f.setup, incoming, f.counts.render[d]);
       note_resident_bytes(f, d);

@@ -103,6 +103,7 @@ class DistributedRenderer {
   nlohmann::json device_memory_json(const Frame& f) const;
   void send_shadow_maps(Frame& f, int brick, PassStats& stats);
   void shadow_pass(Frame& f);
+  Plane receive_shadow_map(const Frame& f, int from, int to, const Rect& grid);
   void render_pass(Frame& f);
   std::vector<int> senders_along_light(const Frame& f, int brick) const;
   Image composite_pass(Frame& f);

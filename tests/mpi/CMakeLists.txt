@@ -55,6 +55,21 @@ foreach(fault shadow:1:kill render:2:kill composite:1:kill shadow:2:fail render:
                        TIMEOUT 120 LABELS mpi)
 endforeach()
 
+# A rank whose shadow maps or framelet pieces arrive truncated or as garbage: the job
+# ends non-zero within 60 s, the receiver's line names the sending rank, and no image is
+# written (bad_message.sh).
+foreach(fault shadow:1:truncate shadow:2:garbage composite:1:garbage composite:2:truncate)
+  string(REPLACE ":" ";" parts ${fault})
+  list(GET parts 0 pass)
+  list(GET parts 1 rank)
+  list(GET parts 2 how)
+  add_test(NAME mpi_render_bad_message_${pass}_${how}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_message.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>
+                   ${pass} ${rank} ${how})
+  set_tests_properties(mpi_render_bad_message_${pass}_${how} PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
+                       TIMEOUT 120 LABELS mpi)
+endforeach()
+
 # Each rank reads only its own bricks from a generated NRRD file; a cap on host memory
 # streams them (file_bricks.sh says what it checks).
 add_test(NAME mpi_file_bricks

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# A rank whose messages arrive truncated or as garbage must end the job with a non-zero
+# exit and a line that names the sender: "... from brick B (rank R) ...", where R is the
+# rank the test corrupted (comm/message_fault.h). Not a crash, not a hang, no image.
+# Usage: bad_message.sh MPIEXEC DTVR PASS RANK HOW   (PASS shadow|composite, HOW truncate|garbage)
+set -u
+mpiexec=$1 dtvr=$2 pass=$3 rank=$4 how=$5
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+start=$(date +%s)
+DTVR_TEST_CORRUPT_PASS=$pass DTVR_TEST_CORRUPT_RANK=$rank DTVR_TEST_CORRUPT_HOW=$how \
+  POCL_MAX_PTHREAD_COUNT=1 DTVR_COMM_TIMEOUT=10 \
+  timeout 60 "$mpiexec" -np 3 --oversubscribe \
+  -x DTVR_TEST_CORRUPT_PASS -x DTVR_TEST_CORRUPT_RANK -x DTVR_TEST_CORRUPT_HOW \
+  -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
+  "$dtvr" render --size 48x48 --bricks 3,1,1 --out "$dir/out.exr" >/dev/null 2>"$dir/err"
+status=$?
+echo "job ended with status $status after $(( $(date +%s) - start )) s; its stderr:"
+cat "$dir/err"
+fail() { echo "FAIL: $*"; exit 1; }
+[ $status -ne 124 ] || fail "the job still ran after 60 s"
+[ $status -ne 0 ] || fail "exit status 0"
+[ ! -e "$dir/out.exr" ] || fail "an image was written"
+what=$([ "$pass" = shadow ] && echo "bad shadow map from" || echo "message from")
+grep -Eq "^dtvr: error: .*$what brick [0-9]+ \\(rank $rank\\)" "$dir/err" ||
+  fail "no dtvr error line naming rank $rank as the sender"
+! grep -Eo "$what brick [0-9]+ \\(rank [0-9]+\\)" "$dir/err" | grep -vq "(rank $rank)\$" ||
+  fail "another rank is named as the sender"
+! grep -Eqi "segmentation|core dumped|AddressSanitizer|terminate called" "$dir/err" || fail "it crashed"
+echo "PASS"
