@@ -419,6 +419,27 @@ std::vector<std::string> garbage_nrrd(const ScratchDir& d) {
   return std::vector<std::string>{"--scene", "scene.json"};
 }
 
+// A 2x2x2 uint8 NIfTI-1 file whose dim[0] says 9 axes: libnifti refuses it, and prints
+// its own "** ERROR" lines on stderr unless dtvr checks first (issue #14, fuzz_volume).
+std::vector<std::string> bad_nifti(const ScratchDir& d) {
+  std::vector<uint8_t> file(352 + 8, 0);
+  const auto put16 = [&](size_t at, int16_t v) { std::memcpy(&file[at], &v, 2); };
+  const int32_t header_size = 348;
+  std::memcpy(&file[0], &header_size, 4);
+  const int16_t dims[8] = {9, 2, 2, 2, 1, 1, 1, 1};
+  for (int i = 0; i < 8; ++i) put16(40 + size_t(i) * 2, dims[i]);
+  put16(70, 2);  // DT_UNSIGNED_CHAR
+  put16(72, 8);
+  const float pixdim[4] = {1, 1, 1, 1}, vox_offset = 352;
+  std::memcpy(&file[76], pixdim, sizeof pixdim);
+  std::memcpy(&file[108], &vox_offset, 4);
+  std::memcpy(&file[344], "n+1", 4);
+  std::ofstream(d.file("bad.nii"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(file.data()), std::streamsize(file.size()));
+  write_text(d.file("scene.json"), small_scene({{"file", "bad.nii"}}).dump(2));
+  return std::vector<std::string>{"--scene", "scene.json"};
+}
+
 std::vector<BadInput> bad_inputs() {
   const json base = procedural_scene();
   using P = json::json_pointer;
@@ -461,6 +482,7 @@ std::vector<BadInput> bad_inputs() {
        {}, {"bad.raw"}},
       {"truncated gzip NRRD", truncated_nrrd, {}, {"trunc.nrrd"}},
       {"gzip NRRD with garbage data", garbage_nrrd, {}, {"garbage.nrrd"}},
+      {"NIfTI header with 9 axes", bad_nifti, {}, {"bad.nii", "dim[0] 9"}},
       {"NRRD dims disagree with the scene",
        [ball](const ScratchDir& d) {
          write_gzip_nrrd(d.file("ball.nrrd"), 16, ball);

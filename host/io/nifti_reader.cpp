@@ -3,6 +3,7 @@
 // what the library accepts but dtvr cannot render, and converts types it does not keep.
 #include "host/io/nifti_reader.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include <nifti2_io.h>
+#include <zlib.h>
 
 #include "host/core/error.h"
 #include "host/io/file_bytes.h"
@@ -23,6 +25,47 @@ struct NiftiFree {
   void operator()(nifti_image* nim) const { nifti_image_free(nim); }
 };
 using NiftiImage = std::unique_ptr<nifti_image, NiftiFree>;
+
+// A header field of `bytes` bytes at `offset`, byte-swapped when the file's order differs.
+int64_t header_int(const uint8_t* h, size_t offset, size_t bytes, bool swap) {
+  uint8_t b[8] = {};
+  std::memcpy(b, h + offset, bytes);
+  if (swap) std::reverse(b, b + bytes);
+  if (bytes == 2) return int16_t(b[0] | b[1] << 8);
+  if (bytes == 4) return int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+  int64_t v;
+  std::memcpy(&v, b, 8);
+  return v;
+}
+
+// The checks the library makes before it parses a header (nifti_hdr1_looks_good and its
+// NIfTI-2 twin: the header size, dim[0] in 1..7, positive sizes, a datatype of whole bytes), made
+// here first because the library prints its own "** ERROR" lines on stderr when they
+// fail, whatever its debug level, and SPEC §5 allows one line. gzread reads a .nii.gz and
+// a plain .nii alike.
+void precheck_header(const std::string& path) {
+  uint8_t h[540] = {};
+  gzFile f = gzopen(path.c_str(), "rb");
+  if (!f) fail_file(path, "cannot open for reading");
+  const int got = gzread(f, h, sizeof h);
+  gzclose(f);
+  const auto bad = [&](const std::string& why) { fail_file(path, "not a NIfTI-1 or NIfTI-2 file (" + why + ")"); };
+  if (got < 348) bad("shorter than a header");
+  const int64_t size = header_int(h, 0, 4, false), swapped = header_int(h, 0, 4, true);
+  const bool swap = size != 348 && size != 540;
+  const int64_t header_size = swap ? swapped : size;
+  if (header_size != 348 && !(header_size == 540 && got >= 540)) bad("header size " + std::to_string(size));
+  const bool two = header_size == 540;
+  const size_t dim_at = two ? 16 : 40, dim_bytes = two ? 8 : 2;
+  const int64_t axes = header_int(h, dim_at, dim_bytes, swap);
+  if (axes < 1 || axes > 7) bad("dim[0] " + std::to_string(axes) + " is not 1 to 7");
+  for (int64_t a = 1; a <= axes; ++a)
+    if (header_int(h, dim_at + size_t(a) * dim_bytes, dim_bytes, swap) <= 0) bad("dim[" + std::to_string(a) + "] <= 0");
+  const int datatype = int(header_int(h, two ? 12 : 70, 2, swap));
+  int bytes_per_voxel = 0, swap_size = 0;
+  nifti_datatype_sizes(datatype, &bytes_per_voxel, &swap_size);  // 0 bytes: DT_BINARY and unknowns
+  if (!nifti_datatype_is_valid(datatype, 1) || bytes_per_voxel == 0) bad("datatype " + std::to_string(datatype));
+}
 
 // The header's version from its magic: 1 or 2. The library would take a header without
 // the magic for ANALYZE 7.5, whose orientation and scaling fields mean other things.
@@ -40,6 +83,7 @@ int nifti_version(const std::string& path) {
 NiftiImage open_nifti(const std::string& path) {
   file_size_or_fail(path);
   nifti_set_debug_level(0);  // the library would print its own diagnostics on stderr
+  precheck_header(path);
   nifti_version(path);
   NiftiImage nim(nifti_image_read(path.c_str(), 0));
   if (!nim) fail_file(path, "not a NIfTI-1 or NIfTI-2 file (unreadable header)");

@@ -4,6 +4,9 @@
 //   1: .nrrd  the rest is the file (attached header, raw or gzip voxels)
 //   2: .nhdr  the rest up to the first NUL is the header, after it data.raw (its data file)
 //   3: procedural  bytes 1-12 dims, 13 picks the volume
+//   4: .nii   the rest is the file (NIfTI-1 or -2 header, extensions, voxels)
+//   5: .nii.gz the rest, gzip-compressed here, is the file: the header parser sees the
+//             fuzzer's bytes rather than a stream the fuzzer would rarely get right
 // A rejection must be a dtvr::Error. An accepted volume must hold exactly
 // dims.x * dims.y * dims.z voxels (computed without overflow): a reader that sizes or
 // checks the data by a wrapped product returns fewer bytes than the dims promise.
@@ -18,6 +21,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include <zlib.h>
 
 #include "host/core/error.h"
 #include "host/io/procedural.h"
@@ -48,6 +53,15 @@ std::string write(const std::string& name, const uint8_t* data, size_t size) {
   return path;
 }
 
+// Writes `data` gzip-compressed (zlib's gz* calls write the gzip framing).
+std::string write_gzip(const std::string& name, const uint8_t* data, size_t size) {
+  const std::string path = (folder() / name).string();
+  gzFile f = gzopen(path.c_str(), "wb1");
+  if (size) gzwrite(f, data, unsigned(size));
+  gzclose(f);
+  return path;
+}
+
 glm::ivec3 read_dims(const uint8_t* p) {
   int32_t d[3];
   std::memcpy(d, p, sizeof d);
@@ -58,8 +72,10 @@ double exact_voxels(const glm::ivec3& d) { return double(d.x) * double(d.y) * do
 
 dtvr::VolumeDesc describe(const uint8_t* data, size_t size) {
   dtvr::VolumeDesc desc;
-  const uint8_t mode = data[0] % 4;
+  const uint8_t mode = data[0] % 6;
   if (mode == 1) desc.file = write("v.nrrd", data + 1, size - 1);
+  if (mode == 4) desc.file = write("v.nii", data + 1, size - 1);
+  if (mode == 5) desc.file = write_gzip("v.nii.gz", data + 1, size - 1);
   if (mode == 2) {
     const auto* nul = static_cast<const uint8_t*>(std::memchr(data + 1, 0, size - 1));
     const size_t header = nul ? size_t(nul - data - 1) : size - 1;
