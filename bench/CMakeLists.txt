@@ -33,3 +33,26 @@ target_compile_options(dtvr-micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 # (bench/scale_bench.py) and the MPI tests that read a file brick by brick.
 add_executable(dtvr-make-volume make_volume.cpp)
 target_compile_options(dtvr-make-volume PRIVATE -O2 -Wall -Wextra)
+
+# dtvr-composite-bench: pass 3 alone on MPI ranks, every strategy, backend and wire format
+# (bench/composite_bench.cpp), with IceT's ordered strategies beside them where IceT is
+# installed (Debian's paraview-dev ships it as vtkIceTCore / vtkIceTMPI; not required).
+add_library(dtvr_composite_layers STATIC composite_layers.cpp)
+target_link_libraries(dtvr_composite_layers PUBLIC dtvr_comm)
+target_compile_options(dtvr_composite_layers PRIVATE -Wall -Wextra -Wno-ignored-attributes)
+add_executable(dtvr-composite-bench composite_bench.cpp)
+target_link_libraries(dtvr-composite-bench PRIVATE dtvr_composite_layers dtvr_comm)
+target_compile_options(dtvr-composite-bench PRIVATE -Wall -Wextra -Wno-ignored-attributes)
+find_path(DTVR_ICET_INCLUDE_DIR IceT.h PATHS /usr/include/paraview-5.11/vtkicet/src/include
+          PATH_SUFFIXES paraview-5.11/vtkicet/src/include)
+find_library(DTVR_ICET_CORE NAMES vtkIceTCore-pv5.11 vtkIceTCore IceTCore)
+find_library(DTVR_ICET_MPI NAMES vtkIceTMPI-pv5.11 vtkIceTMPI IceTMPI)
+if(DTVR_ICET_INCLUDE_DIR AND DTVR_ICET_CORE AND DTVR_ICET_MPI)
+  message(STATUS "dtvr-composite-bench: IceT found (${DTVR_ICET_CORE})")
+  target_sources(dtvr-composite-bench PRIVATE composite_icet.cpp)
+  target_include_directories(dtvr-composite-bench SYSTEM PRIVATE ${DTVR_ICET_INCLUDE_DIR})
+  target_link_libraries(dtvr-composite-bench PRIVATE ${DTVR_ICET_MPI} ${DTVR_ICET_CORE})
+  target_compile_definitions(dtvr-composite-bench PRIVATE DTVR_HAVE_ICET)
+else()
+  message(STATUS "dtvr-composite-bench: IceT not found, dtvr's strategies only")
+endif()
