@@ -3,13 +3,14 @@
 // beside them when IceT was found (DTVR_HAVE_ICET). Run under mpirun:
 //
 //   mpirun -np N dtvr-composite-bench [--size S] [--reps R] [--overlap F] [--coverage F]
-//          [--only SUBSTRING] [--cpu-only] [--label L] [--json OUT] [--csv OUT]
+//          [--only SUBSTRING] [--cpu-only] [--whole-layers] [--label L] [--json OUT] [--csv OUT]
 //
 // Each rank holds one layer of S x S pixels (bench/composite_layers.h: a volume's bricks
 // side by side). A repetition runs every method once, in turn, each after a barrier; a
 // method's time in a repetition is the slowest rank's wall time of its call, and the
 // reported figure is the median over R repetitions (after one warm-up), so noise of the
-// shared machine falls on all methods alike. The root checks each method's image against
+// shared machine falls on all methods alike. dtvr is given each layer's rectangle, as
+// pass 3 gives it the framelet's (--whole-layers: not, as before it did). The root checks each method's image against
 // a serial composite (max abs difference, which must stay <= 1e-5, else exit 1).
 #include <algorithm>
 #include <chrono>
@@ -47,6 +48,7 @@ struct Args {
   int reps = 30;
   std::string only, label = "dtvr", json_path, csv_path;
   bool cpu_only = false;
+  bool whole_layers = false;  // dtvr without the valid rectangles (what pass 3 did before)
 };
 
 Args parse_args(int argc, char** argv) {
@@ -66,6 +68,7 @@ Args parse_args(int argc, char** argv) {
     else if (k == "--json") a.json_path = value();
     else if (k == "--csv") a.csv_path = value();
     else if (k == "--cpu-only") a.cpu_only = true;
+    else if (k == "--whole-layers") a.whole_layers = true;
     else throw Error("dtvr-composite-bench: unknown argument " + k);
   }
   if (a.layout.width < 1 || a.layout.width > 8192 || a.reps < 1 || a.layout.coverage <= 0 || a.layout.coverage > 1 ||
@@ -82,15 +85,17 @@ struct Method {
 };
 
 struct Context {
+  Context(Communicator& c, Image l, PixelRect r) : comm(c), layer(std::move(l)), rect(r) {}
   Communicator& comm;
   Image layer;
-  LayerRect rect;
-  int position;
+  PixelRect rect;
+  int position = 0;
   std::vector<int> rank_at;
   CpuComposeBackend cpu;
   std::unique_ptr<ClDevice> device;
   std::unique_ptr<ClComposeBackend> cl;
   Image last;
+  bool whole_layers = false;
 #ifdef DTVR_HAVE_ICET
   std::unique_ptr<IcetCompositor> icet;
 #endif
@@ -105,7 +110,8 @@ void add_dtvr_methods(Context& c, std::vector<Method>& methods) {
         const std::string name = std::string("dtvr/") + composite_strategy_name(s) + "/" + backend->name() + "/" +
                                  wire_format_name(wire);
         methods.push_back({name, [&c, backend, wire, s] {
-                             c.last = composite(c.comm, c.layer, c.position, s, 0, *backend, nullptr, wire);
+                             c.last = composite(c.comm, c.layer, c.position, s, 0, *backend, nullptr, wire,
+                                               c.whole_layers ? nullptr : &c.rect);
                            },
                            [&c] { return c.last; }});
       }
@@ -176,7 +182,8 @@ void write_outputs(const Args& a, const nlohmann::json& result) {
 int run(Communicator& comm, const Args& a) {
   CompositeLayout layout = a.layout;
   layout.ranks = comm.size();
-  Context c{comm, make_layer(layout, comm.rank()), layer_rect(layout, comm.rank()), 0, {}, {}, {}, {}, {}};
+  Context c(comm, make_layer(layout, comm.rank()), layer_rect(layout, comm.rank()));
+  c.whole_layers = a.whole_layers;
   const std::vector<int> positions = visibility_positions(layout.ranks);
   c.position = positions[comm.rank()];
   c.rank_at.resize(layout.ranks);

@@ -66,7 +66,7 @@ IcetCompositor::IcetCompositor(int width, int height, const std::vector<int>& ra
 
 IcetCompositor::~IcetCompositor() { icetDestroyContext(state_->context); }
 
-void IcetCompositor::composite(const IcetStrategy& s, const Image& layer, const LayerRect& valid) {
+void IcetCompositor::composite(const IcetStrategy& s, const Image& layer, const PixelRect& valid) {
   icetSetContext(state_->context);
   icetStrategy(IceTEnum(s.strategy));
   icetSingleImageStrategy(IceTEnum(s.single_image_strategy));

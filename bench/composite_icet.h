@@ -32,7 +32,7 @@ class IcetCompositor {
 
   // Composites `layer` (non-empty inside `valid` only). Throws dtvr::Error when IceT
   // reports an error.
-  void composite(const IcetStrategy& s, const Image& layer, const LayerRect& valid);
+  void composite(const IcetStrategy& s, const Image& layer, const PixelRect& valid);
   // The last composite on rank 0 (copied out of IceT's buffer), empty elsewhere.
   Image last_image() const;
 

@@ -8,13 +8,13 @@
 
 namespace dtvr::bench {
 
-LayerRect layer_rect(const CompositeLayout& layout, int rank) {
+PixelRect layer_rect(const CompositeLayout& layout, int rank) {
   const double vx0 = 0.5 * (1.0 - layout.coverage) * layout.width;
   const double vy0 = 0.5 * (1.0 - layout.coverage) * layout.height;
   const double slab = layout.coverage * layout.width / layout.ranks;
   const double grow = layout.overlap * slab;
   auto clamp = [](double v, int hi) { return std::clamp(int(v), 0, hi); };
-  LayerRect r;
+  PixelRect r;
   r.x0 = clamp(vx0 + rank * slab - grow, layout.width);
   r.x1 = clamp(vx0 + (rank + 1) * slab + grow, layout.width);
   r.y0 = clamp(vy0, layout.height);
@@ -24,7 +24,7 @@ LayerRect layer_rect(const CompositeLayout& layout, int rank) {
 
 Image make_layer(const CompositeLayout& layout, int rank) {
   Image im(layout.width, layout.height);
-  const LayerRect r = layer_rect(layout, rank);
+  const PixelRect r = layer_rect(layout, rank);
   std::mt19937 rng(4242u + 131u * uint32_t(rank));
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   for (int y = r.y0; y < r.y1; ++y)

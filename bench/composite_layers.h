@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "comm/partition.h"
 #include "host/core/image.h"
 
 namespace dtvr::bench {
@@ -20,11 +21,8 @@ struct CompositeLayout {
   double overlap = 0.25;  // of a slab width, on each side of each framelet
 };
 
-// Rank `rank`'s non-empty rectangle: columns [x0, x1), rows [y0, y1).
-struct LayerRect {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-};
-LayerRect layer_rect(const CompositeLayout& layout, int rank);
+// Rank `rank`'s non-empty rectangle.
+PixelRect layer_rect(const CompositeLayout& layout, int rank);
 
 // Rank `rank`'s full-size layer (zero outside layer_rect).
 Image make_layer(const CompositeLayout& layout, int rank);

@@ -26,6 +26,14 @@ class BrickNetwork::Endpoint : public Communicator {
     }
   }
 
+  void send(int dest, int tag, std::vector<uint8_t>&& data) override {
+    check_peer(dest, "send");
+    if (net_.owner_[dest] == net_.my_rank_) return send(dest, tag, data.data(), data.size());
+    bytes_sent_ += data.size();
+    remote_bytes_ += data.size();
+    net_.ranks_->send(net_.owner_[dest], encode(tag, brick_, dest), std::move(data));
+  }
+
   std::vector<uint8_t> recv(int src, int tag) override {
     check_peer(src, "recv");
     if (net_.owner_[src] == net_.my_rank_) return net_.local_[brick_]->recv(src, tag);

@@ -15,12 +15,22 @@ class ClComposeBackend : public ComposeBackend {
   void compose(size_t offset, const float* incoming, size_t n, bool incoming_in_front) override;
   void read(size_t offset, size_t n, float* out) override;
   using ComposeBackend::read;
+  // Rectangle transfers (clEnqueue{Read,Write}BufferRect), one kernel per rectangle;
+  // a new layer clears only the rows the previous one dirtied.
+  void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid) override;
+  void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front) override;
+  void read_rect(const PixelRect& rect, float* out) override;
 
  private:
+  void reserve_layer(size_t pixels);
+  void upload_incoming(const float* incoming, size_t n);
+
   ClDevice& device_;
-  cl::Kernel kernel_;
+  cl::Kernel kernel_, rect_kernel_;
   cl::Buffer layer_, incoming_;
   size_t layer_pixels_ = 0, layer_capacity_ = 0, incoming_capacity_ = 0;
+  PixelRect dirty_;  // outside it the layer is zero (when rect_loaded_)
+  bool rect_loaded_ = false;
 };
 
 }  // namespace dtvr

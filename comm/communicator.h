@@ -32,6 +32,9 @@ class Communicator {
 
   // Copies `bytes` bytes of `data` and returns without waiting for a matching recv.
   virtual void send(int dest, int tag, const void* data, size_t bytes) = 0;
+  // The same for a buffer the caller gives up: an implementation that must keep a copy
+  // until the transfer completes (MPI) keeps this one instead of copying it.
+  virtual void send(int dest, int tag, std::vector<uint8_t>&& data) { send(dest, tag, data.data(), data.size()); }
   // The next message from `src` with `tag`; throws dtvr::Error after timeout_seconds().
   virtual std::vector<uint8_t> recv(int src, int tag) = 0;
   // Waits for every rank, at most timeout_seconds().

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "comm/partition.h"
+
 namespace dtvr {
 
 // Premultiplied "over" in place, for i < n:
@@ -35,6 +37,19 @@ class ComposeBackend {
     read(offset, n, out.data());
     return out;
   }
+
+  // The same for a layer `width` x `height` that is zero outside `valid`, given by the
+  // pixels of `valid` only: `rows` is its top left pixel, `pitch` floats from one of its
+  // rows to the next (width * 4 inside a whole layer, valid.w() * 4 packed). And for
+  // rectangles of the layer, their pixels packed row after row (rect.pixels() * 4).
+  // These defaults go through the calls above; a backend overrides them to touch only
+  // the rectangles (the CPU one) or to use rectangle transfers (the OpenCL one).
+  virtual void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid);
+  virtual void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front);
+  virtual void read_rect(const PixelRect& rect, float* out);
+
+ protected:
+  int width_ = 0;  // of the layer, for the rectangle calls
 };
 
 class CpuComposeBackend : public ComposeBackend {
@@ -44,9 +59,16 @@ class CpuComposeBackend : public ComposeBackend {
   void compose(size_t offset, const float* incoming, size_t n, bool incoming_in_front) override;
   void read(size_t offset, size_t n, float* out) override;
   using ComposeBackend::read;
+  // Copies only `valid`, after clearing what the previous frames wrote (`dirty_`): the
+  // cost follows the framelets, not the image.
+  void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid) override;
+  void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front) override;
+  void read_rect(const PixelRect& rect, float* out) override;
 
  private:
   std::vector<float> layer_;
+  PixelRect dirty_;         // outside it the layer is zero (when rect_loaded_)
+  bool rect_loaded_ = false;
 };
 
 }  // namespace dtvr

@@ -43,10 +43,13 @@ namespace {
 // Below 1024: BrickNetwork packs brick ids into the tag above that.
 enum Tag : int { kTagHeader = 0x380, kTagRing, kTagDirect, kTagFold, kTagSwap, kTagGather };
 
-// A finished piece of the composite and the rank that holds it.
+// A finished piece of the composite and the rank that holds it: a rectangle (pipeline,
+// direct send) or a pixel range (binary swap, whose halves need not be whole rows).
 struct Piece {
   int rank;
-  PixelRange pixels;
+  PixelRect rect;
+  PixelRange range;
+  bool is_rect;
 };
 
 // What a rank knows about the group once the headers are exchanged.
@@ -55,53 +58,104 @@ struct Group {
   ComposeBackend& backend;
   int n, rank, position, root;
   int width, height;
-  std::vector<int> rank_at;  // rank_at[visibility position]
+  std::vector<int> rank_at;          // rank_at[visibility position]
+  std::vector<PixelRect> rect_at;    // where the layer at each position can be non-empty
   WireFormat wire = WireFormat::Dense;
   int steps = 0;
+  std::vector<uint8_t> inbox;        // the last message received
+  std::vector<float> scratch;        // its decoded floats, or pixels being packed
 
   size_t pixels() const { return size_t(width) * size_t(height); }
   std::string where() const { return "composite: rank " + std::to_string(rank) + ": "; }
+  PixelRect strip(int k) const { return strip_rect(width, height, n, k); }
+  // The part of strip k that the layers at positions a..b can have made non-empty.
+  PixelRect reach(int k, int a, int b) const {
+    PixelRect u;
+    for (int q = a; q <= b; ++q) u = bounding(u, rect_at[q]);
+    return intersect(u, strip(k));
+  }
 
-  // Pieces of this rank's layer, read from the backend, as one message; `extra` (another
-  // accumulator of the same piece) is appended.
-  void send_piece(int dest, int tag, PixelRange r, const std::vector<float>* extra = nullptr) {
-    std::vector<float> message = backend.read(r.begin, r.count);
-    if (extra) message.insert(message.end(), extra->begin(), extra->end());
-    const std::vector<uint8_t> bytes = encode_values(message.data(), message.size() / 4, 4, 0.0f, wire);
-    comm.send(dest, tag, bytes.data(), bytes.size());
+  // `floats` floats, written by `fill`, as one message in the wire format, after the
+  // bytes of `prefix` when given; dense ones are packed straight into the message.
+  template <class Fill, class Prefix = int>
+  void send_floats(int dest, int tag, size_t floats, Fill fill, const Prefix* prefix = nullptr) {
+    const size_t head = prefix ? sizeof *prefix : 0;
+    std::vector<uint8_t> bytes;
+    if (wire == WireFormat::Dense) {
+      bytes.resize(head + floats * sizeof(float));
+      fill(reinterpret_cast<float*>(bytes.data() + head));
+    } else {
+      scratch.resize(floats);
+      fill(scratch.data());
+      const std::vector<uint8_t> packed = encode_values(scratch.data(), floats / 4, 4, 0.0f, wire);
+      bytes.resize(head + packed.size());
+      std::copy(packed.begin(), packed.end(), bytes.begin() + head);
+    }
+    if (prefix) std::memcpy(bytes.data(), prefix, head);
+    comm.send(dest, tag, std::move(bytes));
   }
-  // The next message from `src` as `floats` floats; a size mismatch means the peers
+  // The layer's pixels in `r`, then `extra` (another accumulator of the same strip). No
+  // message at all when both are empty: the receiver knows that from the rectangles.
+  void send_rect(int dest, int tag, const PixelRect& r, const std::vector<float>* extra = nullptr) {
+    const size_t own = r.pixels() * 4, more = extra ? extra->size() : 0;
+    if (own + more == 0) return;
+    send_floats(dest, tag, own + more, [&](float* out) {
+      backend.read_rect(r, out);
+      if (more) std::copy(extra->begin(), extra->end(), out + own);
+    });
+  }
+  void send_range(int dest, int tag, PixelRange r) {
+    send_floats(dest, tag, r.count * 4, [&](float* out) { backend.read(r.begin, r.count, out); });
+  }
+  // The next message from `src` as `floats` floats, valid until the next receive; none
+  // when `floats` is 0 and `may_skip` (nothing was sent). A size mismatch means the peers
   // disagree on the partition, which must not pass silently.
-  std::vector<float> recv_floats(int src, int tag, size_t floats) {
-    const std::vector<uint8_t> bytes = comm.recv(src, tag);
-    std::vector<float> out(floats);
-    decode_values(bytes.data(), bytes.size(), out.data(), floats / 4, 4, 0.0f, wire,
-                  where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) + ")");
-    return out;
+  const float* recv_floats(int src, int tag, size_t floats, bool may_skip = true) {
+    if (floats == 0 && may_skip) return nullptr;
+    inbox = comm.recv(src, tag);
+    return unpack(src, tag, floats);
   }
-  // Receives a piece from `src` and composes it into the layer.
+  // The floats of `inbox` after its first `skip` bytes (see recv_floats).
+  const float* unpack(int src, int tag, size_t floats, size_t skip = 0) {
+    const std::string what = where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) + ")";
+    const uint8_t* bytes = inbox.data() + skip;
+    const size_t size = inbox.size() - skip;
+    if (wire == WireFormat::Dense) {
+      if (size != floats * sizeof(float))
+        throw Error(what + ": message has " + std::to_string(size) + " bytes, expected " +
+                    std::to_string(floats * sizeof(float)));
+      return reinterpret_cast<const float*>(bytes);
+    }
+    scratch.resize(floats);
+    decode_values(bytes, size, scratch.data(), floats / 4, 4, 0.0f, wire, what);
+    return scratch.data();
+  }
+  // Receives the pixels of `r` from `src` and composes them into the layer.
+  void recv_compose(int src, int tag, const PixelRect& r, bool incoming_in_front) {
+    if (r.empty()) return;
+    backend.compose_rect(r, recv_floats(src, tag, r.pixels() * 4), incoming_in_front);
+  }
   void recv_compose(int src, int tag, PixelRange r, bool incoming_in_front) {
-    const std::vector<float> in = recv_floats(src, tag, r.count * 4);
-    backend.compose(r.begin, in.data(), r.count, incoming_in_front);
+    const float* in = recv_floats(src, tag, r.count * 4, false);
+    backend.compose(r.begin, in, r.count, incoming_in_front);
   }
 };
 
-// Every rank tells every other its (order, width, height); all ranks then hold the same
-// table and check it alike, so bad arguments fail everywhere instead of leaving some
-// ranks waiting for a message that never comes.
-Group exchange_header(Communicator& comm, ComposeBackend& backend, const Image& layer, int order,
-                      int root) {
+// Every rank tells every other its (order, width, height, valid rectangle); all ranks
+// then hold the same table and check it alike, so bad arguments fail everywhere instead
+// of leaving some ranks waiting for a message that never comes.
+constexpr int kHeaderInts = 7;
+
+std::vector<std::array<int32_t, kHeaderInts>> share_headers(Communicator& comm,
+                                                            const std::array<int32_t, kHeaderInts>& mine) {
+  // (the header round of the pipeline and binary swap; direct send carries it in its pieces)
   const int n = comm.size(), rank = comm.rank();
-  if (layer.width < 0 || layer.height < 0 || layer.rgba.size() != size_t(layer.width) * layer.height * 4)
-    throw Error("composite: rank " + std::to_string(rank) + ": layer of " + std::to_string(layer.width) + "x" +
-                std::to_string(layer.height) + " holds " + std::to_string(layer.rgba.size()) + " floats");
-  const int32_t mine[3] = {order, layer.width, layer.height};
   for (int r = 0; r < n; ++r)
-    if (r != rank) comm.send(r, kTagHeader, mine, sizeof mine);
-  std::vector<std::array<int32_t, 3>> all(n);
+    if (r != rank) comm.send(r, kTagHeader, mine.data(), sizeof mine);
+  std::vector<std::array<int32_t, kHeaderInts>> all(n);
   for (int r = 0; r < n; ++r) {
     if (r == rank) {
-      all[r] = {mine[0], mine[1], mine[2]};
+      all[r] = mine;
       continue;
     }
     const std::vector<uint8_t> m = comm.recv(r, kTagHeader);
@@ -109,7 +163,21 @@ Group exchange_header(Communicator& comm, ComposeBackend& backend, const Image& 
       throw Error("composite: rank " + std::to_string(rank) + ": bad header from rank " + std::to_string(r));
     std::memcpy(all[r].data(), m.data(), sizeof mine);
   }
-  Group g{comm, backend, n, rank, order, root, layer.width, layer.height, std::vector<int>(n, -1)};
+  return all;
+}
+
+using Header = std::array<int32_t, kHeaderInts>;
+
+Header make_header(int order, int width, int height, const PixelRect& valid) {
+  return {order, width, height, valid.x0, valid.y0, valid.x1, valid.y1};
+}
+
+// The group as every rank's header describes it, checked alike on every rank.
+Group check_headers(Communicator& comm, ComposeBackend& backend, const std::vector<Header>& all, int root) {
+  const int n = comm.size(), me = comm.rank();
+  const int width = all[me][1], height = all[me][2];
+  Group g{comm, backend, n, me, all[me][0], root, width, height, std::vector<int>(n, -1),
+          std::vector<PixelRect>(n), WireFormat::Dense, 0, {}, {}};
   if (root < 0 || root >= n)
     throw Error(g.where() + "root " + std::to_string(root) + " is not a rank of a group of " + std::to_string(n));
   for (int r = 0; r < n; ++r) {
@@ -121,10 +189,14 @@ Group exchange_header(Communicator& comm, ComposeBackend& backend, const Image& 
       throw Error(g.where() + "ranks " + std::to_string(g.rank_at[o]) + " and " + std::to_string(r) +
                   " both have order " + std::to_string(o) + ": orders must be a permutation");
     g.rank_at[o] = r;
-    if (all[r][1] != layer.width || all[r][2] != layer.height)
+    if (all[r][1] != width || all[r][2] != height)
       throw Error(g.where() + "rank " + std::to_string(r) + " has a " + std::to_string(all[r][1]) + "x" +
-                  std::to_string(all[r][2]) + " layer, this rank " + std::to_string(layer.width) + "x" +
-                  std::to_string(layer.height));
+                  std::to_string(all[r][2]) + " layer, this rank " + std::to_string(width) + "x" +
+                  std::to_string(height));
+    const PixelRect v{all[r][3], all[r][4], all[r][5], all[r][6]};
+    if (!v.empty() && (v.x0 < 0 || v.y0 < 0 || v.x1 > width || v.y1 > height))
+      throw Error(g.where() + "rank " + std::to_string(r) + " has a valid rectangle outside its layer");
+    g.rect_at[o] = v.empty() ? PixelRect{} : v;
   }
   return g;
 }
@@ -133,55 +205,114 @@ int mod(int a, int n) { return ((a % n) + n) % n; }
 
 // Listing 1 with two accumulators after the wrap (see compositing.h). The composed
 // strips are kept in the backend's layer: the strip a position sends at step j is the
-// one it received and composed at step j-1, exactly as in the listing.
+// one it received and composed at step j-1, exactly as in the listing. Every message
+// holds only what the layers it has passed can have made non-empty (Group::reach).
 std::vector<Piece> parallel_pipeline(Group& g) {
   const int n = g.n, p = g.position;
   const int next = g.rank_at[mod(p + 1, n)], prev = g.rank_at[mod(p - 1, n)];
-  auto strip = [&](int k) { return strip_pixels(g.width, g.height, n, k); };
-  // back[k]: the back accumulator of strip k while the strip is in its front run here.
+  // back[k]: the back accumulator of strip k (positions k..n-1, packed pixels of
+  // reach(k, k, n-1)) while the strip is in its front run here.
   std::vector<std::vector<float>> back(n);
   for (int j = 0; j < n - 1; ++j) {
     const int s = mod(p - j, n), r = mod(p - j - 1, n);
     // Strip s has wrapped before reaching p exactly when p < s: then both accumulators go.
-    g.send_piece(next, kTagRing, strip(s), p < s ? &back[s] : nullptr);
-    if (p < s) std::vector<float>().swap(back[s]);
-
-    const PixelRange rr = strip(r);
-    const size_t floats = rr.count * 4;
-    const bool two = p >= 1 && p < r;  // arriving in the front run, after the wrap
-    std::vector<float> in = g.recv_floats(prev, kTagRing, two ? 2 * floats : floats);
-    if (p > r) {
-      g.backend.compose(rr.begin, in.data(), rr.count, true);  // back run: under the accumulator
-    } else if (p == 0) {
-      back[r] = std::move(in);  // the wrap: our own strip starts the front accumulator
+    if (p < s) {
+      g.send_rect(next, kTagRing, g.reach(s, 0, p), &back[s]);
+      std::vector<float>().swap(back[s]);
     } else {
-      g.backend.compose(rr.begin, in.data(), rr.count, true);  // front run
-      back[r].assign(in.begin() + floats, in.end());
+      g.send_rect(next, kTagRing, g.reach(s, s, p));
+    }
+    const PixelRect whole_back = g.reach(r, r, n - 1);
+    if (p > r) {  // back run: under the accumulator
+      g.recv_compose(prev, kTagRing, g.reach(r, r, p - 1), true);
+    } else if (p == 0) {  // the wrap: our own strip starts the front accumulator
+      const float* in = g.recv_floats(prev, kTagRing, whole_back.pixels() * 4);
+      back[r].assign(in, in + whole_back.pixels() * 4);
+    } else {  // front run
+      const PixelRect front = g.reach(r, 0, p - 1);
+      const size_t f = front.pixels() * 4, b = whole_back.pixels() * 4;
+      const float* in = g.recv_floats(prev, kTagRing, f + b);
+      g.backend.compose_rect(front, in, true);
+      back[r].assign(in + f, in + f + b);
     }
     if (j == n - 2 && r > 0)  // strip r is finished here: front OVER back
-      g.backend.compose(rr.begin, back[r].data(), rr.count, false);
+      g.backend.compose_rect(whole_back, back[r].data(), false);
   }
   g.steps += n - 1;
   std::vector<Piece> pieces;
-  for (int k = 0; k < n; ++k) pieces.push_back({g.rank_at[pipeline_final_position(k, n)], strip(k)});
-  return pieces;
-}
-
-std::vector<Piece> direct_send(Group& g) {
-  const int n = g.n, p = g.position;
-  auto strip = [&](int k) { return strip_pixels(g.width, g.height, n, k); };
   for (int k = 0; k < n; ++k)
-    if (k != p) g.send_piece(g.rank_at[k], kTagDirect, strip(k));
-  // Our own strip is the start; positions behind go under it one by one, then those in
-  // front over it, nearest first: associativity makes this L_0 over ... over L_{n-1}.
-  for (int q = p + 1; q < n; ++q) g.recv_compose(g.rank_at[q], kTagDirect, strip(p), false);
-  for (int q = p - 1; q >= 0; --q) g.recv_compose(g.rank_at[q], kTagDirect, strip(p), true);
-  if (n > 1) g.steps += 1;
-  std::vector<Piece> pieces;
-  for (int k = 0; k < n; ++k) pieces.push_back({g.rank_at[k], strip(k)});
+    pieces.push_back({g.rank_at[pipeline_final_position(k, n)], g.reach(k, 0, n - 1), {}, true});
   return pieces;
 }
 
+// Direct send needs no header round of its own: strip k is rank k's (nobody needs the
+// visibility order to address a piece), and every piece message starts with its
+// sender's header, so every rank still sees every header, and checks them alike,
+// before it composes anything. Returns the group; the layer is loaded when valid.
+Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& mine, const float* rows, size_t pitch,
+                  int root, WireFormat wire) {
+  const int n = comm.size(), me = comm.rank(), width = mine[1], height = mine[2];
+  const PixelRect valid{mine[3], mine[4], mine[5], mine[6]};
+  const bool ok = valid.empty() || (valid.x0 >= 0 && valid.y0 >= 0 && valid.x1 <= width && valid.y1 <= height);
+  Group own{comm, backend, n, me, mine[0], root, width, height, {}, {}, wire, 0, {}, {}};
+  if (ok) backend.load_layer(rows, pitch, width, height, valid.empty() ? PixelRect{} : valid);
+  for (int k = 0; k < n; ++k) {
+    if (k == me) continue;
+    // A bad rectangle sends no pixels: the header check then fails on every rank.
+    const PixelRect piece = ok ? intersect(valid, strip_rect(width, height, n, k)) : PixelRect{};
+    own.send_floats(k, kTagDirect, piece.pixels() * 4, [&](float* out) { backend.read_rect(piece, out); },
+                    &mine);
+  }
+  std::vector<Header> all(n);
+  std::vector<std::vector<uint8_t>> messages(n);
+  all[me] = mine;
+  for (int r = 0; r < n; ++r) {
+    if (r == me) continue;
+    messages[r] = comm.recv(r, kTagDirect);
+    if (messages[r].size() < sizeof(Header))
+      throw Error(own.where() + "bad piece header from rank " + std::to_string(r));
+    std::memcpy(all[r].data(), messages[r].data(), sizeof(Header));
+  }
+  Group g = check_headers(comm, backend, all, root);
+  g.wire = wire;
+  // Our own piece is the start; positions behind go under it one by one, then those in
+  // front over it, nearest first: associativity makes this L_0 over ... over L_{n-1}.
+  const int p = g.position;
+  auto take = [&](int q, bool in_front) {
+    const int r = g.rank_at[q];
+    const PixelRect piece = intersect(g.rect_at[q], strip_rect(width, height, n, me));
+    g.inbox = std::move(messages[r]);
+    const float* in = g.unpack(r, kTagDirect, piece.pixels() * 4, sizeof(Header));
+    backend.compose_rect(piece, in, in_front);
+  };
+  for (int q = p + 1; q < n; ++q) take(q, false);
+  for (int q = p - 1; q >= 0; --q) take(q, true);
+  if (n > 1) g.steps += 1;
+  return g;
+}
+
+std::vector<Piece> direct_send_pieces(const Group& g) {
+  std::vector<Piece> pieces;
+  for (int k = 0; k < g.n; ++k) pieces.push_back({k, g.reach(k, 0, g.n - 1), {}, true});
+  return pieces;
+}
+
+// Where the layers of the virtual positions that agree with v above bit `rounds` (what v
+// holds after that many swap rounds, folded partners included) can be non-empty.
+PixelRect swap_reach(const Group& g, int v, int rounds) {
+  const int m = largest_power_of_two_at_most(g.n);
+  PixelRect u;
+  for (int w = 0; w < m; ++w) {
+    if ((w >> rounds) != (v >> rounds)) continue;
+    const int pos = swap_position(w, g.n);
+    u = bounding(u, g.rect_at[pos]);
+    if (w < fold_count(g.n)) u = bounding(u, g.rect_at[pos + 1]);
+  }
+  return u;
+}
+
+// Binary swap's halves split pixel counts, not rows, so its pieces stay pixel ranges;
+// each is clipped to the rows the sender's layers can reach.
 std::vector<Piece> binary_swap(Group& g) {
   const int n = g.n, p = g.position;
   const int m = largest_power_of_two_at_most(n);
@@ -189,8 +320,8 @@ std::vector<Piece> binary_swap(Group& g) {
   if (fold_count(n) > 0) {
     // Fold: the back member of each of the first pairs hands its whole layer forward.
     if (p < 2 * fold_count(n)) {
-      if (p % 2) g.send_piece(g.rank_at[p - 1], kTagFold, all);
-      else g.recv_compose(g.rank_at[p + 1], kTagFold, all, false);
+      if (p % 2) g.send_range(g.rank_at[p - 1], kTagFold, clip_to_rows(all, g.width, g.rect_at[p]));
+      else g.recv_compose(g.rank_at[p + 1], kTagFold, clip_to_rows(all, g.width, g.rect_at[p + 1]), false);
     }
     g.steps += 1;
   }
@@ -201,58 +332,109 @@ std::vector<Piece> binary_swap(Group& g) {
     const PixelRange common = swap_region(g.pixels(), m, v, rounds);
     const bool in_front = !(v & bit);
     const int partner = g.rank_at[swap_position(v ^ bit, n)];
-    g.send_piece(partner, kTagSwap, in_front ? upper_half(common) : lower_half(common));
-    g.recv_compose(partner, kTagSwap, in_front ? lower_half(common) : upper_half(common), !in_front);
+    const PixelRect mine = swap_reach(g, v, rounds), theirs = swap_reach(g, v ^ bit, rounds);
+    g.send_range(partner, kTagSwap, clip_to_rows(in_front ? upper_half(common) : lower_half(common), g.width, mine));
+    g.recv_compose(partner, kTagSwap,
+                   clip_to_rows(in_front ? lower_half(common) : upper_half(common), g.width, theirs), !in_front);
   }
   g.steps += rounds;
   std::vector<Piece> pieces;
-  for (int w = 0; w < m; ++w) pieces.push_back({g.rank_at[swap_position(w, n)], swap_region(g.pixels(), m, w, rounds)});
+  for (int w = 0; w < m; ++w)
+    pieces.push_back({g.rank_at[swap_position(w, n)], {},
+                      clip_to_rows(swap_region(g.pixels(), m, w, rounds), g.width, swap_reach(g, w, rounds)), false});
   return pieces;
 }
 
-// Sends this rank's finished pieces to the root, which assembles the image.
+// Copies `floats` packed pixels of a finished piece into the image.
+void place(Image& out, const Piece& piece, const float* in) {
+  if (!piece.is_rect) {
+    std::copy_n(in, piece.range.count * 4, out.rgba.data() + piece.range.begin * 4);
+    return;
+  }
+  const PixelRect& r = piece.rect;
+  for (int y = r.y0; y < r.y1 && !r.empty(); ++y)
+    std::copy_n(in + size_t(y - r.y0) * r.w() * 4, size_t(r.w()) * 4, out.pixel(r.x0, y));
+}
+
+size_t piece_floats(const Piece& piece) { return (piece.is_rect ? piece.rect.pixels() : piece.range.count) * 4; }
+
+// Sends this rank's finished pieces to the root, which assembles the image (zero where
+// no layer reaches).
 Image gather(Group& g, const std::vector<Piece>& pieces) {
   if (g.n > 1) g.steps += 1;
   if (g.rank != g.root) {
     for (const Piece& piece : pieces)
-      if (piece.rank == g.rank) g.send_piece(g.root, kTagGather, piece.pixels);
+      if (piece.rank != g.rank) continue;
+      else if (piece.is_rect) g.send_rect(g.root, kTagGather, piece.rect);
+      else g.send_range(g.root, kTagGather, piece.range);
     return Image();
   }
   Image out(g.width, g.height);
   for (const Piece& piece : pieces) {
-    float* dst = out.rgba.data() + piece.pixels.begin * 4;
-    if (piece.rank == g.root) {
-      g.backend.read(piece.pixels.begin, piece.pixels.count, dst);
-    } else {
-      const std::vector<float> in = g.recv_floats(piece.rank, kTagGather, piece.pixels.count * 4);
-      std::copy(in.begin(), in.end(), dst);
+    if (piece.rank == g.root && !piece.is_rect) {
+      g.backend.read(piece.range.begin, piece.range.count, out.rgba.data() + piece.range.begin * 4);
+    } else if (piece.rank == g.root) {
+      g.scratch.resize(piece_floats(piece));
+      g.backend.read_rect(piece.rect, g.scratch.data());
+      place(out, piece, g.scratch.data());
+    } else if (const float* in = g.recv_floats(piece.rank, kTagGather, piece_floats(piece), piece.is_rect)) {
+      place(out, piece, in);
     }
+  }
+  return out;
+}
+
+// The gather and the statistics.
+Image finish(Group& g, const std::vector<Piece>& pieces, std::chrono::steady_clock::time_point start,
+             uint64_t bytes_before, CompositeStats* stats) {
+  Image out = gather(g, pieces);
+  if (stats) {
+    stats->bytes_sent = g.comm.bytes_sent() - bytes_before;
+    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats->steps = g.steps;
   }
   return out;
 }
 
 }  // namespace
 
-Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
-                int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire) {
+Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
+                     size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
+                     CompositeStats* stats, WireFormat wire) {
   const auto start = std::chrono::steady_clock::now();
   const uint64_t bytes_before = comm.bytes_sent();
-  Group g = exchange_header(comm, backend, layer, order, root);
+  if (width < 0 || height < 0)  // before any message: only this rank can know
+    throw Error("composite: rank " + std::to_string(comm.rank()) + ": layer of " + std::to_string(width) + "x" +
+                std::to_string(height));
+  const Header mine = make_header(order, width, height, valid);
+  if (strategy == CompositeStrategy::DirectSend) {
+    Group g = direct_send(comm, backend, mine, rows, pitch, root, wire);
+    return finish(g, direct_send_pieces(g), start, bytes_before, stats);
+  }
+  Group g = check_headers(comm, backend, share_headers(comm, mine), root);
   g.wire = wire;
-  backend.load_layer(layer.rgba.data(), g.pixels());
+  backend.load_layer(rows, pitch, width, height, g.rect_at[order]);
   std::vector<Piece> pieces;
   switch (strategy) {
     case CompositeStrategy::ParallelPipeline: pieces = parallel_pipeline(g); break;
-    case CompositeStrategy::DirectSend: pieces = direct_send(g); break;
     case CompositeStrategy::BinarySwap: pieces = binary_swap(g); break;
+    case CompositeStrategy::DirectSend: break;
   }
-  Image out = gather(g, pieces);
-  if (stats) {
-    stats->bytes_sent = comm.bytes_sent() - bytes_before;
-    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    stats->steps = g.steps;
-  }
-  return out;
+  return finish(g, pieces, start, bytes_before, stats);
+}
+
+Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
+                int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire,
+                const PixelRect* valid) {
+  if (layer.width < 0 || layer.height < 0 || layer.rgba.size() != size_t(layer.width) * layer.height * 4)
+    throw Error("composite: rank " + std::to_string(comm.rank()) + ": layer of " + std::to_string(layer.width) +
+                "x" + std::to_string(layer.height) + " holds " + std::to_string(layer.rgba.size()) + " floats");
+  const PixelRect v = valid ? *valid : whole_image(layer.width, layer.height);
+  // A rectangle outside the layer fails in the header check, on every rank alike.
+  const bool inside = !v.empty() && v.x0 >= 0 && v.y0 >= 0 && v.x1 <= layer.width && v.y1 <= layer.height;
+  const float* rows = inside ? layer.rgba.data() + (size_t(v.y0) * layer.width + v.x0) * 4 : layer.rgba.data();
+  return composite_rect(comm, layer.width, layer.height, v, rows, size_t(layer.width) * 4, order, strategy, root,
+                        backend, stats, wire);
 }
 
 }  // namespace dtvr

@@ -15,14 +15,21 @@
 //    (n-1) s_0 + sum_{k>=1} (n+k-2) s_k in the ring, about (n-1)(1.5 n - 1)/n S over
 //    the group: per rank still bounded independently of n, as the paper says, but
 //    1.5 S instead of the S of an unordered ring, the price of the second accumulator.
-//  - DirectSend: position k owns strip k; everyone sends it strip k of its layer and it
-//    composes all n in order: (n-1) S in all.
+//  - DirectSend: rank k owns strip k; everyone sends it strip k of its layer and it
+//    composes all n in order: (n-1) S in all. Its pieces carry the header (below), so
+//    it needs no header round: one exchange and the gather.
 //  - BinarySwap [MPHK94]: log2 n rounds between partners in visibility order, each
 //    keeping half of their common pixel range and composing the partner's half in
 //    order; n not a power of two first folds pairs of order neighbours (partition.h).
 //    With m = 2^floor(log2 n): (m-1) S in the rounds plus one full layer per fold.
-// Each then gathers the finished pieces on the root, after a 12-byte header from every
-// rank to every other that checks the orders form a permutation and the sizes agree.
+// Each then gathers the finished pieces on the root, after a 28-byte header from every
+// rank to every other that checks the orders form a permutation and the sizes agree, and
+// tells every rank where every layer can be non-empty (its valid rectangle). From those
+// rectangles every rank knows which part of each piece any layer reaches, so a message
+// holds only that part (none at all when it is empty), the receiver composes only that
+// part, and the backend loads only the valid rectangle: since A OVER 0 = A and
+// 0 OVER B = B exactly, the image is the same bit for bit as with whole-image layers,
+// and the bytes above are what whole-image rectangles send.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -54,9 +61,18 @@ struct CompositeStats {
 // elsewhere. Throws dtvr::Error on bad arguments (on every rank alike) or when a peer
 // fails (within the communicator's timeout). `stats` may be null. Pieces travel in
 // `wire` format (wire_format.h): Dense sends exactly the bytes above; Sparse only
-// the non-empty pixels, plus a 16-byte header and 8 bytes per run a message.
+// the non-empty pixels, plus a 16-byte header and 8 bytes per run a message. `valid`,
+// when given, is the rectangle outside which `layer` is zero (a framelet's rectangle);
+// null means the whole layer.
 Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
                 int root, ComposeBackend& backend, CompositeStats* stats = nullptr,
-                WireFormat wire = WireFormat::Dense);
+                WireFormat wire = WireFormat::Dense, const PixelRect* valid = nullptr);
+
+// The same for a layer given by the pixels of its valid rectangle only: `rows` is the
+// rectangle's top left pixel, `pitch` floats from one of its rows to the next. For a
+// framelet, which then needs no full-size layer.
+Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
+                     size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
+                     CompositeStats* stats = nullptr, WireFormat wire = WireFormat::Dense);
 
 }  // namespace dtvr

@@ -101,11 +101,16 @@ class MpiCommunicator : public Communicator {
   int size() const override { return size_; }
 
   void send(int dest, int tag, const void* data, size_t bytes) override {
+    send(dest, tag, std::vector<uint8_t>(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes));
+  }
+
+  void send(int dest, int tag, std::vector<uint8_t>&& data) override {
     check_peer(dest, "send to");
+    const size_t bytes = data.size();
     if (bytes > size_t(std::numeric_limits<int>::max()))
       throw Error(where() + "message of " + std::to_string(bytes) + " bytes exceeds MPI's int count");
     Pending p;
-    p.data.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+    p.data = std::move(data);
     std::lock_guard<std::mutex> lock(g_mpi_mutex);
     pending_.push_back(std::move(p));
     Pending& q = pending_.back();

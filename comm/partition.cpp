@@ -1,6 +1,8 @@
 // Partition arithmetic of the compositing strategies (see partition.h).
 #include "comm/partition.h"
 
+#include <algorithm>
+
 #include "host/core/error.h"
 
 namespace dtvr {
@@ -18,6 +20,32 @@ RowRange strip_rows(int height, int n, int k) {
 PixelRange strip_pixels(int width, int height, int n, int k) {
   const RowRange rows = strip_rows(height, n, k);
   return PixelRange{size_t(rows.begin) * size_t(width), size_t(rows.count()) * size_t(width)};
+}
+
+PixelRect whole_image(int width, int height) { return PixelRect{0, 0, width, height}; }
+
+PixelRect intersect(const PixelRect& a, const PixelRect& b) {
+  const PixelRect r{std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+  return r.empty() ? PixelRect{} : r;
+}
+
+PixelRect bounding(const PixelRect& a, const PixelRect& b) {
+  if (a.empty()) return b.empty() ? PixelRect{} : b;
+  if (b.empty()) return a;
+  return PixelRect{std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+PixelRect strip_rect(int width, int height, int n, int k) {
+  const RowRange rows = strip_rows(height, n, k);
+  const PixelRect r{0, rows.begin, width, rows.end};
+  return r.empty() ? PixelRect{} : r;
+}
+
+PixelRange clip_to_rows(PixelRange r, int width, const PixelRect& rows) {
+  if (rows.empty()) return PixelRange{r.begin, 0};
+  const size_t lo = std::max(r.begin, size_t(rows.y0) * size_t(width));
+  const size_t hi = std::min(r.end(), size_t(rows.y1) * size_t(width));
+  return hi > lo ? PixelRange{lo, hi - lo} : PixelRange{r.begin, 0};
 }
 
 int largest_power_of_two_at_most(int n) {
@@ -49,7 +77,7 @@ PixelRange swap_region(size_t pixels, int m, int v, int rounds) {
   return r;
 }
 
-uint64_t header_bytes(int n) { return 12ull * uint64_t(n) * uint64_t(n - 1); }
+uint64_t header_bytes(int n) { return 28ull * uint64_t(n) * uint64_t(n - 1); }
 
 int pipeline_final_position(int k, int n) { return (k + n - 1) % n; }
 
@@ -72,10 +100,10 @@ uint64_t pipeline_bytes(int width, int height, int n, int root_position) {
   return bytes + gather_bytes(width, height, n, root_position, pipeline_final_position);
 }
 
-uint64_t direct_send_bytes(int width, int height, int n, int root_position) {
+uint64_t direct_send_bytes(int width, int height, int n, int root_rank) {
   uint64_t bytes = header_bytes(n);
   for (int k = 0; k < n; ++k) bytes += uint64_t(n - 1) * strip_pixels(width, height, n, k).count * kPixelBytes;
-  return bytes + gather_bytes(width, height, n, root_position, [](int k, int) { return k; });
+  return bytes + gather_bytes(width, height, n, root_rank, [](int k, int) { return k; });
 }
 
 }  // namespace dtvr

@@ -19,10 +19,27 @@ struct PixelRange {
   size_t end() const { return begin + count; }
 };
 
+// A rectangle of the image: columns [x0, x1), rows [y0, y1). What a rank's layer can be
+// non-empty in (its framelet's rectangle): the strategies send only the part of a piece
+// that some rectangle reaches, since "over" with zero pixels changes nothing, exactly.
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  int w() const { return empty() ? 0 : x1 - x0; }
+  int h() const { return empty() ? 0 : y1 - y0; }
+  size_t pixels() const { return size_t(w()) * size_t(h()); }
+};
+PixelRect whole_image(int width, int height);
+PixelRect intersect(const PixelRect& a, const PixelRect& b);  // empty when they miss
+PixelRect bounding(const PixelRect& a, const PixelRect& b);   // an empty one adds nothing
+
 // Strip k of n over an image of `height` rows: rows [k*H/n, (k+1)*H/n) (Listing 1 of
 // the paper). Strips tile the image in order; with n > H some strips are empty.
 RowRange strip_rows(int height, int n, int k);
 PixelRange strip_pixels(int width, int height, int n, int k);
+PixelRect strip_rect(int width, int height, int n, int k);
+// The part of `r` within rows [rows.y0, rows.y1) of `rows` (a contiguous range again).
+PixelRange clip_to_rows(PixelRange r, int width, const PixelRect& rows);
 
 // Binary swap. Its exchanges need a power-of-two group: the first fold_count(n) pairs of
 // visibility-order neighbours (positions 2i, 2i+1) first combine into position 2i, the
@@ -44,17 +61,19 @@ PixelRange upper_half(PixelRange r);
 
 // Bytes the whole group sends during a composite(), summed over ranks, counting every
 // message (see compositing.h for what each strategy sends):
-//   header:    12 bytes from each rank to each other one: 12 n (n-1);
+//   header:    28 bytes from each rank to each other one: 28 n (n-1);
 //   pipeline:  strip k (s_k = its pixels * 16 bytes) makes n-1 hops round the ring,
 //              one accumulator before the wrap, two (front and back) after it:
 //              k = 0: (n-1) s_k;  k >= 1: (n-k) s_k + (k-1) 2 s_k = (n+k-2) s_k;
 //              then the finished strip k goes from position (k-1) mod n to the root
 //              unless that position is the root's.
 //   direct send: (n-1) s_k for every strip, then the same gather (strip k finishes
-//              at position k).
+//              on rank k, so the root keeps strip `root_rank`).
+// These hold for layers that may be non-empty anywhere (a whole-image rectangle); with
+// smaller rectangles every piece shrinks to what the rectangles reach.
 uint64_t header_bytes(int n);
 uint64_t pipeline_bytes(int width, int height, int n, int root_position);
-uint64_t direct_send_bytes(int width, int height, int n, int root_position);
+uint64_t direct_send_bytes(int width, int height, int n, int root_rank);
 
 // Visibility position that holds finished strip k after the pipeline's n-1 steps.
 int pipeline_final_position(int k, int n);

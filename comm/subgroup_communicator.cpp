@@ -21,6 +21,12 @@ void SubgroupCommunicator::send(int dest, int tag, const void* data, size_t byte
   base_.send(members_[dest], tag, data, bytes);
 }
 
+void SubgroupCommunicator::send(int dest, int tag, std::vector<uint8_t>&& data) {
+  check_peer(dest, "send");
+  bytes_sent_ += data.size();
+  base_.send(members_[dest], tag, std::move(data));
+}
+
 std::vector<uint8_t> SubgroupCommunicator::recv(int src, int tag) {
   check_peer(src, "recv");
   return base_.recv(members_[src], tag);

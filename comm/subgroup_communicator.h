@@ -15,6 +15,7 @@ class SubgroupCommunicator : public Communicator {
   int rank() const override { return rank_; }
   int size() const override { return int(members_.size()); }
   void send(int dest, int tag, const void* data, size_t bytes) override;
+  void send(int dest, int tag, std::vector<uint8_t>&& data) override;
   std::vector<uint8_t> recv(int src, int tag) override;
   void barrier() override;
   void abort(const std::string& message) override { base_.abort(message); }

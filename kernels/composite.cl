@@ -19,3 +19,15 @@ __kernel void compose_into(__global float4* layer, int offset, __global const fl
   const float4 in = incoming[i];
   layer[offset + i] = incoming_in_front ? in + (1.0f - in.w) * l : l + (1.0f - l.w) * in;
 }
+
+/* compose_rect: the same for the pixels of a rectangle of a layer `width` pixels wide,
+ * columns [x0, x0 + w), `n` / w rows from row y0; incoming holds them row after row. */
+__kernel void compose_rect(__global float4* layer, int width, int x0, int y0, int w, int n,
+                           __global const float4* incoming, int incoming_in_front) {
+  const int i = get_global_id(0);
+  if (i >= n) return;
+  const int at = (y0 + i / w) * width + x0 + i % w;
+  const float4 l = layer[at];
+  const float4 in = incoming[i];
+  layer[at] = incoming_in_front ? in + (1.0f - in.w) * l : l + (1.0f - l.w) * in;
+}

@@ -136,7 +136,7 @@ void check_composite(int n, int w, int h, CompositeStrategy strategy, const Back
     if (r != root) CHECK(out.results[r].rgba.empty());
   const int pos = order[root];
   if (strategy == CompositeStrategy::ParallelPipeline) CHECK(out.total_bytes() == pipeline_bytes(w, h, n, pos));
-  if (strategy == CompositeStrategy::DirectSend) CHECK(out.total_bytes() == direct_send_bytes(w, h, n, pos));
+  if (strategy == CompositeStrategy::DirectSend) CHECK(out.total_bytes() == direct_send_bytes(w, h, n, root));
 }
 
 }  // namespace
@@ -275,4 +275,105 @@ TEST_CASE("sparse wire formats composite the same image with bytes that follow t
       CHECK(sparse.total_bytes() < dense.total_bytes() / 4);
       CHECK(half.total_bytes() < sparse.total_bytes());
     }
+}
+
+namespace {
+
+// Layer r of `frame`: random pixels inside its window, zero outside; windows move
+// between frames, so a backend reused across frames must clear what it dirtied before.
+PixelRect test_window(int r, int frame) {
+  return PixelRect{3 + 6 * r + frame, 2 + 3 * r + 2 * frame, 13 + 6 * r + frame, 9 + 3 * r + 3 * frame};
+}
+Image windowed_layer(int w, int h, const PixelRect& win, uint32_t seed) {
+  const Image full = random_layer(w, h, seed);
+  Image im(w, h);
+  for (int y = win.y0; y < win.y1; ++y)
+    for (int x = win.x0; x < win.x1; ++x)
+      std::copy_n(full.pixel(x, y), 4, im.pixel(x, y));
+  return im;
+}
+
+// Two frames on the same backends: each rank passes its window, or nothing (whole layers).
+std::vector<Outcome> run_windowed(int n, CompositeStrategy s, const BackendFactory& make_backend, bool windows,
+                                  WireFormat wire, std::vector<Image>* expect) {
+  const int w = 48, h = 30;
+  std::vector<Outcome> frames(2);
+  for (Outcome& o : frames) o.results.resize(n), o.stats.resize(n);
+  std::vector<int> order(n);
+  std::iota(order.rbegin(), order.rend(), 0);
+  std::swap(order[0], order[n - 1]);  // the ring and the visibility order differ
+  std::vector<std::vector<Image>> layers(2);
+  for (int f = 0; f < 2; ++f)
+    for (int r = 0; r < n; ++r) layers[f].push_back(windowed_layer(w, h, test_window(r, f), 900 + 10 * f + r));
+  const auto errors = run_group(n, [&](int r, Communicator& comm) {
+    std::unique_ptr<ComposeBackend> backend = make_backend();
+    for (int f = 0; f < 2; ++f) {
+      const PixelRect win = test_window(r, f);
+      frames[f].results[r] = composite(comm, layers[f][r], order[r], s, 1, *backend, &frames[f].stats[r], wire,
+                                       windows ? &win : nullptr);
+    }
+  });
+  for (int r = 0; r < n; ++r) REQUIRE(errors[r] == "");
+  if (expect)
+    for (int f = 0; f < 2; ++f) expect->push_back(reference(layers[f], order));
+  return frames;
+}
+
+}  // namespace
+
+TEST_CASE("valid rectangles give the same image bit for bit and send only what they reach", "[comm]") {
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {2, 3, 4, 5})
+      for (WireFormat wire : {WireFormat::Dense, WireFormat::Sparse}) {
+        INFO(composite_strategy_name(s) << ", n = " << n << ", " << wire_format_name(wire));
+        std::vector<Image> expect;
+        const auto whole = run_windowed(n, s, cpu_backend(), false, wire, &expect);
+        const auto rects = run_windowed(n, s, cpu_backend(), true, wire, nullptr);
+        for (int f = 0; f < 2; ++f) {
+          CHECK(max_difference(rects[f].results[1], whole[f].results[1]) == 0.0f);
+          CHECK(max_difference(rects[f].results[1], expect[f]) <= 1e-5f);
+          // Dense: the windows cover a fifth of the image or less, and only binary swap's
+          // row-clipped ranges carry the columns beside them.
+          if (wire == WireFormat::Dense)
+            CHECK(rects[f].total_bytes() < whole[f].total_bytes() / (s == CompositeStrategy::BinarySwap ? 1 : 3));
+        }
+      }
+}
+
+TEST_CASE("valid rectangles on the OpenCL backend, reused across frames", "[comm][device]") {
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {2, 3}) {
+      INFO(composite_strategy_name(s) << ", n = " << n);
+      std::vector<Image> expect;
+      const auto rects = run_windowed(n, s, cl_backend(), true, WireFormat::Sparse, &expect);
+      for (int f = 0; f < 2; ++f) CHECK(max_difference(rects[f].results[1], expect[f]) <= 1e-5f);
+    }
+}
+
+TEST_CASE("composite_rect takes a framelet's packed pixels like the layer they come from", "[comm]") {
+  const int w = 20, h = 12, n = 3;
+  std::vector<Image> layers;
+  std::vector<std::vector<float>> packed(n);
+  for (int r = 0; r < n; ++r) {
+    const PixelRect win = test_window(r, 0);
+    layers.push_back(windowed_layer(w, h, intersect(win, whole_image(w, h)), 40 + r));
+    const PixelRect v = intersect(win, whole_image(w, h));
+    for (int y = v.y0; y < v.y1; ++y) packed[r].insert(packed[r].end(), layers[r].pixel(v.x0, y), layers[r].pixel(v.x1, y));
+  }
+  const std::vector<int> order = {2, 0, 1};
+  std::vector<Image> out(n);
+  const auto errors = run_group(n, [&](int r, Communicator& comm) {
+    CpuComposeBackend backend;
+    const PixelRect v = intersect(test_window(r, 0), whole_image(w, h));
+    out[r] = composite_rect(comm, w, h, v, packed[r].data(), size_t(v.w()) * 4, order[r],
+                            CompositeStrategy::ParallelPipeline, 0, backend);
+  });
+  for (int r = 0; r < n; ++r) REQUIRE(errors[r] == "");
+  CHECK(max_difference(out[0], reference(layers, order)) <= 1e-5f);
+  const auto bad = run_group(n, [&](int r, Communicator& comm) {
+    CpuComposeBackend backend;
+    const PixelRect v{0, 0, w + 1, 2};  // wider than the layer: refused on every rank
+    composite(comm, layers[r], order[r], CompositeStrategy::DirectSend, 0, backend, nullptr, WireFormat::Dense, &v);
+  });
+  for (const std::string& e : bad) CHECK_THAT(e, Catch::Contains("valid rectangle outside"));
 }

@@ -420,15 +420,21 @@ Image DistributedRenderer::composite_pass(Frame& f) {
   Image result;
   run_parallel(int(local_bricks.size()), [&](int i) {
     const int b = local_bricks[i];
-    Image layer(width, height);
-    composite_under(layer, f.framelets.at(b));
+    const Framelet& framelet = f.framelets.at(b);
     if (plan.group.size() == 1) {
+      Image layer(width, height);
+      composite_under(layer, framelet);
       result = std::move(layer);
       return;
     }
+    // Only the framelet's rectangle travels into compositing: no full-size layer.
+    const std::vector<float> rows = interleave_rgba(framelet);
+    const PixelRect valid{framelet.rect.x0, framelet.rect.y0, framelet.rect.x0 + framelet.rect.w,
+                          framelet.rect.y0 + framelet.rect.h};
     SubgroupCommunicator group(local_->network->endpoint(b), plan.group);
-    Image img = composite(group, layer, plan.bricks[b].eye_position, options_.strategy, plan.root_in_group,
-                          *local_->backends.at(b), &f.counts.composite[i], options_.wire);
+    Image img = composite_rect(group, width, height, valid, rows.data(), size_t(std::max(0, valid.w())) * 4,
+                               plan.bricks[b].eye_position, options_.strategy, plan.root_in_group,
+                               *local_->backends.at(b), &f.counts.composite[i], options_.wire);
     if (b == plan.root) result = std::move(img);
   }, [this](const std::string& why) { abort_all(why); });
   return result;

@@ -51,6 +51,18 @@ void composite_under(Image& image, const Framelet& f) {
     }
 }
 
+std::vector<float> interleave_rgba(const Framelet& f) {
+  const size_t n = f.rect.empty() ? 0 : size_t(f.rect.w) * size_t(f.rect.h);
+  std::vector<float> out(n * 4);
+  for (size_t s = 0; s < n; ++s) {
+    out[4 * s + 0] = 0.0f + f.r[s];
+    out[4 * s + 1] = 0.0f + f.g[s];
+    out[4 * s + 2] = 0.0f + f.b[s];
+    out[4 * s + 3] = 0.0f + f.a[s];
+  }
+  return out;
+}
+
 nlohmann::json pass_stats_json(const PassStats& s) {
   return {{"device_ms_eye", s.eye_ms},   {"device_ms_light", s.light_ms},
           {"device_ms_other", s.other_ms}, {"device_ms_spread", s.spread_ms}, {"slices", s.slices},

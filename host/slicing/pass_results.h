@@ -47,6 +47,9 @@ struct PassStats {
 
 // Composites framelet `f` behind what `image` holds ("under", premultiplied).
 void composite_under(Image& image, const Framelet& f);
+// The framelet's pixels as interleaved RGBA, row after row: what composite_under puts on
+// a transparent image, bit for bit (0 + v, so a -0 becomes +0 there too).
+std::vector<float> interleave_rgba(const Framelet& f);
 // The --stats fields of one pass.
 nlohmann::json pass_stats_json(const PassStats& s);
 

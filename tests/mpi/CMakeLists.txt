@@ -61,3 +61,12 @@ add_test(NAME mpi_file_bricks
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/file_bricks.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>
                  $<TARGET_FILE:dtvr-make-volume> $<TARGET_FILE:dtvr-bench>)
 set_tests_properties(mpi_file_bricks PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 300 LABELS mpi)
+
+# dtvr-composite-bench checks itself: 2 ranks at 64², every dtvr strategy, backend and wire
+# format (IceT's too where it was found) against the serial composite; the bench exits 1
+# on a difference above 1e-5. About 2 s (bench/ is added after tests/, hence the
+# generator expression rather than if(TARGET)).
+add_test(NAME mpi_composite_bench_np2
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
+                 $<TARGET_FILE:dtvr-composite-bench> --size 64 --reps 2 ${MPIEXEC_POSTFLAGS})
+set_tests_properties(mpi_composite_bench_np2 PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 60 LABELS mpi)
