@@ -56,12 +56,11 @@ def main():
             ax.set_yticks(range(len(bars)))
             ax.set_yticklabels([b[0] for b in bars], fontsize=7)
             ax.invert_yaxis()
-            ax.set_xscale("log")
             for k, b in enumerate(bars):
                 ax.text(b[1], k, f" {b[1]:.2f}", va="center", fontsize=6)
             load = runs[-1]["load_before"][0] if runs else 0
             ax.set_title(f"{size}² · {n} ranks (load {load:.1f})", fontsize=9)
-            ax.set_xlabel("median ms per composite (log)", fontsize=8)
+            ax.set_xlabel("median ms per composite (slowest rank)", fontsize=8)
     fig.suptitle("Ordered compositing of float RGBA layers: dtvr vs IceT (dtvr-composite-bench)", fontsize=10)
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=110)

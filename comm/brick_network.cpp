@@ -40,6 +40,16 @@ class BrickNetwork::Endpoint : public Communicator {
     return net_.ranks_->recv(net_.owner_[src], encode(tag, src, brick_));
   }
 
+  size_t recv_into(int src, int tag, std::vector<uint8_t>& buffer) override {
+    check_peer(src, "recv");
+    if (net_.owner_[src] == net_.my_rank_) return net_.local_[brick_]->recv_into(src, tag, buffer);
+    return net_.ranks_->recv_into(net_.owner_[src], encode(tag, src, brick_), buffer);
+  }
+
+  std::vector<uint8_t> send_buffer(size_t bytes) override {
+    return net_.ranks_ ? net_.ranks_->send_buffer(bytes) : Communicator::send_buffer(bytes);
+  }
+
   // A message barrier among all bricks.
   void barrier() override { message_barrier(*this, 0x3ff); }
 

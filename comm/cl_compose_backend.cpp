@@ -144,15 +144,16 @@ void ClComposeBackend::compose_rect(const PixelRect& rect, const float* incoming
   }
 }
 
-void ClComposeBackend::read_rect(const PixelRect& rect, float* out) {
+void ClComposeBackend::read_rect(const PixelRect& rect, float* out, size_t pitch) {
   if (rect.empty()) return;
   if (rect.x0 < 0 || rect.y0 < 0 || rect.x1 > width_ || size_t(rect.y1) * size_t(width_) > layer_pixels_)
     throw Error("opencl compose backend: read of a rectangle outside the layer");
   std::lock_guard<std::mutex> lock(device_.mutex());
   try {
-    const size_t pitch = size_t(width_) * kPixelBytes;
-    device_.queue().enqueueReadBufferRect(layer_, CL_TRUE, rect_origin(rect), kHostOrigin, rect_region(rect), pitch, 0,
-                                          size_t(rect.w()) * kPixelBytes, 0, out);
+    const size_t layer_pitch = size_t(width_) * kPixelBytes;
+    device_.queue().enqueueReadBufferRect(layer_, CL_TRUE, rect_origin(rect), kHostOrigin, rect_region(rect),
+                                          layer_pitch, 0, pitch ? pitch * sizeof(float) : size_t(rect.w()) * kPixelBytes,
+                                          0, out);
   } catch (const cl::Error& e) {
     throw Error("opencl compose backend: " + cl_error_text(e));
   }

@@ -19,7 +19,7 @@ class ClComposeBackend : public ComposeBackend {
   // a new layer clears only the rows the previous one dirtied.
   void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid) override;
   void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front) override;
-  void read_rect(const PixelRect& rect, float* out) override;
+  void read_rect(const PixelRect& rect, float* out, size_t pitch = 0) override;
 
  private:
   void reserve_layer(size_t pixels);

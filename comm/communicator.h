@@ -35,8 +35,23 @@ class Communicator {
   // The same for a buffer the caller gives up: an implementation that must keep a copy
   // until the transfer completes (MPI) keeps this one instead of copying it.
   virtual void send(int dest, int tag, std::vector<uint8_t>&& data) { send(dest, tag, data.data(), data.size()); }
+  // A buffer for that send, with capacity for `bytes`: MPI hands back the buffers of
+  // completed sends, whose pages are already mapped (multi-MB buffers fresh from the
+  // allocator cost page faults that dominate compositing's copies). Its size is what it
+  // last held: resize() it (only growth is zero-filled) or clear() it and append.
+  virtual std::vector<uint8_t> send_buffer(size_t bytes) {
+    std::vector<uint8_t> v;
+    v.reserve(bytes);
+    return v;
+  }
   // The next message from `src` with `tag`; throws dtvr::Error after timeout_seconds().
   virtual std::vector<uint8_t> recv(int src, int tag) = 0;
+  // The same into `buffer`, which only grows (kept from call to call, it costs no fresh
+  // pages); returns the message's size, the first bytes of `buffer`.
+  virtual size_t recv_into(int src, int tag, std::vector<uint8_t>& buffer) {
+    buffer = recv(src, tag);
+    return buffer.size();
+  }
   // Waits for every rank, at most timeout_seconds().
   virtual void barrier() = 0;
   // Ends the whole group after a failure on this rank: MPI aborts the job; the local

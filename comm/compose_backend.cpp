@@ -48,9 +48,10 @@ void ComposeBackend::compose_rect(const PixelRect& rect, const float* incoming, 
     compose(size_t(y) * width_ + rect.x0, incoming + size_t(y - rect.y0) * rect.w() * 4, rect.w(), incoming_in_front);
 }
 
-void ComposeBackend::read_rect(const PixelRect& rect, float* out) {
+void ComposeBackend::read_rect(const PixelRect& rect, float* out, size_t pitch) {
+  if (pitch == 0) pitch = size_t(rect.w()) * 4;
   for (int y = rect.y0; y < rect.y1 && !rect.empty(); ++y)
-    read(size_t(y) * width_ + rect.x0, rect.w(), out + size_t(y - rect.y0) * rect.w() * 4);
+    read(size_t(y) * width_ + rect.x0, rect.w(), out + size_t(y - rect.y0) * pitch);
 }
 
 void CpuComposeBackend::load_layer(const float* rgba, size_t pixels) {
@@ -83,11 +84,12 @@ void CpuComposeBackend::compose_rect(const PixelRect& rect, const float* incomin
                    rect.w(), incoming_in_front);
 }
 
-void CpuComposeBackend::read_rect(const PixelRect& rect, float* out) {
+void CpuComposeBackend::read_rect(const PixelRect& rect, float* out, size_t pitch) {
   check_rect(rect, width_, layer_.size() / 4, "read");
+  if (pitch == 0) pitch = size_t(rect.w()) * 4;
   for (int y = rect.y0; y < rect.y1 && !rect.empty(); ++y)
     std::copy_n(layer_.data() + (size_t(y) * width_ + rect.x0) * 4, size_t(rect.w()) * 4,
-                out + size_t(y - rect.y0) * rect.w() * 4);
+                out + size_t(y - rect.y0) * pitch);
 }
 
 void CpuComposeBackend::compose(size_t offset, const float* incoming, size_t n,

@@ -7,6 +7,7 @@
 // pixels of the full-size layer (partition.h's PixelRange).
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,20 @@ class ComposeBackend {
   // the rectangles (the CPU one) or to use rectangle transfers (the OpenCL one).
   virtual void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid);
   virtual void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front);
-  virtual void read_rect(const PixelRect& rect, float* out);
+  // `pitch`: floats from one row of `out` to the next (0: packed, rect.w() * 4).
+  virtual void read_rect(const PixelRect& rect, float* out, size_t pitch = 0);
+
+  // Memory the strategies reuse from frame to frame (a backend lives as long as its
+  // brick): receive buffers, one per peer, and decoded floats. Fresh multi-MB buffers
+  // every frame cost page faults that outweigh the copies themselves.
+  struct Scratch {
+    std::vector<std::vector<uint8_t>> messages;
+    std::vector<float> floats;
+  };
+  Scratch& scratch() { return scratch_; }
+
+ private:
+  Scratch scratch_;
 
  protected:
   int width_ = 0;  // of the layer, for the rectangle calls
@@ -63,7 +77,7 @@ class CpuComposeBackend : public ComposeBackend {
   // cost follows the framelets, not the image.
   void load_layer(const float* rows, size_t pitch, int width, int height, const PixelRect& valid) override;
   void compose_rect(const PixelRect& rect, const float* incoming, bool incoming_in_front) override;
-  void read_rect(const PixelRect& rect, float* out) override;
+  void read_rect(const PixelRect& rect, float* out, size_t pitch = 0) override;
 
  private:
   std::vector<float> layer_;

@@ -62,8 +62,15 @@ struct Group {
   std::vector<PixelRect> rect_at;    // where the layer at each position can be non-empty
   WireFormat wire = WireFormat::Dense;
   int steps = 0;
-  std::vector<uint8_t> inbox;        // the last message received
-  std::vector<float> scratch;        // its decoded floats, or pixels being packed
+  std::vector<uint8_t>* inbox = nullptr;  // the last message received (of backend.scratch())
+  size_t inbox_size = 0;
+  std::vector<float>* scratch = nullptr;  // its decoded floats, or pixels being packed
+
+  std::vector<uint8_t>& message_buffer(int i) {
+    auto& m = backend.scratch().messages;
+    if (m.size() <= size_t(i)) m.resize(size_t(i) + 1);
+    return m[i];
+  }
 
   size_t pixels() const { return size_t(width) * size_t(height); }
   std::string where() const { return "composite: rank " + std::to_string(rank) + ": "; }
@@ -82,14 +89,14 @@ struct Group {
     const size_t head = prefix ? sizeof *prefix : 0;
     std::vector<uint8_t> bytes;
     if (wire == WireFormat::Dense) {
+      bytes = comm.send_buffer(head + floats * sizeof(float));
       bytes.resize(head + floats * sizeof(float));
       fill(reinterpret_cast<float*>(bytes.data() + head));
     } else {
-      scratch.resize(floats);
-      fill(scratch.data());
-      const std::vector<uint8_t> packed = encode_values(scratch.data(), floats / 4, 4, 0.0f, wire);
-      bytes.resize(head + packed.size());
-      std::copy(packed.begin(), packed.end(), bytes.begin() + head);
+      scratch->resize(floats);
+      fill(scratch->data());
+      bytes = encode_values(scratch->data(), floats / 4, 4, 0.0f, wire);
+      if (head) bytes.insert(bytes.begin(), head, uint8_t(0));  // room for the prefix
     }
     if (prefix) std::memcpy(bytes.data(), prefix, head);
     comm.send(dest, tag, std::move(bytes));
@@ -112,23 +119,24 @@ struct Group {
   // disagree on the partition, which must not pass silently.
   const float* recv_floats(int src, int tag, size_t floats, bool may_skip = true) {
     if (floats == 0 && may_skip) return nullptr;
-    inbox = comm.recv(src, tag);
+    inbox = &message_buffer(0);
+    inbox_size = comm.recv_into(src, tag, *inbox);
     return unpack(src, tag, floats);
   }
   // The floats of `inbox` after its first `skip` bytes (see recv_floats).
   const float* unpack(int src, int tag, size_t floats, size_t skip = 0) {
     const std::string what = where() + "message from rank " + std::to_string(src) + " (tag " + std::to_string(tag) + ")";
-    const uint8_t* bytes = inbox.data() + skip;
-    const size_t size = inbox.size() - skip;
+    const uint8_t* bytes = inbox->data() + skip;
+    const size_t size = inbox_size - skip;
     if (wire == WireFormat::Dense) {
       if (size != floats * sizeof(float))
         throw Error(what + ": message has " + std::to_string(size) + " bytes, expected " +
                     std::to_string(floats * sizeof(float)));
       return reinterpret_cast<const float*>(bytes);
     }
-    scratch.resize(floats);
-    decode_values(bytes, size, scratch.data(), floats / 4, 4, 0.0f, wire, what);
-    return scratch.data();
+    scratch->resize(floats);
+    decode_values(bytes, size, scratch->data(), floats / 4, 4, 0.0f, wire, what);
+    return scratch->data();
   }
   // Receives the pixels of `r` from `src` and composes them into the layer.
   void recv_compose(int src, int tag, const PixelRect& r, bool incoming_in_front) {
@@ -177,7 +185,7 @@ Group check_headers(Communicator& comm, ComposeBackend& backend, const std::vect
   const int n = comm.size(), me = comm.rank();
   const int width = all[me][1], height = all[me][2];
   Group g{comm, backend, n, me, all[me][0], root, width, height, std::vector<int>(n, -1),
-          std::vector<PixelRect>(n), WireFormat::Dense, 0, {}, {}};
+          std::vector<PixelRect>(n), WireFormat::Dense, 0, nullptr, 0, &backend.scratch().floats};
   if (root < 0 || root >= n)
     throw Error(g.where() + "root " + std::to_string(root) + " is not a rank of a group of " + std::to_string(n));
   for (int r = 0; r < n; ++r) {
@@ -202,6 +210,11 @@ Group check_headers(Communicator& comm, ComposeBackend& backend, const std::vect
 }
 
 int mod(int a, int n) { return ((a % n) + n) % n; }
+
+void append_bytes(std::vector<uint8_t>& out, const void* data, size_t bytes) {
+  const uint8_t* p = static_cast<const uint8_t*>(data);
+  out.insert(out.end(), p, p + bytes);
+}
 
 // Listing 1 with two accumulators after the wrap (see compositing.h). The composed
 // strips are kept in the backend's layer: the strip a position sends at step j is the
@@ -254,24 +267,39 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
   const int n = comm.size(), me = comm.rank(), width = mine[1], height = mine[2];
   const PixelRect valid{mine[3], mine[4], mine[5], mine[6]};
   const bool ok = valid.empty() || (valid.x0 >= 0 && valid.y0 >= 0 && valid.x1 <= width && valid.y1 <= height);
-  Group own{comm, backend, n, me, mine[0], root, width, height, {}, {}, wire, 0, {}, {}};
-  if (ok) backend.load_layer(rows, pitch, width, height, valid.empty() ? PixelRect{} : valid);
+  Group own{comm, backend, n, me, mine[0], root, width, height, {}, {}, wire, 0, nullptr, 0, &backend.scratch().floats};
+  // The caller's pixels are on the host and never change here: pieces for the others
+  // are packed from them, and only our own strip goes into the backend.
+  auto row_of = [&](int y, int x) { return rows + size_t(y - valid.y0) * pitch + size_t(x - valid.x0) * 4; };
+  const PixelRect own_strip = ok ? intersect(valid, strip_rect(width, height, n, me)) : PixelRect{};
+  if (ok) backend.load_layer(own_strip.empty() ? rows : row_of(own_strip.y0, own_strip.x0), pitch, width, height,
+                             own_strip);
   for (int k = 0; k < n; ++k) {
     if (k == me) continue;
     // A bad rectangle sends no pixels: the header check then fails on every rank.
     const PixelRect piece = ok ? intersect(valid, strip_rect(width, height, n, k)) : PixelRect{};
-    own.send_floats(k, kTagDirect, piece.pixels() * 4, [&](float* out) { backend.read_rect(piece, out); },
-                    &mine);
+    if (wire == WireFormat::Dense) {  // appended row by row: no zero-filled buffer first
+      std::vector<uint8_t> bytes = comm.send_buffer(sizeof mine + piece.pixels() * 4 * sizeof(float));
+      bytes.clear();
+      append_bytes(bytes, mine.data(), sizeof mine);
+      for (int y = piece.y0; y < piece.y1; ++y) append_bytes(bytes, row_of(y, piece.x0), size_t(piece.w()) * 4 * sizeof(float));
+      comm.send(k, kTagDirect, std::move(bytes));
+      continue;
+    }
+    own.send_floats(k, kTagDirect, piece.pixels() * 4, [&](float* out) {
+      for (int y = piece.y0; y < piece.y1; ++y)
+        std::copy_n(row_of(y, piece.x0), size_t(piece.w()) * 4, out + size_t(y - piece.y0) * piece.w() * 4);
+    }, &mine);
   }
   std::vector<Header> all(n);
-  std::vector<std::vector<uint8_t>> messages(n);
+  std::vector<size_t> sizes(n);
   all[me] = mine;
   for (int r = 0; r < n; ++r) {
     if (r == me) continue;
-    messages[r] = comm.recv(r, kTagDirect);
-    if (messages[r].size() < sizeof(Header))
-      throw Error(own.where() + "bad piece header from rank " + std::to_string(r));
-    std::memcpy(all[r].data(), messages[r].data(), sizeof(Header));
+    std::vector<uint8_t>& m = own.message_buffer(r);
+    sizes[r] = comm.recv_into(r, kTagDirect, m);
+    if (sizes[r] < sizeof(Header)) throw Error(own.where() + "bad piece header from rank " + std::to_string(r));
+    std::memcpy(all[r].data(), m.data(), sizeof(Header));
   }
   Group g = check_headers(comm, backend, all, root);
   g.wire = wire;
@@ -281,7 +309,8 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
   auto take = [&](int q, bool in_front) {
     const int r = g.rank_at[q];
     const PixelRect piece = intersect(g.rect_at[q], strip_rect(width, height, n, me));
-    g.inbox = std::move(messages[r]);
+    g.inbox = &g.message_buffer(r);
+    g.inbox_size = sizes[r];
     const float* in = g.unpack(r, kTagDirect, piece.pixels() * 4, sizeof(Header));
     backend.compose_rect(piece, in, in_front);
   };
@@ -373,10 +402,8 @@ Image gather(Group& g, const std::vector<Piece>& pieces) {
   for (const Piece& piece : pieces) {
     if (piece.rank == g.root && !piece.is_rect) {
       g.backend.read(piece.range.begin, piece.range.count, out.rgba.data() + piece.range.begin * 4);
-    } else if (piece.rank == g.root) {
-      g.scratch.resize(piece_floats(piece));
-      g.backend.read_rect(piece.rect, g.scratch.data());
-      place(out, piece, g.scratch.data());
+    } else if (piece.rank == g.root && !piece.rect.empty()) {  // straight into the image
+      g.backend.read_rect(piece.rect, out.pixel(piece.rect.x0, piece.rect.y0), size_t(g.width) * 4);
     } else if (const float* in = g.recv_floats(piece.rank, kTagGather, piece_floats(piece), piece.is_rect)) {
       place(out, piece, in);
     }

@@ -42,19 +42,22 @@ std::string mpi_error_text(int code) {
   return std::string(text, length);
 }
 
-// Waits politely: a few yields keep latency low for the ring's back-to-back messages,
-// then short sleeps leave the core to other ranks when they are oversubscribed.
+// Waits politely: yields for the first 2 ms keep latency low for compositing's
+// back-to-back messages (Open MPI's shared-memory transfers progress only while both ends
+// poll; a yield still hands the core to a runnable rank when ranks are oversubscribed),
+// then short sleeps, and longer ones for the waits of whole passes.
 class Backoff {
  public:
   void pause() {
-    if (++count_ < 64)
+    const auto waited = Clock::now() - start_;
+    if (waited < std::chrono::milliseconds(2))
       std::this_thread::yield();
     else
-      std::this_thread::sleep_for(std::chrono::microseconds(count_ < 1024 ? 20 : 200));
+      std::this_thread::sleep_for(std::chrono::microseconds(waited < std::chrono::milliseconds(50) ? 20 : 200));
   }
 
  private:
-  int count_ = 0;
+  Clock::time_point start_ = Clock::now();
 };
 
 class MpiCommunicator : public Communicator {
@@ -120,6 +123,12 @@ class MpiCommunicator : public Communicator {
   }
 
   std::vector<uint8_t> recv(int src, int tag) override {
+    std::vector<uint8_t> message;
+    message.resize(recv_into(src, tag, message));
+    return message;
+  }
+
+  size_t recv_into(int src, int tag, std::vector<uint8_t>& buffer) override {
     check_peer(src, "recv from");
     const auto deadline = Clock::now() + seconds(timeout_seconds());
     MPI_Status status;
@@ -136,17 +145,39 @@ class MpiCommunicator : public Communicator {
       if (Clock::now() >= deadline) throw Error(timeout_message(src, tag));
       backoff.pause();
     }
-    std::vector<uint8_t> message;
+    int count = 0;
     MPI_Request request;
     {
       std::lock_guard<std::mutex> lock(g_mpi_mutex);
-      int count = 0;
       check(MPI_Get_count(&status, MPI_BYTE, &count), "MPI_Get_count");
-      message.resize(static_cast<size_t>(count));
-      check(MPI_Imrecv(message.data(), count, MPI_BYTE, &handle, &request), "MPI_Imrecv");
+      if (buffer.size() < size_t(count)) buffer.resize(size_t(count));
+      check(MPI_Imrecv(buffer.data(), count, MPI_BYTE, &handle, &request), "MPI_Imrecv");
     }
     wait(request, deadline, [&] { return timeout_message(src, tag); });
-    return message;
+    return size_t(count);
+  }
+
+  std::vector<uint8_t> send_buffer(size_t bytes) override {
+    std::vector<uint8_t> v;
+    {
+      std::lock_guard<std::mutex> lock(g_mpi_mutex);
+      reap();
+      // The smallest spare that fits, else the largest (it grows once).
+      auto fits = [&](const std::vector<uint8_t>& b) { return b.capacity() >= bytes; };
+      auto better = [&](const std::vector<uint8_t>& a, const std::vector<uint8_t>& b) {
+        if (fits(a) != fits(b)) return fits(a);
+        return fits(a) ? a.capacity() < b.capacity() : a.capacity() > b.capacity();
+      };
+      auto best = spare_.end();
+      for (auto it = spare_.begin(); it != spare_.end(); ++it)
+        if (best == spare_.end() || better(*it, *best)) best = it;
+      if (best != spare_.end()) {
+        v = std::move(*best);
+        spare_.erase(best);
+      }
+    }
+    v.reserve(bytes);
+    return v;
   }
 
   void barrier() override {
@@ -194,6 +225,8 @@ class MpiCommunicator : public Communicator {
     for (auto it = pending_.begin(); it != pending_.end();) {
       int done = 0;
       check(MPI_Test(&it->request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+      if (done && spare_.size() < kSpareBuffers && it->data.capacity() >= kSpareMinBytes)
+        spare_.push_back(std::move(it->data));
       it = done ? pending_.erase(it) : std::next(it);
     }
     return !pending_.empty();
@@ -222,6 +255,9 @@ class MpiCommunicator : public Communicator {
   MPI_Comm comm_ = MPI_COMM_NULL;
   int rank_ = 0, size_ = 1;
   std::list<Pending> pending_;  // a list: Isend holds pointers into each element's buffer
+  // Buffers of completed sends, for send_buffer(): a frame's worth of compositing pieces.
+  static constexpr size_t kSpareBuffers = 8, kSpareMinBytes = 64 * 1024;
+  std::vector<std::vector<uint8_t>> spare_;
 };
 
 }  // namespace

@@ -32,6 +32,11 @@ std::vector<uint8_t> SubgroupCommunicator::recv(int src, int tag) {
   return base_.recv(members_[src], tag);
 }
 
+size_t SubgroupCommunicator::recv_into(int src, int tag, std::vector<uint8_t>& buffer) {
+  check_peer(src, "recv");
+  return base_.recv_into(members_[src], tag, buffer);
+}
+
 void SubgroupCommunicator::barrier() { message_barrier(*this, 0x3fe); }
 
 }  // namespace dtvr

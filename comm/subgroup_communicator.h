@@ -16,6 +16,8 @@ class SubgroupCommunicator : public Communicator {
   int size() const override { return int(members_.size()); }
   void send(int dest, int tag, const void* data, size_t bytes) override;
   void send(int dest, int tag, std::vector<uint8_t>&& data) override;
+  std::vector<uint8_t> send_buffer(size_t bytes) override { return base_.send_buffer(bytes); }
+  size_t recv_into(int src, int tag, std::vector<uint8_t>& buffer) override;
   std::vector<uint8_t> recv(int src, int tag) override;
   void barrier() override;
   void abort(const std::string& message) override { base_.abort(message); }

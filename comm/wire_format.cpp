@@ -1,5 +1,6 @@
 #include "comm/wire_format.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include <glm/gtc/packing.hpp>
@@ -111,7 +112,12 @@ void write_runs(uint8_t* dst, const float* values, const std::vector<Run>& runs,
   size_t i = 0;
   for (const Run& r : runs) {
     i += r.skip;
-    for (size_t k = 0; k < size_t(r.take) * channels; ++k) put_value(dst, values[i * channels + k], half);
+    if (half) {
+      for (size_t k = 0; k < size_t(r.take) * channels; ++k) put_value(dst, values[i * channels + k], true);
+    } else {  // a run of stored values is contiguous on both sides
+      copy_bytes(dst, values + i * channels, size_t(r.take) * channels * sizeof(float));
+      dst += size_t(r.take) * channels * sizeof(float);
+    }
     i += r.take;
   }
 }
@@ -178,14 +184,19 @@ void read_runs(const Header& h, const uint8_t* src, float* out, size_t count, in
   size_t i = 0, stored = 0;
   for (const Run& r : list) {
     if (uint64_t(i) + r.skip + r.take > count || stored + r.take > h.active) throw bad("runs overrun the piece");
-    for (size_t k = 0; k < size_t(r.skip) * channels; ++k) out[i * channels + k] = empty;
+    std::fill_n(out + i * channels, size_t(r.skip) * channels, empty);
     i += r.skip;
-    for (size_t k = 0; k < size_t(r.take) * channels; ++k) out[i * channels + k] = get_value(src, half);
+    if (half) {
+      for (size_t k = 0; k < size_t(r.take) * channels; ++k) out[i * channels + k] = get_value(src, true);
+    } else {
+      copy_bytes(out + i * channels, src, size_t(r.take) * channels * sizeof(float));
+      src += size_t(r.take) * channels * sizeof(float);
+    }
     i += r.take;
     stored += r.take;
   }
   if (stored != h.active) throw bad("runs do not account for the stored values");
-  for (size_t k = i * channels; k < count * channels; ++k) out[k] = empty;
+  std::fill(out + i * channels, out + count * channels, empty);
 }
 
 }  // namespace

@@ -98,14 +98,14 @@ TEST_CASE("binary swap regions: partners share a range, final regions tile the i
 TEST_CASE("pipeline byte count: hand-checked small cases", "[comm]") {
   // One 4x4 image, 16 bytes a pixel. n = 2 with the root at position 0: strip 0 (2 rows,
   // 128 B) makes 1 hop and ends at position 1, which sends it to the root; strip 1 makes
-  // 1 hop (the wrap) and ends at position 0, the root. Headers: 2 * 12 B.
-  CHECK(pipeline_bytes(4, 4, 2, 0) == 24 + 128 + 128 + 128);
+  // 1 hop (the wrap) and ends at position 0, the root. Headers: 2 * 28 B.
+  CHECK(pipeline_bytes(4, 4, 2, 0) == 56 + 128 + 128 + 128);
   // n = 1: nothing moves.
   CHECK(pipeline_bytes(4, 4, 1, 0) == 0);
   // n = 4, one row a strip (64 B). Strip 0: 3 single hops. Strip 1: 1->2, 2->3, 3->0,
   // single. Strip 2: 2->3, 3->0 single, 0->1 double. Strip 3: 3->0 single, 0->1 and 1->2
   // double. The root at position 3 already holds strip 0 and receives the other three.
-  CHECK(pipeline_bytes(4, 4, 4, 3) == 12 * 12 + (3 + 3 + 4 + 5) * 64 + 3 * 64);
+  CHECK(pipeline_bytes(4, 4, 4, 3) == 12 * 28 + (3 + 3 + 4 + 5) * 64 + 3 * 64);
   CHECK(pipeline_final_position(0, 4) == 3);
   CHECK(pipeline_final_position(1, 4) == 0);
 }

@@ -98,7 +98,7 @@ std::vector<OptionSpec> distribution_settings() {
   return {
       {"--compositing", "S",
        read::checked_by([](const std::string& s) { parse_composite_strategy(s); }), "",
-       "pipeline (the paper's, default), direct or binary-swap", nullptr,
+       "direct (default), pipeline (the paper's) or binary-swap", nullptr,
        [](const V& v, RenderOptions& o) {
          o.distributed.strategy = parse_composite_strategy(std::get<std::string>(v));
        }},

@@ -34,7 +34,9 @@ namespace dtvr {
 struct DistributedOptions {
   std::string devices;  // this rank's devices (cl_runtime.h select_devices syntax)
   BrickRendererOptions brick;
-  CompositeStrategy strategy = CompositeStrategy::ParallelPipeline;
+  // Direct send by default: one exchange and the gather, the fastest at 2-4 ranks here
+  // (docs/performance.md, "Compositing against IceT"); the paper's pipeline on request.
+  CompositeStrategy strategy = CompositeStrategy::DirectSend;
   bool display_rank = false;     // rank 0 renders no brick, only receives the image
   size_t device_memory_cap = 0;  // bytes of brick voxels resident on a device; 0: no cap
   // Bytes of voxels this rank may hold in host memory; 0: no cap. A volume read on demand
@@ -43,7 +45,10 @@ struct DistributedOptions {
   // A volume that is held whole (formats not read box by box) must fit under it.
   size_t host_memory_cap = 0;
   bool calibrate = true;         // measure device speeds; else every device counts alike
-  bool compose_on_device = true; // pass 3's per-step work as kernels on device memory
+  // Pass 3's per-step work as kernels on device memory (the paper's §5) instead of on the
+  // host. Off by default: framelets are read back to the host after pass 2, so device
+  // compositing only adds an upload and a read-back per step.
+  bool compose_on_device = false;
   // Shadow maps and framelet pieces on the wire (wire_format.h): sparse is lossless and
   // sends only what is not empty.
   WireFormat wire = WireFormat::Sparse;
