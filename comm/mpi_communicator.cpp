@@ -225,7 +225,8 @@ class MpiCommunicator : public Communicator {
     for (auto it = pending_.begin(); it != pending_.end();) {
       int done = 0;
       check(MPI_Test(&it->request, &done, MPI_STATUS_IGNORE), "MPI_Test");
-      if (done && spare_.size() < kSpareBuffers && it->data.capacity() >= kSpareMinBytes)
+      if (done && spare_.size() < kSpareBuffers && it->data.capacity() >= kSpareMinBytes &&
+          spare_bytes() + it->data.capacity() <= kSpareMaxBytes)
         spare_.push_back(std::move(it->data));
       it = done ? pending_.erase(it) : std::next(it);
     }
@@ -256,8 +257,14 @@ class MpiCommunicator : public Communicator {
   int rank_ = 0, size_ = 1;
   std::list<Pending> pending_;  // a list: Isend holds pointers into each element's buffer
   // Buffers of completed sends, for send_buffer(): a frame's worth of compositing pieces.
-  static constexpr size_t kSpareBuffers = 8, kSpareMinBytes = 64 * 1024;
+  // At most 8 of them and 128 MB in all, so a huge image cannot pin gigabytes.
+  static constexpr size_t kSpareBuffers = 8, kSpareMinBytes = 64 * 1024, kSpareMaxBytes = size_t(128) << 20;
   std::vector<std::vector<uint8_t>> spare_;
+  size_t spare_bytes() const {
+    size_t total = 0;
+    for (const auto& b : spare_) total += b.capacity();
+    return total;
+  }
 };
 
 }  // namespace
