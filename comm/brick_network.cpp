@@ -26,10 +26,28 @@ class BrickNetwork::Endpoint : public Communicator {
     }
   }
 
+  void send(int dest, int tag, std::vector<uint8_t>&& data) override {
+    check_peer(dest, "send");
+    if (net_.owner_[dest] == net_.my_rank_) return send(dest, tag, data.data(), data.size());
+    bytes_sent_ += data.size();
+    remote_bytes_ += data.size();
+    net_.ranks_->send(net_.owner_[dest], encode(tag, brick_, dest), std::move(data));
+  }
+
   std::vector<uint8_t> recv(int src, int tag) override {
     check_peer(src, "recv");
     if (net_.owner_[src] == net_.my_rank_) return net_.local_[brick_]->recv(src, tag);
     return net_.ranks_->recv(net_.owner_[src], encode(tag, src, brick_));
+  }
+
+  size_t recv_into(int src, int tag, std::vector<uint8_t>& buffer) override {
+    check_peer(src, "recv");
+    if (net_.owner_[src] == net_.my_rank_) return net_.local_[brick_]->recv_into(src, tag, buffer);
+    return net_.ranks_->recv_into(net_.owner_[src], encode(tag, src, brick_), buffer);
+  }
+
+  std::vector<uint8_t> send_buffer(size_t bytes) override {
+    return net_.ranks_ ? net_.ranks_->send_buffer(bytes) : Communicator::send_buffer(bytes);
   }
 
   // A message barrier among all bricks.
