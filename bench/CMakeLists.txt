@@ -33,3 +33,12 @@ target_compile_options(dtvr-micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 # (bench/scale_bench.py) and the MPI tests that read a file brick by brick.
 add_executable(dtvr-make-volume make_volume.cpp)
 target_compile_options(dtvr-make-volume PRIVATE -O2 -Wall -Wextra)
+
+# dtvr-pingpong: one-way times of dtvr's MPI communicator, which calibrate the loopback of
+# bench/platforms/this_machine.xml (docs/simulation.md).
+add_executable(dtvr-pingpong sim/pingpong.cpp)
+target_link_libraries(dtvr-pingpong PRIVATE dtvr_comm)
+target_compile_options(dtvr-pingpong PRIVATE -Wall -Wextra -Wno-ignored-attributes)
+
+# dtvr-sim: the frame's communication on simulated clusters (SimGrid SMPI), when found.
+add_subdirectory(sim)

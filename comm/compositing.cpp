@@ -231,11 +231,17 @@ Image gather(Group& g, const std::vector<Piece>& pieces) {
   return out;
 }
 
+// The default clock of CompositeStats.
+double steady_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 }  // namespace
 
 Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
                 int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire) {
-  const auto start = std::chrono::steady_clock::now();
+  double (*clock_ms)() = stats && stats->clock_ms ? stats->clock_ms : steady_ms;
+  const double start = clock_ms();
   const uint64_t bytes_before = comm.bytes_sent();
   Group g = exchange_header(comm, backend, layer, order, root);
   g.wire = wire;
@@ -246,10 +252,13 @@ Image composite(Communicator& comm, const Image& layer, int order, CompositeStra
     case CompositeStrategy::DirectSend: pieces = direct_send(g); break;
     case CompositeStrategy::BinarySwap: pieces = binary_swap(g); break;
   }
+  const double gather_start = clock_ms();
   Image out = gather(g, pieces);
+  const double end = clock_ms();
   if (stats) {
     stats->bytes_sent = comm.bytes_sent() - bytes_before;
-    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats->ms = end - start;
+    stats->gather_ms = end - gather_start;
     stats->steps = g.steps;
   }
   return out;

@@ -45,7 +45,11 @@ const std::vector<CompositeStrategy>& all_composite_strategies();
 struct CompositeStats {
   uint64_t bytes_sent = 0;  // by this rank during the call, every message counted
   double ms = 0;            // wall time of the call on this rank
+  double gather_ms = 0;     // of which the gather of the finished pieces on the root
   int steps = 0;            // communication rounds after the header, gather included
+  // Where ms and gather_ms come from, in milliseconds: null is the steady clock. The
+  // simulator (bench/sim) passes the simulated clock, which the steady clock is not.
+  double (*clock_ms)() = nullptr;
 };
 
 // Called by every rank of `comm` with its layer (same size everywhere; zeros where the

@@ -9,14 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include "host/slicing/distributed_renderer.h"
+#include "host/cli/orbit_frame.h"
 #include "host/core/scene.h"
 
 namespace dtvr {
-
-// The scene as seen when the volume is turned by frame `i` of `frames`: a full turn about
-// the camera's up axis and half a turn about its right axis over the sequence (camera and
-// light turned the opposite way, which is the same picture).
-Scene orbit_frame(const Scene& scene, int i, int frames);
 
 // Renders the orbit; the summary (and per-frame rows) are valid on every rank. `ranks`
 // is the renderer's (nullptr: one process); every rank calls this. `on_frame` (may be

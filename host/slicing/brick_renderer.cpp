@@ -76,14 +76,9 @@ Rect BrickRenderer::framelet_rect(const FrameSetup& f) const {
                      box_corners(part));
 }
 
-Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) {
-  if (brick.box == f.volume_box) return brick.box;
-  return grow_box(brick.box, f.light_margin, f.volume_box);
-}
+Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) { return brick_light_box(brick, f); }
 
-Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) {
-  return light_rect(f.light, box_corners(light_box(brick, f)));
-}
+Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) { return brick_light_rect(brick, f); }
 
 void BrickRenderer::use_frame_modes(const FrameSetup& f) {
   kernels_.use_preintegration(f.scene->quality.preintegrated);

@@ -4,7 +4,6 @@
 #include <numeric>
 
 #include "host/core/transfer_function.h"
-#include "host/slicing/brick_renderer.h"
 
 namespace dtvr {
 
@@ -73,8 +72,8 @@ FramePlan make_frame_plan(const FrameSetup& frame, const std::vector<Brick>& bri
   for (size_t b = 0; b < bricks.size(); ++b) {
     BrickPlan& p = plan.bricks[b];
     p.visible = visible[b] != 0;
-    p.light_box = BrickRenderer::light_box(bricks[b], frame);
-    p.light_rect = BrickRenderer::light_buffer_rect(bricks[b], frame);
+    p.light_box = brick_light_box(bricks[b], frame);
+    p.light_rect = brick_light_rect(bricks[b], frame);
     plan.hidden += !p.visible;
   }
   link_shadow_maps(frame, bricks, plan);

@@ -44,7 +44,7 @@ struct ShadowMapSend {
 
 struct BrickPlan {
   bool visible = false;
-  Box light_box;    // the region its pass-2 light sweep covers (BrickRenderer::light_box)
+  Box light_box;    // the region its pass-2 light sweep covers (brick_light_box)
   Rect light_rect;  // its light buffer on the light grid
   std::vector<ShadowMapSend> sends;  // pass 1, by increasing receiver
   std::vector<int> senders;          // pass 2: whose maps it multiplies in, in this order

@@ -102,4 +102,13 @@ FrameParams brick_frame_params(const FrameSetup& f, const Brick& b, const Rect& 
   return P;
 }
 
+Box brick_light_box(const Brick& brick, const FrameSetup& f) {
+  if (brick.box == f.volume_box) return brick.box;
+  return grow_box(brick.box, f.light_margin, f.volume_box);
+}
+
+Rect brick_light_rect(const Brick& brick, const FrameSetup& f) {
+  return light_rect(f.light, box_corners(brick_light_box(brick, f)));
+}
+
 }  // namespace dtvr

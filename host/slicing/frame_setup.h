@@ -35,4 +35,11 @@ void set_light_grid(FrameParams& params, const LightGrid& grid);
 FrameParams brick_frame_params(const FrameSetup& frame, const Brick& brick, const Rect& frame_rect,
                                const Rect& light_rect, int tf_size);
 
+// The region a brick's pass-2 light sweep covers: its box grown by the frame's light
+// margin when it has neighbours (clipped to the volume), else its box; and that region's
+// footprint on the light grid (the brick's light buffer). Pure geometry, so the frame plan
+// (frame_plan.h) and the simulator (bench/sim) use them without a device.
+Box brick_light_box(const Brick& brick, const FrameSetup& frame);
+Rect brick_light_rect(const Brick& brick, const FrameSetup& frame);
+
 }  // namespace dtvr
