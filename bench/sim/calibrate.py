@@ -3,10 +3,12 @@
 
     python3 bench/sim/calibrate.py [--dtvr build/dtvr] [--runs 5] [--out bench/results/sim/calibration.json]
 
-Renders the default scene in one process on PoCL with one thread (POCL_MAX_PTHREAD_COUNT=1,
-what each of N ranks gets in the validation) split into 2 bricks, so that both passes run,
-with empty-space skipping off (the simulator has no skip grid), --runs times with --stats,
-and takes the medians of:
+Renders the default scene on PoCL with one thread (POCL_MAX_PTHREAD_COUNT=1, what each
+of N ranks gets in the validation) split into 2 bricks, so that both passes run, with
+empty-space skipping off (the simulator has no skip grid), in two processes at once (both
+cores busy, as under a run of two or more ranks: one process alone runs its kernels about
+1.5x faster here than each of two together, which a 2-core model does not predict on this
+VM), --runs times with --stats, and takes the medians of:
   eye work-items per device-ms of the eye kernel (pass 2);
   light work-items per device-ms of the light kernel (passes 1 and 2);
   the rest of the passes' wall time (launches, read-backs, map decoding: the host side of a
@@ -24,12 +26,21 @@ import tempfile
 ENV = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1", OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
 
 
+CONCURRENT = 2
+
+
 def render_stats(dtvr, tmp):
-    stats = os.path.join(tmp, "stats.json")
-    subprocess.run([dtvr, "render", "--bricks", "2,1,1", "--skip-empty", "off", "--calibrate", "off",
-                    "--out", os.path.join(tmp, "x.exr"), "--stats", stats], check=True, env=ENV,
-                   capture_output=True)
-    return json.load(open(stats))
+    """The --stats of CONCURRENT renders run at once."""
+    procs, paths = [], []
+    for i in range(CONCURRENT):
+        paths.append(os.path.join(tmp, "stats%d.json" % i))
+        procs.append(subprocess.Popen([dtvr, "render", "--bricks", "2,1,1", "--skip-empty", "off", "--calibrate",
+                                       "off", "--out", os.path.join(tmp, "x%d.exr" % i), "--stats", paths[-1]],
+                                      env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    for p in procs:
+        if p.wait() != 0:
+            raise SystemExit("calibrate: dtvr render failed")
+    return [json.load(open(path)) for path in paths]
 
 
 def rates(s):
@@ -62,7 +73,7 @@ def main():
     ap.add_argument("--out", default="bench/results/sim/calibration.json")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        runs = [rates(render_stats(a.dtvr, tmp)) for _ in range(a.runs)]
+        runs = [rates(s) for _ in range(a.runs) for s in render_stats(a.dtvr, tmp)]
     model = {k: statistics.median(r[k] for r in runs) for k in runs[0]}
     result = {"device": model, "runs": runs, "loopback": pingpong(a.pingpong),
               "uptime": subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()}

@@ -6,7 +6,8 @@ asserts what must hold whatever the timings (docs/simulation.md#test).
 
 - pass 3's bytes over the group equal comm/partition.h's formulas with dense messages:
   pipeline_bytes and direct_send_bytes (header, ring or direct exchange, gather), and
-  binary swap's header + (m - 1) S + gather of the m - 1 pieces off the root;
+  binary swap's header + one layer per fold + (m - 1) S + the gather of the m pieces but
+  the root's (all m when the root was folded away);
 - binary swap takes log2(n) rounds plus the gather (the steps dtvr counts);
 - the frame time is positive and is the sum of the pass times; the gather is part of
   pass 3; pass 1 sends maps when there are several bricks.
@@ -27,16 +28,19 @@ def strips(n):
 
 
 def expected_bytes(strategy, n):
+    """The totals a strategy may send; binary swap's gather depends on whether the root
+    kept a piece or was folded away (n not a power of two), so it has two."""
     header = 12 * n * (n - 1)
     s = strips(n)
     if strategy == "pipeline":
         ring = sum((n - 1 if k == 0 else n + k - 2) * s[k] for k in range(n))
-        return header + ring + sum(s) - s[0]
+        return {header + ring + sum(s) - s[0]}
     if strategy == "direct":
-        return header + (n - 1) * sum(s) + sum(s) - s[0]
+        return {header + (n - 1) * sum(s) + sum(s) - s[0]}
     m = 1 << int(math.log2(n))
     whole = W * H * PIXEL
-    return header + (n - m) * whole + (m - 1) * whole + (m - 1) * whole // m
+    rounds = header + (n - m) * whole + (m - 1) * whole
+    return {rounds + (m - 1) * whole // m} | ({rounds + whole} if n > m else set())
 
 
 def fail(msg):
@@ -59,8 +63,8 @@ def main():
         name = r["strategy"]
         got = sum(r["pass3_bytes_per_rank"])
         want = expected_bytes(name, ranks)
-        if got != want:
-            fail("%s: pass 3 sent %d bytes over the group, partition.h says %d" % (name, got, want))
+        if got not in want:
+            fail("%s: pass 3 sent %d bytes over the group, partition.h says %s" % (name, got, sorted(want)))
         parts = r["pass1_ms"] + r["pass2_ms"] + r["pass3_ms"]
         if not r["frame_ms"] > 0 or abs(parts - r["frame_ms"]) > 1e-6 * r["frame_ms"]:
             fail("%s: frame %.6f ms but passes sum to %.6f" % (name, r["frame_ms"], parts))

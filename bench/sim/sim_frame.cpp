@@ -24,8 +24,48 @@ constexpr int kImageTag = (1 << 30) + 2;    // rank level, as the renderer's
 constexpr float kMapValue = 0.5f;
 constexpr float kPixel[4] = {0.25f, 0.2f, 0.15f, 0.5f};
 
+// A frame's setup and plan: pure functions of the job and the view, the same on every
+// rank, so ranks sharing the process (no privatization) make them once per frame instead
+// of once per rank (at 1024 bricks a plan tests a million brick pairs).
+struct PlannedFrame {
+  Scene scene;
+  FrameSetup setup;
+  FramePlan plan;
+  // The kernels' work, counted here and not while the frame runs: SMPI charges the CPU
+  // time of code between MPI calls to the frame, and counting the sweeps is the model's
+  // cost, not dtvr's (the launch cost it stands for is in the device model).
+  std::vector<std::vector<KernelWork>> shadow_work;  // per brick, per pass-1 send
+  std::vector<KernelWork> render_work;               // per brick
+};
+
+void count_work(const SimJob& job, PlannedFrame& p) {
+  const size_t n = job.bricks.size();
+  p.shadow_work.resize(n);
+  p.render_work.resize(n);
+  for (size_t b = 0; b < n; ++b) {
+    if (!p.plan.bricks[b].visible) continue;
+    for (const ShadowMapSend& s : p.plan.bricks[b].sends)
+      p.shadow_work[b].push_back(shadow_map_work(p.setup, job.bricks[b], s));
+    p.render_work[b] = render_work(p.setup, job.bricks[b]);
+  }
+}
+
+const PlannedFrame& planned_frame(const SimJob& job, const Scene& scene, int index) {
+  static std::map<int, std::unique_ptr<PlannedFrame>> frames;  // one job per process
+  std::unique_ptr<PlannedFrame>& p = frames[index];
+  if (!p) {
+    p = std::make_unique<PlannedFrame>();
+    p->scene = scene;
+    p->setup = make_frame_setup(p->scene, job.volume);
+    p->plan = make_frame_plan(p->setup, job.bricks, job.visible, job.placement);
+    count_work(job, *p);
+  }
+  return *p;
+}
+
 struct Frame {
   const SimJob& job;
+  const PlannedFrame& planned;
   const FrameSetup& setup;
   const FramePlan& plan;
   BrickNetwork& network;
@@ -38,8 +78,10 @@ struct Frame {
 void shadow_pass(Frame& f) {
   for (int b : f.plan.shadow_senders[size_t(f.my_worker)]) {
     const Brick& brick = f.job.bricks[size_t(b)];
-    for (const ShadowMapSend& s : f.plan.bricks[size_t(b)].sends) {
-      const KernelWork work = shadow_map_work(f.setup, brick, s);
+    const std::vector<ShadowMapSend>& sends = f.plan.bricks[size_t(b)].sends;
+    for (size_t i = 0; i < sends.size(); ++i) {
+      const ShadowMapSend& s = sends[i];
+      const KernelWork& work = f.planned.shadow_work[size_t(b)][i];
       const double seconds = f.device.seconds(work);
       run_on_device(seconds);
       f.times.work.add(work);
@@ -74,7 +116,7 @@ std::vector<Framelet> render_pass(Frame& f) {
     for (int a : f.plan.bricks[size_t(b)].senders)
       unpack_plane(f.network.endpoint(b).recv(a, kShadowTag), f.job.options.wire, grid);
     const Brick& brick = f.job.bricks[size_t(b)];
-    const KernelWork work = render_work(f.setup, brick);
+    const KernelWork& work = f.planned.render_work[size_t(b)];
     const double seconds = f.device.seconds(work);
     run_on_device(seconds);
     f.times.work.add(work);
@@ -117,35 +159,10 @@ void hand_to_rank0(Frame& f, Communicator& ranks, const Image& image) {
 
 }  // namespace
 
-namespace {
-
-// A frame's setup and plan: pure functions of the job and the view, the same on every
-// rank, so ranks sharing the process (no privatization) make them once per frame instead
-// of once per rank (at 1024 bricks a plan tests a million brick pairs).
-struct PlannedFrame {
-  Scene scene;
-  FrameSetup setup;
-  FramePlan plan;
-};
-
-const PlannedFrame& planned_frame(const SimJob& job, const Scene& scene, int index) {
-  static std::map<int, std::unique_ptr<PlannedFrame>> frames;  // one job per process
-  std::unique_ptr<PlannedFrame>& p = frames[index];
-  if (!p) {
-    p = std::make_unique<PlannedFrame>();
-    p->scene = scene;
-    p->setup = make_frame_setup(p->scene, job.volume);
-    p->plan = make_frame_plan(p->setup, job.bricks, job.visible, job.placement);
-  }
-  return *p;
-}
-
-}  // namespace
-
 SimFrameTimes simulate_frame(const SimJob& job, const Scene& scene, int index, CompositeStrategy strategy,
                              Communicator& ranks, BrickNetwork& network, const DeviceModel& device) {
   const PlannedFrame& planned = planned_frame(job, scene, index);
-  Frame f{job, planned.setup, planned.plan, network, device, ranks.rank(), ranks.rank(), {}};
+  Frame f{job, planned, planned.setup, planned.plan, network, device, ranks.rank(), ranks.rank(), {}};
   const uint64_t bytes_before = ranks.bytes_sent();
   ranks.barrier();
   const double t0 = simulated_ms();

@@ -85,7 +85,7 @@ BrickPlacement place_bricks(const std::vector<Brick>& bricks, int ranks) {
   std::vector<int> held(size_t(ranks), 0);
   for (int w : p.worker_of_brick)
     if (++held[size_t(w)] > 1)
-      throw Error("dtvr-sim: " + std::to_string(bricks.size()) + " bricks on " + std::to_string(ranks) +
+      throw Error(std::to_string(bricks.size()) + " bricks on " + std::to_string(ranks) +
                   " ranks puts several on one rank; give at most one brick per rank (--bricks)");
   return p;
 }
