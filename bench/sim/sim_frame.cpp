@@ -121,6 +121,7 @@ std::vector<Framelet> render_pass(Frame& f) {
     run_on_device(seconds);
     f.times.work.add(work);
     f.times.device_ms += 1000.0 * seconds;
+    f.times.pass2_device_ms += 1000.0 * seconds;
     framelets.push_back(stand_in_framelet(f.setup, brick));
   }
   return framelets;

@@ -23,6 +23,7 @@ struct SimFrameTimes {
   int pass1_messages = 0;   // maps this rank sent
   int composite_steps = 0;  // compositing rounds of this rank's brick, gather included
   double device_ms = 0;     // modelled kernel time of this rank's bricks, passes 1 and 2
+  double pass2_device_ms = 0;  // of which pass 2's
   KernelWork work;          // what the kernels would have launched, passes 1 and 2
 };
 

@@ -3,6 +3,7 @@
 // See bench/README.md#dtvr-sim and docs/simulation.md.
 #include <mpi.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "bench/sim/sim_report.h"
@@ -20,10 +21,21 @@ std::vector<int> brick_owners(const SimJob& job) {
   return owner;
 }
 
+// The longest message of a frame: a whole layer (binary swap's fold, the gather of one
+// piece, the image to rank 0) or the two accumulators of a pipeline strip, a shadow map
+// over the whole light grid (with translucency's three more channels), with headers.
+size_t max_message_bytes(const SimJob& job) {
+  const size_t pixels = size_t(job.scene.image.width) * size_t(job.scene.image.height);
+  const size_t texels = size_t(job.scene.quality.light_resolution) * size_t(job.scene.quality.light_resolution);
+  return std::max(pixels * 16, texels * 16) + 4096;
+}
+
 int run(int argc, char** argv) {
   const SimOptions options = parse_sim_options(argc - 1, argv + 1);
-  std::unique_ptr<Communicator> ranks = make_smpi_communicator();
-  const SimJob& job = shared_sim_job(options, ranks->size());
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const SimJob& job = shared_sim_job(options, size);
+  std::unique_ptr<Communicator> ranks = make_smpi_communicator(max_message_bytes(job));
   const DeviceModel device = this_host_device_model();
   BrickNetwork network(ranks.get(), brick_owners(job));
   nlohmann::json results = nlohmann::json::array();

@@ -10,11 +10,11 @@ namespace dtvr {
 namespace {
 
 // The fields gathered per rank and frame, in this order.
-constexpr int kFields = 14;
+constexpr int kFields = 15;
 std::vector<double> fields(const SimFrameTimes& t) {
   return {t.frame_ms, t.pass1_ms, t.pass2_ms, t.pass3_ms, t.gather_ms, double(t.bytes_sent),
           double(t.pass1_bytes), double(t.pass3_bytes), double(t.pass1_messages), t.device_ms,
-          double(t.composite_steps), double(t.work.eye_items), double(t.work.light_items), double(t.work.launches)};
+          double(t.composite_steps), double(t.work.eye_items), double(t.work.light_items), double(t.work.launches), t.pass2_device_ms};
 }
 
 double mean(const std::vector<double>& v) {
@@ -67,7 +67,8 @@ nlohmann::json summary(CompositeStrategy strategy, const Gathered& all) {
                       {"composite_steps_per_rank", per_rank(all, 10)},
                       {"eye_items_per_rank", per_rank(all, 11)},
                       {"light_items_per_rank", per_rank(all, 12)},
-                      {"launches_per_rank", per_rank(all, 13)}};
+                      {"launches_per_rank", per_rank(all, 13)},
+                      {"pass2_device_ms_per_rank", per_rank(all, 14)}};
   return j;
 }
 

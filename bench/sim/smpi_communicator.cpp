@@ -12,7 +12,7 @@ namespace {
 
 class SmpiCommunicator : public Communicator {
  public:
-  SmpiCommunicator() {
+  explicit SmpiCommunicator(size_t max_message_bytes) : buffer_(max_message_bytes) {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
@@ -39,13 +39,11 @@ class SmpiCommunicator : public Communicator {
   std::vector<uint8_t> recv(int src, int tag) override {
     check_peer(src, "recv from");
     MPI_Status status;
-    MPI_Probe(src, tag, MPI_COMM_WORLD, &status);
+    MPI_Recv(buffer_.data(), int(buffer_.size()), MPI_BYTE, src, tag, MPI_COMM_WORLD, &status);
     int count = 0;
     MPI_Get_count(&status, MPI_BYTE, &count);
-    std::vector<uint8_t> message(static_cast<size_t>(count));
-    MPI_Recv(message.data(), count, MPI_BYTE, src, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     reap();
-    return message;
+    return std::vector<uint8_t>(buffer_.begin(), buffer_.begin() + count);
   }
 
   void barrier() override { MPI_Barrier(MPI_COMM_WORLD); }
@@ -70,6 +68,7 @@ class SmpiCommunicator : public Communicator {
     }
   }
 
+  std::vector<uint8_t> buffer_;  // every receive lands here first (see the header)
   int rank_ = 0, size_ = 1;
   // A deque: MPI holds pointers into each element's buffer, which moving the element
   // keeps (the vector's heap block stays); push_back and pop_front move none.
@@ -78,7 +77,9 @@ class SmpiCommunicator : public Communicator {
 
 }  // namespace
 
-std::unique_ptr<Communicator> make_smpi_communicator() { return std::make_unique<SmpiCommunicator>(); }
+std::unique_ptr<Communicator> make_smpi_communicator(size_t max_message_bytes) {
+  return std::make_unique<SmpiCommunicator>(max_message_bytes);
+}
 
 double simulated_ms() { return 1000.0 * MPI_Wtime(); }
 

@@ -6,7 +6,10 @@
 // probe cost. This one keeps the same message semantics (send never waits, a private copy
 // per message, per-source-and-tag order) with blocking MPI_Probe/MPI_Recv: the simulated
 // time of a message is then only what the platform says it costs, and a deadlock is
-// reported by SimGrid rather than by a timeout.
+// reported by SimGrid rather than by a timeout. It receives with MPI_Recv into a buffer
+// of the largest message the frame can carry, not with MPI_Probe first: SMPI's probe
+// polls, sleeping smpi/iprobe (100 us) of simulated time between polls, which would add
+// up to 100 us to every receive and a simulated event per waiting rank and poll.
 #pragma once
 #include <memory>
 
@@ -14,8 +17,9 @@
 
 namespace dtvr {
 
-// MPI_COMM_WORLD of the simulated job (MPI_Init must have been called).
-std::unique_ptr<Communicator> make_smpi_communicator();
+// MPI_COMM_WORLD of the simulated job (MPI_Init must have been called). A message longer
+// than `max_message_bytes` is an error (MPI's truncation, which SMPI reports).
+std::unique_ptr<Communicator> make_smpi_communicator(size_t max_message_bytes);
 
 // The simulated clock (MPI_Wtime) in milliseconds.
 double simulated_ms();
