@@ -10,7 +10,9 @@ brick visible), one brick per node, the default light resolution, dense or spars
 (--wire). Runs without privatization (the ranks share the job and the frame plans; see
 bench/sim/sim_job.h) and with each run bounded by --timeout seconds; a run that fails or
 times out is recorded as such. Results are appended as they come, so a cut sweep keeps
-what it has.
+what it has. --no-host-time leaves out the CPU time of dtvr's host code (which SMPI
+otherwise measures as it runs here, on a loaded VM: noisy by tens of ms a pass at 64
+ranks), so that the frame is the device model and the network alone.
 """
 import argparse
 import json
@@ -24,7 +26,10 @@ import time
 def run_one(net, nodes, volume, a, tmp):
     out = os.path.join(tmp, "sim.json")
     cmd = ["smpirun", "-no-privatize", "-np", str(nodes), "-platform", "bench/platforms/%s.xml" % net,
-           "-hostfile", "bench/platforms/gpu.hosts", "build/bench/dtvr-sim", "--compositing", "all",
+           "-hostfile", "bench/platforms/gpu.hosts"]
+    if a.no_host_time:
+        cmd.append("--cfg=smpi/simulate-computation:no")
+    cmd += ["build/bench/dtvr-sim", "--compositing", "all",
            "--size", a.size, "--volume-dims", "%d,%d,%d" % (volume, volume, volume), "--wire", a.wire,
            "--frames", str(a.frames), "--json", out]
     start = time.time()
@@ -48,6 +53,8 @@ def main():
     ap.add_argument("--frames", type=int, default=1)
     ap.add_argument("--timeout", type=int, default=900)
     ap.add_argument("--out", default="bench/results/sim/predictions.json")
+    ap.add_argument("--no-host-time", action="store_true",
+                    help="charge no host code to the frame (smpi/simulate-computation:no): device model and network only")
     a = ap.parse_args()
     rows = json.load(open(a.out))["runs"] if os.path.exists(a.out) else []
     done = {(r["network"], r["nodes"], r["volume"], r.get("size"), r.get("wire")) for r in rows if "report" in r}

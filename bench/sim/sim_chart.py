@@ -21,7 +21,7 @@ COLOR = {"gpu_ib100": "tab:blue", "gpu_25gbe": "tab:red"}
 # Published whole-frame rates (docs/simulation.md#anchors): (nodes, fps, label).
 ANCHORS = [(32768, 12.5, "Kendall 2010 radix-k\n64 MP compositing only"),
            (64, 5.0, "Usher 2019 OSPRay DFB"),
-           (5, 6.74, "the paper, 5 nodes (frog)")]
+           (5, 7.67, "the paper, 5 nodes (frog, 2007 GPUs)")]
 
 
 def runs(path, size=None):
@@ -37,16 +37,23 @@ def fps_panel(ax, data, volume):
             if pts:
                 ax.plot([p[0] for p in pts], [1000 / p[1] for p in pts], style, color=COLOR[net],
                         label="%s, %s" % (NET[net], strategy))
+    for net in NET:  # compositing alone, the best strategy's pass 3 (what Kendall's figure times)
+        pts = sorted((r["nodes"], min(x["pass3_ms"] for x in r["report"]["results"])) for r in data
+                     if r["network"] == net and r["volume"] == volume)
+        if pts:
+            ax.plot([p[0] for p in pts], [1000 / p[1] for p in pts], "x-", color=COLOR[net], alpha=0.5,
+                    label="%s, pass 3 alone (best)" % NET[net])
     for nodes, fps, label in ANCHORS:
         ax.plot([nodes], [fps], "k*", markersize=11)
-        ax.annotate(label, (nodes, fps), textcoords="offset points", xytext=(-10, 8), fontsize=7, ha="right")
+        ax.annotate(label, (nodes, fps), textcoords="offset points", xytext=(6, 6), fontsize=7,
+                    ha="left" if nodes < 1000 else "right")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xlabel("nodes (one GPU each)")
     ax.set_ylabel("frames per second")
-    ax.set_title("simulated dtvr, %d$^3$ volume, %s image" % (volume, data[0]["size"]))
+    ax.set_title("simulated dtvr, %d$^3$ volume, %s image; * published" % (volume, data[0]["size"]))
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper right")
 
 
 def passes_panel(ax, data, net):
