@@ -29,7 +29,8 @@ def runs(path, size=None):
     return [r for r in out if size is None or r["size"] == size]
 
 
-def fps_panel(ax, data, volume):
+def frame_lines(ax, data, volume):
+    """Each network's and strategy's frames per second."""
     for net in NET:
         for strategy, style in STYLE.items():
             pts = sorted((r["nodes"], res["frame_ms"]) for r in data if r["network"] == net and r["volume"] == volume
@@ -37,12 +38,21 @@ def fps_panel(ax, data, volume):
             if pts:
                 ax.plot([p[0] for p in pts], [1000 / p[1] for p in pts], style, color=COLOR[net],
                         label="%s, %s" % (NET[net], strategy))
-    for net in NET:  # compositing alone, the best strategy's pass 3 (what Kendall's figure times)
+
+
+def compositing_lines(ax, data, volume):
+    """Compositing alone, the best strategy's pass 3 (what Kendall's figure times)."""
+    for net in NET:
         pts = sorted((r["nodes"], min(x["pass3_ms"] for x in r["report"]["results"])) for r in data
                      if r["network"] == net and r["volume"] == volume)
         if pts:
             ax.plot([p[0] for p in pts], [1000 / p[1] for p in pts], "x-", color=COLOR[net], alpha=0.5,
                     label="%s, pass 3 alone (best)" % NET[net])
+
+
+def fps_panel(ax, data, volume):
+    frame_lines(ax, data, volume)
+    compositing_lines(ax, data, volume)
     for nodes, fps, label in ANCHORS:
         ax.plot([nodes], [fps], "k*", markersize=11)
         ax.annotate(label, (nodes, fps), textcoords="offset points", xytext=(6, 6), fontsize=7,
