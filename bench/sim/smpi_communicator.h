@@ -4,13 +4,14 @@
 // an actor of one process and one thread, so its wall-clock sleeps would stall every
 // rank while the simulated clock stands still, and each poll would add SMPI's modelled
 // probe cost. This one keeps the same message semantics (send never waits, a private copy
-// per message, per-source-and-tag order) with blocking MPI_Probe/MPI_Recv: the simulated
-// time of a message is then only what the platform says it costs, and a deadlock is
-// reported by SimGrid rather than by a timeout. It receives with MPI_Recv into a buffer
-// of the largest message the frame can carry, not with MPI_Probe first: SMPI's probe
-// polls, sleeping smpi/iprobe (100 us) of simulated time between polls, which would add
-// up to 100 us to every receive and a simulated event per waiting rank and poll.
+// per message, per-source-and-tag order) with a blocking MPI_Recv: the simulated time
+// of a message is then only what the platform says it costs, and a deadlock is reported
+// by SimGrid rather than by a timeout. It receives into a buffer of the largest message
+// the frame can carry, not with MPI_Probe first for the size: SMPI's probe polls,
+// sleeping smpi/iprobe (100 us) of simulated time between polls, which would add up to
+// 100 us to every receive and a simulated event per waiting rank and poll.
 #pragma once
+#include <cstddef>
 #include <memory>
 
 #include "comm/communicator.h"
