@@ -56,3 +56,12 @@ if(DTVR_ICET_INCLUDE_DIR AND DTVR_ICET_CORE AND DTVR_ICET_MPI)
 else()
   message(STATUS "dtvr-composite-bench: IceT not found, dtvr's strategies only")
 endif()
+
+# dtvr-pingpong: one-way times of dtvr's MPI communicator, which calibrate the loopback of
+# bench/platforms/this_machine.xml (docs/simulation.md).
+add_executable(dtvr-pingpong sim/pingpong.cpp)
+target_link_libraries(dtvr-pingpong PRIVATE dtvr_comm)
+target_compile_options(dtvr-pingpong PRIVATE -Wall -Wextra -Wno-ignored-attributes)
+
+# dtvr-sim: the frame's communication on simulated clusters (SimGrid SMPI), when found.
+add_subdirectory(sim)

@@ -414,13 +414,25 @@ Image gather(Group& g, const std::vector<Piece>& pieces) {
   return out;
 }
 
+// The default clock of CompositeStats.
+double steady_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The clock the statistics are taken with (CompositeStats::clock_ms, for the simulator).
+using ClockMs = double (*)();
+ClockMs stats_clock(const CompositeStats* stats) { return stats && stats->clock_ms ? stats->clock_ms : steady_ms; }
+
 // The gather and the statistics.
-Image finish(Group& g, const std::vector<Piece>& pieces, std::chrono::steady_clock::time_point start,
-             uint64_t bytes_before, CompositeStats* stats) {
+Image finish(Group& g, const std::vector<Piece>& pieces, double start, uint64_t bytes_before, CompositeStats* stats) {
+  const ClockMs clock_ms = stats_clock(stats);
+  const double gather_start = clock_ms();
   Image out = gather(g, pieces);
+  const double end = clock_ms();
   if (stats) {
     stats->bytes_sent = g.comm.bytes_sent() - bytes_before;
-    stats->ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    stats->ms = end - start;
+    stats->gather_ms = end - gather_start;
     stats->steps = g.steps;
   }
   return out;
@@ -431,7 +443,7 @@ Image finish(Group& g, const std::vector<Piece>& pieces, std::chrono::steady_clo
 Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
                      size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
                      CompositeStats* stats, WireFormat wire) {
-  const auto start = std::chrono::steady_clock::now();
+  const double start = stats_clock(stats)();
   const uint64_t bytes_before = comm.bytes_sent();
   if (width < 0 || height < 0)  // before any message: only this rank can know
     throw Error("composite: " + comm.peer_name(comm.rank()) + ": layer of " + std::to_string(width) + "x" +
