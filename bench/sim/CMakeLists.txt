@@ -21,7 +21,7 @@ message(STATUS "SimGrid SMPI found (${SMPIRUN}): building dtvr-sim")
 set(root ${CMAKE_SOURCE_DIR})
 file(GLOB sim_layer_sources CONFIGURE_DEPENDS ${root}/host/core/*.cpp ${root}/host/io/*.cpp)
 foreach(f communicator collectives compositing compose_backend partition wire_format brick_network
-          local_communicator subgroup_communicator)
+          local_communicator subgroup_communicator message_fault)
   list(APPEND sim_layer_sources ${root}/comm/${f}.cpp)
 endforeach()
 foreach(f brick frame_plan frame_setup slice_geometry sweep_plan assignment shadow_message pass_results)
