@@ -30,7 +30,7 @@ def strips(n):
 def expected_bytes(strategy, n):
     """The totals a strategy may send; binary swap's gather depends on whether the root
     kept a piece or was folded away (n not a power of two), so it has two."""
-    header = 12 * n * (n - 1)
+    header = 28 * n * (n - 1)  # 7 int32 a peer (comm/compositing.cpp Header); direct send carries it in its pieces
     s = strips(n)
     if strategy == "pipeline":
         ring = sum((n - 1 if k == 0 else n + k - 2) * s[k] for k in range(n))

@@ -40,35 +40,30 @@ foreach(np 1 2 3 4)
                        ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 600 LABELS mpi)
 endforeach()
 
-# A rank that dies as each of the three passes starts (killed, or failing) ends the job
-# within 60 s, and the message names that rank (dead_rank.sh says how; its exit status
-# is the verdict).
-foreach(fault shadow:1:kill render:2:kill composite:1:kill shadow:2:fail render:1:fail composite:2:fail)
-  string(REPLACE ":" ";" parts ${fault})
-  list(GET parts 0 pass)
-  list(GET parts 1 rank)
-  list(GET parts 2 how)
-  add_test(NAME mpi_render_dead_rank_${pass}_${how}
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dead_rank.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>
-                   ${pass} ${rank} ${how})
-  set_tests_properties(mpi_render_dead_rank_${pass}_${how} PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
-                       TIMEOUT 120 LABELS mpi)
-endforeach()
+# Fault tests: SCRIPT MPIEXEC DTVR PASS RANK HOW for each PASS:RANK:HOW of the list, as
+# CTest entries mpi_render_<KIND>_<PASS>_<HOW>; the script's exit status is the verdict.
+function(dtvr_fault_tests kind script)
+  foreach(fault ${ARGN})
+    string(REPLACE ":" ";" parts ${fault})
+    list(GET parts 0 pass)
+    list(GET parts 1 rank)
+    list(GET parts 2 how)
+    add_test(NAME mpi_render_${kind}_${pass}_${how}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr> ${pass} ${rank} ${how})
+    set_tests_properties(mpi_render_${kind}_${pass}_${how} PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
+                         TIMEOUT 120 LABELS mpi)
+  endforeach()
+endfunction()
 
+# A rank that dies as each of the three passes starts (killed, or failing) ends the job
+# within 60 s, and the message names that rank (dead_rank.sh says how).
+dtvr_fault_tests(dead_rank dead_rank.sh
+                 shadow:1:kill render:2:kill composite:1:kill shadow:2:fail render:1:fail composite:2:fail)
 # A rank whose shadow maps or framelet pieces arrive truncated or as garbage: the job
 # ends non-zero within 60 s, the receiver's line names the sending rank, and no image is
 # written (bad_message.sh).
-foreach(fault shadow:1:truncate shadow:2:garbage composite:1:garbage composite:2:truncate)
-  string(REPLACE ":" ";" parts ${fault})
-  list(GET parts 0 pass)
-  list(GET parts 1 rank)
-  list(GET parts 2 how)
-  add_test(NAME mpi_render_bad_message_${pass}_${how}
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_message.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>
-                   ${pass} ${rank} ${how})
-  set_tests_properties(mpi_render_bad_message_${pass}_${how} PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}"
-                       TIMEOUT 120 LABELS mpi)
-endforeach()
+dtvr_fault_tests(bad_message bad_message.sh
+                 shadow:1:truncate shadow:2:garbage composite:1:garbage composite:2:truncate)
 
 # Each rank reads only its own bricks from a generated NRRD file; a cap on host memory
 # streams them (file_bricks.sh says what it checks).

@@ -21,10 +21,11 @@ fail() { echo "FAIL: $*"; exit 1; }
 [ $status -ne 124 ] || fail "the job still ran after 60 s"
 [ $status -ne 0 ] || fail "exit status 0"
 [ ! -e "$dir/out.exr" ] || fail "an image was written"
-what=$([ "$pass" = shadow ] && echo "bad shadow map from" || echo "message from")
-grep -Eq "^dtvr: error: .*$what brick [0-9]+ \\(rank $rank\\)" "$dir/err" ||
-  fail "no dtvr error line naming rank $rank as the sender"
-! grep -Eo "$what brick [0-9]+ \\(rank [0-9]+\\)" "$dir/err" | grep -vq "(rank $rank)\$" ||
-  fail "another rank is named as the sender"
+# The sender is named as "... from brick B (rank R)" (a message that does not decode) or
+# "brick B (rank R) has ..." (a compositing header whose fields are impossible).
+sender="(from brick [0-9]+ \\(rank [0-9]+\\)|brick [0-9]+ \\(rank [0-9]+\\) has)"
+senders=$(grep -E "^dtvr: error: " "$dir/err" | grep -Eo "$sender" | grep -Eo "rank [0-9]+" | sort -u)
+[ -n "$senders" ] || fail "no dtvr error line names a sender"
+[ "$senders" = "rank $rank" ] || fail "the senders named are $senders, not rank $rank"
 ! grep -Eqi "segmentation|core dumped|AddressSanitizer|terminate called" "$dir/err" || fail "it crashed"
 echo "PASS"
