@@ -212,8 +212,17 @@ def write_outputs(a, rows, err, meta):
                         r.get("error", "")])
 
 
+def check_tools(build):
+    for tool in ("pvbatch", "Xvfb", "xdpyinfo", "mpirun"):
+        if not shutil.which(tool):
+            sys.exit(f"peer_bench: {tool} not found (cmake/install_deps.sh --peer installs ParaView and Xvfb)")
+    if not os.access(os.path.join(build, "dtvr"), os.X_OK):
+        sys.exit(f"peer_bench: {build}/dtvr not found (build dtvr first)")
+
+
 def main():
     a = parse_args()
+    check_tools(a.build)
     os.makedirs(a.out, exist_ok=True)
     meta = {"machine": {"nproc": CORES, "uname": " ".join(os.uname())}, "frames": a.frames,
             "image": peer_scene.IMAGE, "volume": f"{peer_scene.SIZE}^3 uint8 blobs+noise (bench/peer_scene.py)",

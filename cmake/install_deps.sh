@@ -16,6 +16,10 @@ PKGS=(
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
   clang libclang-rt-14-dev  # tests/fuzz: libFuzzer, ASan and UBSan (cmake/run_fuzz.sh)
 )
+# --peer: ParaView 5.11 and an X server for bench/peer_bench.py (about 400 MB; not in CI).
+if [ "${1:-}" = "--peer" ]; then
+  PKGS+=(paraview python3-paraview xvfb x11-utils)
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
