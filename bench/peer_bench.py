@@ -130,8 +130,9 @@ def dtvr_images(data, build, out_dir, name, reference_step, skip_reference):
     the reference at ambient 1 (EXR)."""
     dtvr = os.path.join(build, "dtvr")
     env = dict(os.environ, POCL_MAX_PTHREAD_COUNT=str(CORES))
-    subprocess.run([dtvr, "render", "--scene", data["scene_shadows"], "--out",
-                    os.path.join(out_dir, f"{name}_dtvr_shadows.png")], env=env, check=True)
+    shadows = os.path.join(data["tmp"], "dtvr_shadows.exr")
+    subprocess.run([dtvr, "render", "--scene", data["scene_shadows"], "--out", shadows], env=env, check=True)
+    write_linear_png(shadows, os.path.join(out_dir, f"{name}_dtvr_shadows.png"))
     paths = {"dtvr": os.path.join(data["tmp"], "dtvr_ambient1.exr"),
              "reference": os.path.join(data["tmp"], "reference_ambient1.exr")}
     subprocess.run([dtvr, "render", "--scene", data["scene_ambient1"], "--out", paths["dtvr"]], env=env, check=True)
@@ -145,6 +146,13 @@ def dtvr_images(data, build, out_dir, name, reference_step, skip_reference):
                         data["scene_ambient1"], "--out", paths["reference"]], env=env, check=True)
         paths["reference_s"] = time.perf_counter() - t0
     return paths
+
+
+def write_linear_png(exr, png):
+    """dtvr's image as ParaView's PNG holds it: linear 8-bit RGB over black (dtvr's own
+    PNG is sRGB-encoded, which lifts the faint noise and would mislead side by side)."""
+    rgb = exr_zip.read_exr(exr)[:, :, :3]
+    Image.fromarray((to_8bit(rgb) * 255).astype(np.uint8)).save(png)
 
 
 def rms(a, b):

@@ -55,6 +55,22 @@ def error_panel(ax, err):
         ax.text(i, v, f"{v:.1e}", ha="center", va="bottom", fontsize=7)
 
 
+def montage(path):
+    """Frame 0 of each renderer and mode (1 rank) side by side, half size, labelled."""
+    from PIL import Image, ImageDraw
+    stem = os.path.splitext(path)[0]
+    tiles = [(f"{stem}_paraview_{m}_1.png", f"ParaView {m}") for m in ("unshaded", "shaded", "shadows")]
+    tiles.append((f"{stem}_dtvr_shadows.png", "dtvr shadows"))
+    tiles = [(p, label) for p, label in tiles if os.path.exists(p)]
+    if not tiles:
+        return
+    sheet = Image.new("RGB", (256 * len(tiles), 256))
+    for i, (p, label) in enumerate(tiles):
+        sheet.paste(Image.open(p).convert("RGB").resize((256, 256)), (256 * i, 0))
+        ImageDraw.Draw(sheet).text((256 * i + 6, 6), label, fill=(255, 255, 255))
+    sheet.save(f"{stem}_images.png")
+
+
 def main():
     path = sys.argv[1]
     with open(path) as f:
@@ -67,6 +83,7 @@ def main():
     fig.tight_layout()
     out = os.path.splitext(path)[0] + ".png"
     fig.savefig(out, dpi=110)
+    montage(path)
     print(out)
 
 
