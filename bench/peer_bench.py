@@ -15,6 +15,7 @@ Usage: /usr/bin/python3 bench/peer_bench.py [--frames 6] [--ranks 1,2,4]
 """
 import argparse
 import csv
+import glob
 import json
 import os
 import shutil
@@ -45,6 +46,9 @@ def parse_args():
     ap.add_argument("--name", default="peer", help="stem of the output files")
     ap.add_argument("--reference-step", default="0.25")
     ap.add_argument("--skip-reference", action="store_true")
+    ap.add_argument("--slow-frames", type=int,
+                    help="ParaView's shaded and shadow modes render only the orbit's first K frames")
+    ap.add_argument("--rows-from", help="JSON lines of rows from an earlier pass of this script to include")
     return ap.parse_args()
 
 
@@ -92,11 +96,13 @@ def median_after_warmup(seconds):
     return statistics.median(seconds[1:] if len(seconds) > 1 else seconds)
 
 
-def run_paraview(data, mode, ranks, frames, image):
+def run_paraview(data, mode, ranks, frames, image, timed_frames=None):
     out = os.path.join(data["tmp"], f"pv_{mode}_{ranks}.json")
     cmd = mpirun(ranks) + ["pvbatch", os.path.join(ROOT, "bench", "peer_pvbatch.py"), "--vti", data["vti"],
                            "--scene", data["scene_shadows"] if mode != "unshaded" else data["scene_ambient1"],
-                           "--mode", mode, "--frames", str(frames), "--json", out, "--image", image]
+                           "--mode", mode, "--frames", str(frames), "--json", out]
+    cmd += ["--image", image] if image else []
+    cmd += ["--timed-frames", str(timed_frames)] if timed_frames else []
     log = subprocess.run(cmd, env=mpi_env(ranks), capture_output=True, text=True)
     if log.returncode != 0 or not os.path.exists(out):
         tail = (log.stdout + log.stderr).strip().splitlines()[-8:]
@@ -163,6 +169,12 @@ def to_8bit(rgb):
     return np.rint(np.clip(rgb, 0, 1) * 255) / 255
 
 
+def unshaded_images(out_dir, name):
+    """ParaView's unshaded frame-0 images in out_dir, this pass's and an earlier one's."""
+    found = glob.glob(os.path.join(out_dir, f"{name}_paraview_unshaded_*.png"))
+    return {int(os.path.splitext(p)[0].rsplit("_", 1)[1]): p for p in sorted(found)}
+
+
 def errors(paths, pv_images):
     """RMS over linear RGB against the reference, frame 0. ParaView's PNG holds the
     framebuffer's bytes, linear and premultiplied over black (no sRGB step in VTK 9.2's
@@ -187,18 +199,27 @@ def uptime():
 
 def benchmark(a, data):
     """Every (renderer, mode, ranks) of the run, in one interleaved pass per rank count."""
-    rows, pv_unshaded = [], {}
+    rows = []
     for ranks in [int(x) for x in a.ranks.split(",")]:
         for mode in a.modes.split(","):
-            image = os.path.join(a.out, f"{a.name}_paraview_{mode}_{ranks}.png")
-            r = run_paraview(data, mode, ranks, a.frames, image)
-            if mode == "unshaded":
-                pv_unshaded[ranks] = image
+            slow = mode != "unshaded"
+            # Frame-0 images: unshaded ones for the error, the others at 1 rank to look at.
+            image = os.path.join(a.out, f"{a.name}_paraview_{mode}_{ranks}.png") if ranks == 1 or not slow else None
+            r = run_paraview(data, mode, ranks, a.frames, image, a.slow_frames if slow else None)
             rows.append(row("paraview", mode, ranks, r))
             print(json.dumps(rows[-1]), flush=True)
         rows.append(row("dtvr", "shadows", ranks, run_dtvr_orbit(data, a.build, ranks, a.frames)))
         print(json.dumps(rows[-1]), flush=True)
-    return rows, pv_unshaded
+    return rows
+
+
+def earlier_rows(path):
+    """Rows an earlier pass printed (one JSON object a line), marked as such."""
+    if not path:
+        return []
+    with open(path) as f:
+        rows = [json.loads(line) for line in f if line.startswith('{"renderer"')]
+    return [dict(r, **{"pass": "earlier"}) for r in rows]
 
 
 def row(renderer, mode, ranks, r):
@@ -206,7 +227,8 @@ def row(renderer, mode, ranks, r):
            "load_after": uptime()}
     if "error" in r:
         return dict(out, error=r["error"])
-    return dict(out, s_per_frame=median_after_warmup(r["frame_s"]), frame_s=r["frame_s"])
+    return dict(out, s_per_frame=median_after_warmup(r["frame_s"]), frame_s=r["frame_s"],
+                timed_frames=max(1, len(r["frame_s"]) - 1))
 
 
 def write_outputs(a, rows, err, meta):
@@ -214,9 +236,10 @@ def write_outputs(a, rows, err, meta):
         json.dump(dict(meta, rows=rows, error_rms_rgb=err), f, indent=2)
     with open(os.path.join(a.out, f"{a.name}.csv"), "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["renderer", "mode", "ranks", "threads_per_rank", "s_per_frame", "error"])
+        w.writerow(["renderer", "mode", "ranks", "threads_per_rank", "s_per_frame", "timed_frames", "pass", "error"])
         for r in rows:
             w.writerow([r["renderer"], r["mode"], r["ranks"], r["threads_per_rank"], r.get("s_per_frame", ""),
+                        r.get("timed_frames", len(r.get("frame_s", [0, 0])) - 1), r.get("pass", "this"),
                         r.get("error", "")])
 
 
@@ -239,11 +262,12 @@ def main():
     try:
         data = prepare_data(tmp)
         with Xvfb():
-            rows, pv_unshaded = benchmark(a, data)
+            rows = benchmark(a, data)
+        rows = earlier_rows(a.rows_from) + rows
         paths = dtvr_images(data, a.build, a.out, a.name, a.reference_step, a.skip_reference)
         meta["reference_s"] = paths.get("reference_s")
         meta["load_after"] = uptime()
-        err = errors(paths, pv_unshaded)
+        err = errors(paths, unshaded_images(a.out, a.name))
         print(json.dumps(err), flush=True)
         write_outputs(a, rows, err, meta)
     finally:

@@ -1,7 +1,8 @@
 """pvbatch half of bench/peer_bench.py: renders a dtvr scene's orbit with ParaView.
 
     mpirun -np N pvbatch bench/peer_pvbatch.py --vti V.vti --scene S.json
-        --mode unshaded|shaded|shadows --frames F --json OUT.json [--image FRAME0.png]
+        --mode unshaded|shaded|shadows --frames F [--timed-frames K] --json OUT.json
+        [--image FRAME0.png]
 
 Runs on rank 0 (pvbatch's default); the other ranks serve their pieces of the volume
 and IceT composites. The scene's TF, camera, light and image size are set as dtvr reads
@@ -31,6 +32,7 @@ def parse_args():
     ap.add_argument("--scene", required=True)
     ap.add_argument("--mode", choices=["unshaded", "shaded", "shadows"], required=True)
     ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--timed-frames", type=int, help="render only frames 0..K-1 of the orbit (slow modes)")
     ap.add_argument("--range", type=float, nargs=2, default=[0.0, 255.0], metavar=("LO", "HI"))
     ap.add_argument("--reference-distance", type=float, default=1.0)
     ap.add_argument("--json", required=True)
@@ -113,7 +115,7 @@ def main():
     apply_mode(display, a.mode)
     window = view.GetRenderWindow()
     times = []
-    for i in range(a.frames):
+    for i in range(min(a.frames, a.timed_frames or a.frames)):
         set_frame(view, light, scene, i, a.frames)
         times.append(timed_render(view, window))
     if a.image:
