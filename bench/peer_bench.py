@@ -104,8 +104,12 @@ def run_paraview(data, mode, ranks, frames, image, timed_frames=None):
     cmd += ["--image", image] if image else []
     cmd += ["--timed-frames", str(timed_frames)] if timed_frames else []
     log = subprocess.run(cmd, env=mpi_env(ranks), capture_output=True, text=True)
+    if log.returncode != 0 and not os.path.exists(out):
+        # Once more: a rank can abort at start-up on a loaded machine (seen at 4 ranks).
+        log = subprocess.run(cmd, env=mpi_env(ranks), capture_output=True, text=True)
     if log.returncode != 0 or not os.path.exists(out):
-        tail = (log.stdout + log.stderr).strip().splitlines()[-8:]
+        lines = (log.stdout + log.stderr).strip().splitlines()
+        tail = [x for x in lines if "ERR|" in x][:2] + lines[-4:]
         return {"error": f"pvbatch exited {log.returncode}: " + " | ".join(tail)}
     return peer_scene.load_json(out)
 
@@ -200,7 +204,7 @@ def uptime():
 def benchmark(a, data):
     """Every (renderer, mode, ranks) of the run, in one interleaved pass per rank count."""
     rows = []
-    for ranks in [int(x) for x in a.ranks.split(",")]:
+    for ranks in [int(x) for x in a.ranks.split(",") if x]:  # "": only images, errors, chart
         for mode in a.modes.split(","):
             slow = mode != "unshaded"
             # Frame-0 images: unshaded ones for the error, the others at 1 rank to look at.

@@ -48,7 +48,7 @@ def error_panel(ax, err):
             colors.append("C2" if k.startswith("dtvr") else "0.5")
     ax.bar(range(len(values)), values, color=colors)
     ax.set_xticks(range(len(values)))
-    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_xticklabels(labels, fontsize=6.5, rotation=25, ha="right")
     ax.set_ylabel("RMS over linear RGB vs reference")
     ax.set_title("ambient 1, no shading (emission-absorption)", fontsize=9)
     for i, v in enumerate(values):
