@@ -778,7 +778,7 @@ TEST_CASE("dtvr info reports a volume file: dims, type, ranges, histogram and me
   CHECK_THAT(r.out, Catch::Contains("0.750-0.812  ") && Catch::Contains("#"));
   CHECK_THAT(r.out, Catch::Contains("memory:   4.0 KiB of voxels (uint8 a voxel)"));
   CHECK_THAT(r.out, Catch::Contains("on one device (uchar a voxel)"));
-  CHECK_THAT(r.out, Catch::Contains("reading:  whole"));  // gzip cannot be read box by box
+  CHECK_THAT(r.out, Catch::Contains("reading:  one pass over the gzip stream"));  // it cannot be read box by box
   CHECK_THAT(r.out, !Catch::Contains("ranks:"));
 }
 

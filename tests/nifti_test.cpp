@@ -278,3 +278,53 @@ TEST_CASE("nifti: the Colin27 MRI of mricron-data loads as 181x217x181 uint8 at 
   CHECK(hi > 200);  // a T1 head: bright fat and white matter
   CHECK(v.value(90, 108, 90) > 0);  // the middle of the head is not background
 }
+
+namespace {
+
+// Every box of `lazy` (left in its file) equals the same box of the whole load.
+void require_boxes_of_whole(const Volume& whole, const Volume& lazy) {
+  REQUIRE_FALSE(lazy.resident());
+  REQUIRE(lazy.source);
+  CHECK(lazy.range_lo == whole.range_lo);
+  CHECK(lazy.range_hi == whole.range_hi);
+  const glm::ivec3 n = whole.dims;
+  for (const auto& [lo, dims] : std::vector<std::pair<glm::ivec3, glm::ivec3>>{
+           {{0, 0, 0}, n}, {{1, 1, 0}, {n.x - 1, n.y - 2, n.z}}, {n - 1, {1, 1, 1}}, {{0, 0, n.z / 2}, {n.x, n.y, 1}}})
+    CHECK(lazy.read_box(lo, dims).bytes == whole.read_box(lo, dims).bytes);
+}
+
+Volume load_on_demand(const std::string& path) {
+  VolumeDesc d;
+  d.file = path;
+  VolumeLoading l;
+  l.residency = VoxelResidency::OnDemand;
+  return load_volume(d, l);
+}
+
+}  // namespace
+
+TEST_CASE("nifti: on demand, a .nii and a .nii.gz stay in their file and read as the whole load", "[nifti][on_demand]") {
+  TempDir dir;
+  const std::vector<int16_t> values = cast_all<int16_t>(ramp(24, -300));
+  for (int version : {1, 2})
+    for (const char* ext : {".nii", ".nii.gz"}) {
+      INFO("NIfTI-" << version << " " << ext);
+      NiftiSpec s;
+      s.version = version;
+      s.datatype = DT_INT16;
+      s.bitpix = 16;
+      const std::string path = write_nii(dir, "v" + std::to_string(version) + ext, nifti_file(s, voxel_bytes(values)));
+      require_boxes_of_whole(load_file(path), load_on_demand(path));
+    }
+  SECTION("a scaled file becomes float32 in memory: loaded whole") {
+    NiftiSpec s;
+    s.slope = 2.0;
+    const Volume v = load_on_demand(write_nii(dir, "s.nii.gz", nifti_file(s, Bytes(24, 3))));
+    CHECK(v.resident());
+    CHECK(v.value(1, 1, 1) == 6.0);
+  }
+  SECTION("the Colin27 MRI (gzip)") {
+    REQUIRE(std::filesystem::exists(kColin27));
+    require_boxes_of_whole(load_file(kColin27), load_on_demand(kColin27));
+  }
+}

@@ -1,5 +1,6 @@
 // Volumes left in their file (issue #13): load_volume with VoxelResidency::OnDemand keeps
-// raw and raw-encoded NRRD voxels in the file behind a VoxelSource. Every box it reads
+// raw and raw-encoded NRRD voxels in the file behind a VoxelSource, and gzip NRRD keeps
+// only the boxes it is told of (GzipFileSource). Every box it reads
 // must equal the same box of the whole load, the data range scanned in parts must
 // combine to the whole range, a file cut short after it was opened must be a one-line
 // error, and the slicer must render such a volume bit for bit as the resident one.
@@ -15,9 +16,11 @@
 #include <catch2/catch.hpp>
 
 #include "host/core/error.h"
+#include "host/io/gzip_file_source.h"
 #include "host/io/volume_io.h"
 #include "host/methods/render.h"
 #include "host/slicing/distributed_renderer.h"
+#include "tests/gzip_bytes.h"
 #include "tests/temp_dir.h"
 #include "tests/test_scenes.h"
 
@@ -221,12 +224,147 @@ TEST_CASE("the slicer renders a volume left in its file bit for bit as the resid
     DistributedOptions o;
     DistributedRenderer from_memory(nullptr, whole, split, o);
     DistributedRenderer from_file(nullptr, lazy, split, o);
+    const Image expected = from_memory.render(scene, nullptr);
+    CHECK(from_file.render(scene, nullptr).rgba == expected.rgba);
+    // Measured at the first frame, from the read that builds each skip grid.
     for (size_t b = 0; b < from_file.bricks().size(); ++b) {
       CHECK(from_file.bricks()[b].value_min == from_memory.bricks()[b].value_min);
       CHECK(from_file.bricks()[b].value_max == from_memory.bricks()[b].value_max);
     }
     if (split.x == 3) CHECK(from_file.bricks()[0].value_max == 0.0);  // the empty third was measured
+  }
+}
+
+namespace {
+
+// A gzip NRRD of uint16_voxels(false), with `skip` bytes before the voxels in the stream
+// ("byte skip"), as `members` concatenated gzip members (pigz writes several).
+std::string write_gzip_nrrd(TempDir& tmp, int skip, int members) {
+  Bytes data(size_t(skip), 0xab);
+  const Bytes voxels = uint16_voxels(false);
+  data.insert(data.end(), voxels.begin(), voxels.end());
+  const std::string text = "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 37 23 19\nendian: little\nencoding: gzip\n" +
+                           std::string("byte skip: ") + std::to_string(skip) + "\n\n";
+  Bytes bytes(text.begin(), text.end());
+  for (int m = 0; m < members; ++m) {
+    const size_t a = data.size() * size_t(m) / size_t(members), b = data.size() * size_t(m + 1) / size_t(members);
+    const Bytes z = dtvr::testing::gzip(Bytes(data.begin() + std::ptrdiff_t(a), data.begin() + std::ptrdiff_t(b)));
+    bytes.insert(bytes.end(), z.begin(), z.end());
+  }
+  const std::string path = tmp.file("g" + std::to_string(skip) + "_" + std::to_string(members) + ".nrrd");
+  write_file(path, bytes);
+  return path;
+}
+
+VolumeDesc file_desc(const std::string& path) {
+  VolumeDesc d;
+  d.file = path;
+  return d;
+}
+
+const GzipFileSource& gzip_source(const Volume& v) {
+  const auto* source = dynamic_cast<const GzipFileSource*>(v.source.get());
+  REQUIRE(source);
+  return *source;
+}
+
+}  // namespace
+
+TEST_CASE("a gzip NRRD on demand reads every box as the whole load does", "[on_demand]") {
+  TempDir tmp;
+  for (const auto& [skip, members] : {std::pair{0, 1}, std::pair{17, 1}, std::pair{5, 3}}) {
+    INFO("byte skip " << skip << ", " << members << " gzip members");
+    const std::string path = write_gzip_nrrd(tmp, skip, members);
+    const Volume lazy = load_volume(file_desc(path), on_demand());
+    CHECK(gzip_source(lazy).decodes() == 1);  // the data range: one pass for every slab
+    require_same_boxes(load_volume(file_desc(path)), lazy);  // boxes never told of: a decode each
+  }
+}
+
+TEST_CASE("a gzip NRRD decodes the boxes it is told of once and serves them from memory", "[on_demand]") {
+  TempDir tmp;
+  const std::string path = write_gzip_nrrd(tmp, 3, 2);
+  const Volume whole = load_volume(file_desc(path));
+  const Volume lazy = load_volume(file_desc(path), on_demand());
+  const GzipFileSource& source = gzip_source(lazy);
+  const int before = source.decodes();
+  const std::vector<VoxelRegion> told = {{{0, 0, 0}, {20, 12, 10}}, {{17, 11, 9}, {20, 12, 10}}, {{3, 4, 5}, {2, 2, 2}}};
+  source.prefetch(told);
+  CHECK(source.decodes() == before + 1);
+  CHECK(source.kept_bytes() == (2 * 20 * 12 * 10) * 2);  // the box inside another is not kept apart
+  for (const VoxelRegion& r : std::vector<VoxelRegion>{told[0], told[1], told[2], {{18, 12, 10}, {19, 11, 9}}}) {
+    INFO("box at " << r.lo.x << "," << r.lo.y << "," << r.lo.z);
+    CHECK(lazy.read_box(r.lo, r.dims).bytes == whole.read_box(r.lo, r.dims).bytes);
+  }
+  CHECK(source.decodes() == before + 1);  // all from memory
+  SECTION("a box it was not told of is decoded again, not refused") {
+    CHECK(lazy.read_box({10, 0, 0}, {20, 23, 19}).bytes == whole.read_box({10, 0, 0}, {20, 23, 19}).bytes);
+    CHECK(source.decodes() == before + 2);
+  }
+  SECTION("boxes inside those kept are kept without a decode, the others dropped") {
+    source.prefetch({{{1, 1, 1}, {10, 10, 8}}});
+    CHECK(source.decodes() == before + 1);
+    CHECK(source.kept_bytes() == 10 * 10 * 8 * 2);
+    CHECK(lazy.read_box({1, 1, 1}, {10, 10, 8}).bytes == whole.read_box({1, 1, 1}, {10, 10, 8}).bytes);
+  }
+}
+
+TEST_CASE("a gzip NRRD cut short or corrupt on demand is a one-line error naming it", "[on_demand]") {
+  TempDir tmp;
+  const std::string good = write_gzip_nrrd(tmp, 0, 1);
+  Bytes bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string path = tmp.file("bad.nrrd");
+  SECTION("cut short") {
+    bytes.resize(bytes.size() - 200);
+    write_file(path, bytes);
+    REQUIRE_THROWS_WITH(load_volume(file_desc(path), on_demand()),
+                        Catch::Contains(path) && Catch::Contains("expected") && !Catch::Contains("\n"));
+  }
+  SECTION("corrupt in the middle") {
+    for (size_t i = bytes.size() / 2; i < bytes.size() / 2 + 40; ++i) bytes[i] ^= 0x5a;
+    write_file(path, bytes);
+    REQUIRE_THROWS_WITH(load_volume(file_desc(path), on_demand()),
+                        Catch::Contains(path) && Catch::Contains("gzip") && !Catch::Contains("\n"));
+  }
+  SECTION("the trailer cut off, found by the box that reads the last voxel") {
+    bytes.resize(bytes.size() - 4);
+    write_file(path, bytes);
+    VolumeDesc d = file_desc(path);
+    d.range = glm::dvec2(0, 40000);  // no range scan at load
+    const Volume v = load_volume(d, on_demand());
+    CHECK_NOTHROW(v.read_box({0, 0, 0}, {4, 4, 4}));
+    REQUIRE_THROWS_WITH(gzip_source(v).prefetch({{{0, 0, kNz - 2}, {kNx, kNy, 2}}}),
+                        Catch::Contains(path) && Catch::Contains("trailer") && !Catch::Contains("\n"));
+  }
+}
+
+TEST_CASE("the slicer renders a gzip NRRD on demand bit for bit as the whole load", "[on_demand]") {
+  using namespace dtvr::testing;
+  TempDir tmp;
+  const std::string path = write_gzip_nrrd(tmp, 0, 1);
+  const Volume whole = load_volume(file_desc(path));
+  Scene scene = make_scene(whole, glm::dvec3(0.3, 1, -0.4), glm::dvec3(-0.5, 0.6, 0.7), 40, 32);
+  scene.transfer_function.points = {{0.0, 1, 1, 1, 0.0}, {0.02, 1, 1, 1, 0.0}, {0.3, 1, 0.5, 0.2, 0.2},
+                                    {1.0, 1, 1, 0.9, 0.5}};
+  for (const glm::ivec3 split : {glm::ivec3(1, 1, 1), glm::ivec3(3, 2, 1), glm::ivec3(2, 1, 3)}) {
+    INFO("bricks " << split.x << "x" << split.y << "x" << split.z);
+    const Volume lazy = load_volume(file_desc(path), on_demand());
+    DistributedOptions o;
+    DistributedRenderer from_memory(nullptr, whole, split, o);
+    DistributedRenderer from_stream(nullptr, lazy, split, o);
     const Image expected = from_memory.render(scene, nullptr);
-    CHECK(from_file.render(scene, nullptr).rgba == expected.rgba);
+    CHECK(from_stream.render(scene, nullptr).rgba == expected.rgba);
+    for (size_t b = 0; b < from_stream.bricks().size(); ++b) {
+      CHECK(from_stream.bricks()[b].value_min == from_memory.bricks()[b].value_min);
+      CHECK(from_stream.bricks()[b].value_max == from_memory.bricks()[b].value_max);
+    }
+    // The range at load, then the frame's boxes: each rank decodes the stream once.
+    CHECK(gzip_source(lazy).decodes() == 2);
+    CHECK(from_stream.render(scene, nullptr).rgba == expected.rgba);
+    CHECK(gzip_source(lazy).decodes() == 2);
   }
 }

@@ -16,6 +16,7 @@
 
 #include "host/core/error.h"
 #include "host/io/volume_io.h"
+#include "tests/gzip_bytes.h"
 #include "tests/temp_dir.h"
 
 namespace fs = std::filesystem;
@@ -47,20 +48,7 @@ Bytes encode(const std::vector<T>& values, bool big_endian) {
   return out;
 }
 
-// A real gzip stream (windowBits 15+16), not zlib's default wrapper.
-Bytes gzip(const Bytes& in) {
-  z_stream zs{};
-  REQUIRE(deflateInit2(&zs, Z_BEST_COMPRESSION, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) == Z_OK);
-  Bytes out(deflateBound(&zs, uLong(in.size())) + 32);
-  zs.next_in = const_cast<Bytef*>(in.data());
-  zs.avail_in = uInt(in.size());
-  zs.next_out = out.data();
-  zs.avail_out = uInt(out.size());
-  REQUIRE(deflate(&zs, Z_FINISH) == Z_STREAM_END);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
+using dtvr::testing::gzip;
 
 // A 3x2x4 volume whose voxel (i, j, k) holds base + i + 4 j + 16 k (times `scale`); every
 // voxel differs, so a layout or byte-order slip changes the values checked.

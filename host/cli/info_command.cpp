@@ -116,8 +116,10 @@ void print_memory(const Volume& v) {
   const JobSplit whole = split_job(v, {1, 1, 1}, 1);
   std::printf("memory:   %s of voxels (%s a voxel); %s on one device (%s a voxel)\n", bytes_text(voxel_bytes(v)).c_str(),
               voxel_type_name(v.type), bytes_text(whole.ranks[0].device_bytes).c_str(), device_voxel_type(v.type));
-  std::printf("reading:  %s\n", v.resident() ? "whole, into every rank's host memory (the format cannot be read box by box)"
-                                             : "brick by brick: each rank reads only its own bricks from the file");
+  std::printf("reading:  %s\n",
+              v.resident()          ? "whole, into every rank's host memory (the format cannot be read box by box)"
+              : v.source->streamed() ? "one pass over the gzip stream: each rank decodes it once and keeps only its own bricks"
+                                     : "brick by brick: each rank reads only its own bricks from the file");
 }
 
 void print_split(const Subject& s, int ranks) {
@@ -128,7 +130,8 @@ void print_split(const Subject& s, int ranks) {
   if (s.volume.resident())
     std::printf("  host memory per rank: %s (every rank loads the whole volume)\n", bytes_text(voxel_bytes(s.volume)).c_str());
   else
-    std::printf("  host memory per rank: its bricks while they are read; a CPU device's buffers are host memory\n");
+    std::printf("  host memory per rank: %s; a CPU device's buffers are host memory\n",
+                s.volume.source->streamed() ? "its bricks, kept decoded" : "its bricks while they are read");
   for (size_t r = 0; r < plan.ranks.size(); ++r) {
     const RankShare& share = plan.ranks[r];
     std::string ids;

@@ -109,7 +109,10 @@ void Volume::min_max(double& lo, double& hi) const {
 
 void for_each_slab(const Volume& v, int z0, int z1, const std::function<void(const VoxelBox&)>& fn) {
   const uint64_t slice = uint64_t(v.dims.x) * v.dims.y * voxel_type_size(v.type);
-  const int step = int(std::max<uint64_t>(1, (uint64_t(64) << 20) / slice));
+  const uint64_t max_bytes = uint64_t(64) << 20;
+  // A stream decodes once for all the slabs, not once for each.
+  if (!v.resident() && v.source && v.source->stream_slabs(z0, z1, max_bytes, fn)) return;
+  const int step = int(std::max<uint64_t>(1, max_bytes / slice));
   for (int z = z0; z < z1; z += step) fn(v.read_box({0, 0, z}, {v.dims.x, v.dims.y, std::min(step, z1 - z)}));
 }
 

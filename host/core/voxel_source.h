@@ -7,6 +7,7 @@
 // implement one; the others load resident volumes.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,15 @@ inline T voxel_at(const uint8_t* bytes, size_t index) {
   return x;
 }
 
+// A box of a volume's voxels by position only: [lo, lo + dims).
+struct VoxelRegion {
+  glm::ivec3 lo{0}, dims{0};
+  bool contains(const VoxelRegion& r) const {
+    return glm::all(glm::lessThanEqual(lo, r.lo)) && glm::all(glm::lessThanEqual(r.lo + r.dims, lo + dims));
+  }
+  size_t voxel_count() const { return size_t(dims.x) * dims.y * dims.z; }
+};
+
 class VoxelSource {
  public:
   virtual ~VoxelSource() = default;
@@ -51,6 +61,25 @@ class VoxelSource {
   // threads at once (one per device). Throws dtvr::Error naming the file on a read that
   // fails or comes up short (a file truncated since it was opened).
   virtual void read_box(const glm::ivec3& lo, const glm::ivec3& dims, uint8_t* out) const = 0;
+  // A hint: the boxes this process is about to read (its bricks and their ghost layers,
+  // known once they are placed). A source that can only read front to back (a gzip
+  // stream) decodes once and keeps them; one that can seek ignores it. Not to be called
+  // while another thread reads.
+  virtual void prefetch(const std::vector<VoxelRegion>& boxes) const { (void)boxes; }
+  // Whether the voxels can only be decoded from the start (a gzip stream): then a rank
+  // keeps its own boxes decoded in host memory (prefetch), rather than reading them again.
+  virtual bool streamed() const { return false; }
+  // Bytes prefetch keeps in host memory now.
+  virtual size_t kept_bytes() const { return 0; }
+  // Calls fn with consecutive boxes of whole z slices from z0 to z1, each of at most
+  // `max_bytes` (at least one slice), and returns true; or returns false
+  // at once, when read_box a slab at a time serves as well (a source that can seek).
+  // for_each_slab (volume.h) calls it: one decode for a stream, not one per slab.
+  virtual bool stream_slabs(int z0, int z1, size_t max_bytes,
+                            const std::function<void(const VoxelBox&)>& fn) const {
+    (void)z0, (void)z1, (void)max_bytes, (void)fn;
+    return false;
+  }
 };
 
 }  // namespace dtvr

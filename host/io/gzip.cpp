@@ -3,107 +3,137 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <fstream>
 
 #include "host/io/file_bytes.h"
 
 namespace dtvr {
-namespace {
 
+namespace {
 // zlib counts bytes in 32-bit uInt, so large buffers go through it in chunks.
 constexpr size_t kZlibChunk = size_t(1) << 30;
-// One inflate stream from `in` into exactly `expected` bytes, with one byte of room past
-// the end to notice data beyond it.
-class ExactInflater {
- public:
-  ExactInflater(const std::vector<uint8_t>& in, uint64_t expected) : in_(in), out_(expected) {}
-  ~ExactInflater() {
-    if (initialised_) inflateEnd(&zs_);
-  }
-  ExactInflater(const ExactInflater&) = delete;
-  ExactInflater& operator=(const ExactInflater&) = delete;
+// Compressed bytes read from a file at a time.
+constexpr size_t kFileChunk = size_t(1) << 20;
+}  // namespace
 
-  // Decodes everything; returns "" or what went wrong.
-  std::string run() {
-    if (inflateInit2(&zs_, 15 + 32) != Z_OK) return "cannot initialise zlib";
-    initialised_ = true;
-    std::string error;
-    while (step(error)) {
-    }
-    return error;
-  }
-  uint64_t produced() const { return produced_; }
-  bool ended() const { return ended_; }  // a stream end was seen: its trailer checked out
-  std::vector<uint8_t>& out() { return out_; }
+// One inflate stream: zlib's state and the compressed input it has been handed.
+struct InflateReader::State {
+  std::string path;
+  Feed feed;
+  z_stream zs{};
+  bool initialised = false;
+  bool input_done = false;  // feed said there is no more
+  bool ended = false;       // a member's end was seen just now: its trailer checked out
+  bool finished = false;    // no more output can come
+  uint64_t produced = 0;
 
- private:
-  bool input_left() const { return zs_.avail_in > 0 || fed_ < in_.size(); }
-
-  void feed() {
-    if (zs_.avail_in != 0 || fed_ >= in_.size()) return;
-    zs_.next_in = const_cast<Bytef*>(in_.data() + fed_);
-    zs_.avail_in = uInt(std::min(in_.size() - fed_, kZlibChunk));
-    fed_ += zs_.avail_in;
-  }
-
-  // One inflate() call; false when decoding is over (`error` says if it failed).
-  bool step(std::string& error) {
-    feed();
-    const uint64_t expected = out_.size();
-    const bool room = produced_ < expected;
-    zs_.next_out = room ? out_.data() + produced_ : &overflow_;
-    zs_.avail_out = room ? uInt(std::min<uint64_t>(expected - produced_, kZlibChunk)) : 1;
-    const uInt before = zs_.avail_out;
-    const int ret = inflate(&zs_, Z_NO_FLUSH);
-    const uInt made = before - zs_.avail_out;
-    if (!room && made > 0) {
-      error = "gzip data hold more than the " + std::to_string(expected) + " bytes expected";
+  // Makes sure zlib has input, if any is left; false when none is.
+  bool input_left() {
+    if (zs.avail_in > 0) return true;
+    if (input_done) return false;
+    const uint8_t* data = nullptr;
+    const size_t n = feed(data);
+    if (n == 0) {
+      input_done = true;
       return false;
     }
-    produced_ += made;
-    if (ret == Z_STREAM_END) return next_member(error);
-    if (ret == Z_BUF_ERROR && !input_left()) return false;  // cut short: the caller counts
-    if (ret != Z_OK) {
-      error = std::string("corrupt gzip data (") + (zs_.msg ? zs_.msg : "zlib error") + ")";
-      return false;
-    }
+    zs.next_in = const_cast<Bytef*>(data);
+    zs.avail_in = uInt(n);
     return true;
   }
 
-  // At a member's end: stop when all is decoded or no input is left, else go on with the
-  // next concatenated member.
-  bool next_member(std::string& error) {
-    ended_ = true;
-    if (produced_ == out_.size() || !input_left()) return false;
-    ended_ = false;
-    if (inflateReset(&zs_) == Z_OK) return true;
-    error = "cannot reset zlib";
-    return false;
+  // At a member's end: concatenated members go on, unless no input is left.
+  void next_member() {
+    ended = false;
+    if (inflateReset(&zs) != Z_OK) fail_file(path, "cannot reset zlib");
   }
 
-  const std::vector<uint8_t>& in_;
-  std::vector<uint8_t> out_;
-  z_stream zs_{};
-  bool initialised_ = false;
-  uint8_t overflow_ = 0;
-  size_t fed_ = 0;  // input bytes handed to zlib so far
-  uint64_t produced_ = 0;
-  bool ended_ = false;
+  // One inflate() call into [out, out + room); returns the bytes it made.
+  uInt step(uint8_t* out, uInt room) {
+    if (ended) next_member();
+    const bool have_input = input_left();
+    zs.next_out = out;
+    zs.avail_out = room;
+    const int ret = inflate(&zs, Z_NO_FLUSH);
+    const uInt made = room - zs.avail_out;
+    produced += made;
+    if (ret == Z_STREAM_END) {
+      ended = true;
+      finished = !input_left();
+    } else if (ret == Z_BUF_ERROR && !have_input) {
+      finished = true;  // cut short: the caller counts
+    } else if (ret != Z_OK) {
+      fail_file(path, std::string("corrupt gzip data (") + (zs.msg ? zs.msg : "zlib error") + ")");
+    }
+    return made;
+  }
 };
 
-}  // namespace
+InflateReader::InflateReader(std::string path, Feed feed) : s_(std::make_unique<State>()) {
+  s_->path = std::move(path);
+  s_->feed = std::move(feed);
+  if (inflateInit2(&s_->zs, 15 + 32) != Z_OK) fail_file(s_->path, "cannot initialise zlib");
+  s_->initialised = true;
+}
+
+InflateReader::~InflateReader() {
+  if (s_->initialised) inflateEnd(&s_->zs);
+}
+
+uint64_t InflateReader::produced() const { return s_->produced; }
+
+void InflateReader::read(uint8_t* out, uint64_t count, uint64_t expected) {
+  while (count > 0 && !s_->finished) {
+    const uInt made = s_->step(out, uInt(std::min<uint64_t>(count, kZlibChunk)));
+    out += made;
+    count -= made;
+  }
+  if (count > 0) fail_file(s_->path, byte_count_mismatch(expected, s_->produced, "decompressed data"));
+}
+
+void InflateReader::check_end(uint64_t expected) {
+  // A member that ended exactly at the last byte ends the data (what follows is ignored,
+  // as before); otherwise the stream must end with nothing more in it.
+  uint8_t overflow = 0;
+  while (!s_->ended && !s_->finished)
+    if (s_->step(&overflow, 1) > 0)
+      fail_file(s_->path, "gzip data hold more than the " + std::to_string(expected) + " bytes expected");
+  if (!s_->ended) fail_file(s_->path, "gzip data end before their trailer (truncated?)");
+}
+
+void check_deflate_ratio(const std::string& path, uint64_t compressed, uint64_t expected) {
+  if (expected / kMaxDeflateRatio > compressed)
+    fail_file(path, "gzip data of " + std::to_string(compressed) + " bytes cannot hold the " +
+                        std::to_string(expected) + " bytes expected (deflate expands at most 1032:1)");
+}
 
 std::vector<uint8_t> inflate_exactly(const std::string& path, const std::vector<uint8_t>& in,
                                      uint64_t expected) {
-  if (expected / kMaxDeflateRatio > in.size())
-    fail_file(path, "gzip data of " + std::to_string(in.size()) + " bytes cannot hold the " +
-                        std::to_string(expected) + " bytes expected (deflate expands at most 1032:1)");
-  ExactInflater inflater(in, expected);
-  const std::string error = inflater.run();
-  if (!error.empty()) fail_file(path, error);
-  if (inflater.produced() != expected)
-    fail_file(path, byte_count_mismatch(expected, inflater.produced(), "decompressed data"));
-  if (!inflater.ended()) fail_file(path, "gzip data end before their trailer (truncated?)");
-  return std::move(inflater.out());
+  check_deflate_ratio(path, in.size(), expected);
+  size_t fed = 0;
+  InflateReader reader(path, [&](const uint8_t*& data) {
+    const size_t n = std::min(in.size() - fed, kZlibChunk);
+    data = in.data() + fed;
+    fed += n;
+    return n;
+  });
+  std::vector<uint8_t> out(expected);
+  reader.read(out.data(), expected, expected);
+  reader.check_end(expected);
+  return out;
+}
+
+InflateReader::Feed file_feed(const std::string& path, uint64_t offset) {
+  auto in = std::make_shared<std::ifstream>(path, std::ios::binary);
+  if (!*in) fail_file(path, "cannot open for reading");
+  in->seekg(std::streamoff(offset));
+  auto buffer = std::make_shared<std::vector<uint8_t>>(kFileChunk);
+  return [in, buffer, path](const uint8_t*& data) -> size_t {
+    in->read(reinterpret_cast<char*>(buffer->data()), std::streamsize(buffer->size()));
+    if (in->bad()) fail_file(path, "read failed");
+    data = buffer->data();
+    return size_t(in->gcount());
+  };
 }
 
 }  // namespace dtvr

@@ -15,6 +15,8 @@
 #include "host/core/error.h"
 #include "host/io/file_bytes.h"
 #include "host/io/gzip.h"
+#include "host/io/gzip_file_source.h"
+#include "host/io/raw_file_source.h"
 
 namespace dtvr {
 namespace {
@@ -143,6 +145,7 @@ NiftiHeader checked_header(const nifti_image& nim, const std::string& path) {
   h.data_offset = uint64_t(std::max<int64_t>(nim.iname_offset, 0));
   h.data_bytes = uint64_t(h.dims.x) * h.dims.y * h.dims.z * uint64_t(nim.nbyper);
   h.gzip = nifti_is_gzfile(path.c_str()) != 0;
+  h.big_endian = nim.byteorder == 2;  // MSB_FIRST of nifti1_io.h, which nifti2_io.h does not define
   check_data_size(h, path);
   return h;
 }
@@ -176,9 +179,19 @@ void convert_to_float(const void* data, const NiftiHeader& h, Volume& v) {
 
 NiftiHeader read_nifti_header(const std::string& path) { return checked_header(*open_nifti(path), path); }
 
-Volume load_nifti(const std::string& path) {
+Volume load_nifti(const std::string& path, bool on_demand) {
   NiftiImage nim = open_nifti(path);
   const NiftiHeader h = checked_header(*nim, path);
+  const bool as_stored = h.type != VoxelType::Float32 || (h.datatype == DT_FLOAT32 && h.slope == 1.0 && h.inter == 0.0);
+  if (on_demand && as_stored) {
+    Volume v;
+    v.dims = h.dims;
+    v.spacing = h.spacing;
+    v.type = h.type;
+    if (h.gzip) v.source = std::make_shared<GzipFileSource>(path, 0, h.data_offset, v.dims, v.type, h.big_endian);
+    else v.source = std::make_shared<RawFileSource>(path, h.data_offset, v.dims, v.type, h.big_endian);
+    return v;
+  }
   if (nifti_image_load(nim.get()) != 0 || !nim->data)
     fail_file(path, "cannot read " + std::to_string(h.data_bytes) + " bytes of voxel data after the header "
                     "(truncated or corrupt?)");
@@ -187,7 +200,6 @@ Volume load_nifti(const std::string& path) {
   v.spacing = h.spacing;
   v.type = h.type;
   v.bytes.resize(v.voxel_count() * voxel_type_size(v.type));
-  const bool as_stored = h.type != VoxelType::Float32 || (h.datatype == DT_FLOAT32 && h.slope == 1.0 && h.inter == 0.0);
   if (as_stored)
     std::memcpy(v.bytes.data(), nim->data, v.bytes.size());
   else

@@ -24,6 +24,7 @@ struct NiftiHeader {
   uint64_t data_offset = 0;   // vox_offset: where the voxels start (in the decompressed bytes)
   uint64_t data_bytes = 0;    // dims x bytes per voxel
   bool gzip = false;
+  bool big_endian = false;    // the voxels' byte order in the file
   VoxelType type = VoxelType::UInt8;  // what the voxels become in dtvr (see load_nifti)
 };
 
@@ -37,6 +38,9 @@ NiftiHeader read_nifti_header(const std::string& path);
 // uint32, int64, uint64 and float64 become float32, as does every type whose scl_slope
 // and scl_inter are not (1, 0) (the values are then slope * stored + inter). Complex,
 // RGB and 128-bit types are refused. A truncated file is an error.
-Volume load_nifti(const std::string& path);
+// With `on_demand`, a volume whose voxels dtvr keeps as stored is left in the file
+// instead: a .nii behind a RawFileSource, a .nii.gz behind a GzipFileSource (each rank
+// decodes the stream once and keeps its own bricks), as for NRRD.
+Volume load_nifti(const std::string& path, bool on_demand = false);
 
 }  // namespace dtvr

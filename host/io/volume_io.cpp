@@ -25,6 +25,7 @@
 #include "host/io/dicom_series.h"
 #include "host/io/file_bytes.h"
 #include "host/io/gzip.h"
+#include "host/io/gzip_file_source.h"
 #include "host/io/hdf5_reader.h"
 #include "host/io/header_text.h"
 #include "host/io/nifti_reader.h"
@@ -89,6 +90,12 @@ void attach_voxels(Volume& v, const DataLocation& loc, bool big_endian, VoxelRes
     if (loc.offset > size) fail_file(loc.path, "ends before its voxel data");
     v.source = std::make_shared<RawFileSource>(loc.path, raw_voxel_start(loc, size, expected), v.dims, v.type,
                                                big_endian);
+    return;
+  }
+  if (residency == VoxelResidency::OnDemand && loc.encoding == Encoding::Gzip) {
+    if (loc.byte_skip < 0) fail_file(loc.path, "byte skip: -1 is only allowed with raw encoding");
+    v.source = std::make_shared<GzipFileSource>(loc.path, loc.offset, uint64_t(loc.byte_skip), v.dims, v.type,
+                                                big_endian);
     return;
   }
   v.bytes = read_voxel_bytes(loc, expected);
@@ -198,7 +205,7 @@ Volume load_source(const VolumeDesc& desc, VoxelResidency residency) {
   if (ext == ".raw") return load_raw(desc, residency);
   if (ext == ".nrrd") return load_nrrd(desc.file, false, residency);
   if (ext == ".nhdr") return load_nrrd(desc.file, true, residency);
-  if (is_nifti(desc.file)) return load_nifti(desc.file);
+  if (is_nifti(desc.file)) return load_nifti(desc.file, residency == VoxelResidency::OnDemand);
   if (is_hdf5_file(desc.file)) {
     if (desc.dataset.empty())
       throw Error("volume.dataset: required for an HDF5 file, e.g. \"/density\" (" + desc.file + ")");

@@ -13,8 +13,10 @@ namespace dtvr {
 
 enum class VoxelResidency {
   Whole,     // every voxel in host memory (Volume::bytes)
-  OnDemand,  // formats that can be read box by box (raw, raw-encoded NRRD, HDF5) leave
-             // their voxels in the file (Volume::source); the others load whole
+  OnDemand,  // formats that can be read box by box (raw, raw-encoded NRRD, .nii, HDF5)
+             // leave their voxels in the file (Volume::source), gzip-encoded NRRD and
+             // .nii.gz keep only the boxes they are told of (GzipFileSource::prefetch);
+             // the others (DICOM, procedural, scaled or converted NIfTI) load whole
 };
 
 struct VolumeLoading {

@@ -4,8 +4,8 @@
 # with 2x2x2 bricks is rendered on 1 rank, on 3 ranks, and on 2 ranks under
 # --host-memory-mb 1 (a cap below each rank's share: bricks are streamed from the file
 # within the frame). Every image must equal the 1-rank image within SPEC §6's 1e-4, the
-# capped run must have re-read bricks, and a gzip-encoded copy (which is held whole)
-# over the cap must be the one-line error.
+# capped run must have re-read bricks; a gzip-encoded copy must render bit for bit as the
+# raw file (see below).
 # Usage: file_bricks.sh MPIEXEC DTVR DTVR_MAKE_VOLUME DTVR_BENCH
 set -euo pipefail
 mpiexec=$1 dtvr=$2 make_volume=$3 bench=$4
@@ -54,21 +54,51 @@ assert mem["uploads"] > bricks_here, f"no brick was streamed under the cap: {mem
 assert mem["peak_resident_bytes"] <= 1 << 20, mem
 PY
 
-# gzip encoding cannot be read brick by brick: held whole, so over the cap it is refused.
+# gzip encoding is decoded once per rank, keeping only that rank's bricks (GzipFileSource):
+# the images equal the raw file's bit for bit, on 2 ranks also under a cap that leaves the
+# devices room beside what is kept, while a cap below what a rank keeps is refused in one
+# line, as is a corrupt stream, with no image written.
 python3 - "$work" <<'PY'
 import gzip, sys
 work = sys.argv[1]
 data = open(f"{work}/v.nrrd", "rb").read()
 head, body = data.split(b"\n\n", 1)
-open(f"{work}/g.nrrd", "wb").write(head.replace(b"encoding: raw", b"encoding: gzip") + b"\n\n" + gzip.compress(body))
+z = gzip.compress(body)
+head = head.replace(b"encoding: raw", b"encoding: gzip") + b"\n\n"
+open(f"{work}/g.nrrd", "wb").write(head + z)
+bad = bytearray(z)
+for i in range(len(bad) // 2, len(bad) // 2 + 64):
+    bad[i] ^= 0x5A
+open(f"{work}/bad.nrrd", "wb").write(head + bytes(bad))
 PY
 scene g.nrrd "$work/g.json"
-set +e
-msg=$(run 2 "$dtvr" render --scene "$work/g.json" --out "$work/g.exr" --host-memory-mb 1 2>&1)
-status=$?
-set -e
-echo "$msg"
-[ "$status" -ne 0 ] || { echo "FAIL: gzip volume over the cap rendered"; exit 1; }
-echo "$msg" | grep -q "host-memory-mb: the volume is held whole" || { echo "FAIL: wrong message"; exit 1; }
-[ ! -e "$work/g.exr" ] || { echo "FAIL: an image was written"; exit 1; }
+scene bad.nrrd "$work/bad.json"
+run 1 "$dtvr" render --scene "$work/g.json" --out "$work/g1.exr"
+run 2 "$dtvr" render --scene "$work/s.json" --out "$work/np2.exr"
+run 2 "$dtvr" render --scene "$work/g.json" --out "$work/g2.exr" --host-memory-mb 3 --stats "$work/g2.json"
+python3 - "$work" "$bench" <<'PY'
+import json, subprocess, sys
+work, bench = sys.argv[1], sys.argv[2]
+for raw, gz in (("np1.exr", "g1.exr"), ("np2.exr", "g2.exr")):
+    d = json.loads(subprocess.run([bench, "compare", f"{work}/{raw}", f"{work}/{gz}"], check=True,
+                                  capture_output=True, text=True).stdout)
+    print(gz, d)
+    assert d["max_abs"] == 0, f"{gz} differs from the raw file's {raw}: {d}"
+mem = json.load(open(f"{work}/g2.json"))["device_memory"][0]
+print("gzip, capped rank 0:", mem)
+assert 0 < mem["cap_bytes"] < 3 << 20, f"what the stream keeps is not taken from the cap: {mem}"
+assert mem["peak_resident_bytes"] <= mem["cap_bytes"], mem
+PY
+expect_error() {  # expect_error SCENE OUT PATTERN [options]
+  set +e
+  msg=$(run 2 "$dtvr" render --scene "$1" --out "$2" "${@:4}" 2>&1)
+  status=$?
+  set -e
+  echo "$msg"
+  [ "$status" -ne 0 ] || { echo "FAIL: $1 rendered"; exit 1; }
+  echo "$msg" | grep -q "$3" || { echo "FAIL: wrong message for $1"; exit 1; }
+  [ ! -e "$2" ] || { echo "FAIL: an image was written for $1"; exit 1; }
+}
+expect_error "$work/g.json" "$work/g_cap.exr" "host-memory-mb: this rank keeps .* MiB of .*g.nrrd decoded" --host-memory-mb 1
+expect_error "$work/bad.json" "$work/bad.exr" "bad.nrrd: corrupt gzip data"
 echo "file_bricks: ok"
