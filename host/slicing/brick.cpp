@@ -19,6 +19,33 @@ std::vector<double> brick_costs(const std::vector<Brick>& bricks) {
   return cost;
 }
 
+namespace {
+
+// value_min and value_max of b's buffer range, read in place from `bytes`: a box of
+// `dims` voxels at `lo` of the volume that holds that range (x fastest, a row at a time).
+void value_range_in(const uint8_t* bytes, const glm::ivec3& lo, const glm::ivec3& dims, VoxelType type, Brick& b) {
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+  const glm::ivec3 d = b.buf_origin - lo;
+  for (int a = 0; a < 3; ++a)
+    if (d[a] < 0 || d[a] + b.buf_dims[a] > dims[a]) throw Error("internal: a brick's range outside the voxels read");
+  with_voxel_type(type, [&](auto t) {
+    using T = decltype(t);
+    for (int k = 0; k < b.buf_dims.z; ++k)
+      for (int j = 0; j < b.buf_dims.y; ++j) {
+        const size_t first = (size_t(d.z + k) * dims.y + size_t(d.y + j)) * dims.x + size_t(d.x);
+        for (size_t n = first, end = first + size_t(b.buf_dims.x); n < end; ++n) {
+          const double v = double(voxel_at<T>(bytes, n));
+          vmin = std::min(vmin, v);  // NaN compares false: skipped, as in Volume::min_max
+          vmax = std::max(vmax, v);
+        }
+      }
+  });
+  b.value_min = vmin;
+  b.value_max = vmax;
+}
+
+}  // namespace
+
 std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
   for (int a = 0; a < 3; ++a)
     if (counts[a] < 1 || counts[a] > volume.dims[a])
@@ -42,26 +69,14 @@ std::vector<Brick> make_bricks(const Volume& volume, const glm::ivec3& counts) {
           b.hi_inclusive[a] = i == counts[a] - 1;
         }
         b = with_ghost(b, volume, 1);
-        if (volume.resident()) set_value_range(b, volume.read_box(b.buf_origin, b.buf_dims));
+        if (volume.resident()) value_range_in(volume.bytes.data(), glm::ivec3(0), volume.dims, volume.type, b);
         else b.value_min = -(b.value_max = std::numeric_limits<double>::infinity());  // not read yet: any value
         bricks.push_back(b);
       }
   return bricks;
 }
 
-void set_value_range(Brick& b, const VoxelBox& box) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  with_voxel_type(box.type, [&](auto type) {
-    using T = decltype(type);
-    for (size_t n = 0, count = box.voxel_count(); n < count; ++n) {
-      const double v = double(voxel_at<T>(box.bytes.data(), n));
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  });
-  b.value_min = lo;
-  b.value_max = hi;
-}
+void set_value_range(Brick& b, const VoxelBox& box) { value_range_in(box.bytes.data(), box.lo, box.dims, box.type, b); }
 
 Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
   Brick b = brick;
@@ -111,15 +126,27 @@ void read_brick_voxels(const Volume& v, const Brick& b, uint8_t* out) {
     return;
   }
   // Converted a z slice at a time, so that the file's type is never held whole beside it.
-  const size_t in_size = voxel_type_size(v.type), slice = size_t(b.buf_dims.x) * b.buf_dims.y;
-  std::vector<uint8_t> in(slice * in_size);
-  for (int k = 0; k < b.buf_dims.z; ++k) {
-    v.read_box_into(b.buf_origin + glm::ivec3(0, 0, k), {b.buf_dims.x, b.buf_dims.y, 1}, in.data());
-    for (size_t n = 0; n < slice; ++n, out += 4) {
-      const float f = float(voxel_value(in.data() + n * in_size, v.type));
+  VoxelBox slice{b.buf_origin, {b.buf_dims.x, b.buf_dims.y, 1}, v.type, {}};
+  slice.bytes.resize(slice.voxel_count() * voxel_type_size(v.type));
+  for (int k = 0; k < b.buf_dims.z; ++k, out += slice.voxel_count() * 4) {
+    slice.lo.z = b.buf_origin.z + k;
+    v.read_box_into(slice.lo, slice.dims, slice.bytes.data());
+    device_voxels(slice, out);
+  }
+}
+
+void device_voxels(const VoxelBox& box, uint8_t* out) {
+  if (device_voxel_size(box.type) == voxel_type_size(box.type) && box.type != VoxelType::Int16) {
+    std::memcpy(out, box.bytes.data(), box.bytes.size());
+    return;
+  }
+  with_voxel_type(box.type, [&](auto t) {
+    using T = decltype(t);
+    for (size_t n = 0, count = box.voxel_count(); n < count; ++n, out += 4) {
+      const float f = float(voxel_at<T>(box.bytes.data(), n));  // int16 and float32 exactly
       std::memcpy(out, &f, 4);
     }
-  }
+  });
 }
 
 std::vector<uint8_t> brick_voxels(const Volume& v, const Brick& b) {

@@ -23,8 +23,10 @@ struct Brick {
   double value_min = 0, value_max = 0;
 };
 
-// value_min and value_max of `box`, the brick's buffer range (make_bricks does it for a
-// resident volume; the distributed renderer for the bricks of a volume read on demand).
+// value_min and value_max of the brick's buffer range (buf_origin, buf_dims), taken from
+// `box`, which holds it and may be larger (a renderer's buffer with a wider ghost layer,
+// read once for its skip grid and upload too). make_bricks does it for a resident volume
+// (in place, no copy); the distributed renderer for the bricks of a volume read on demand.
 void set_value_range(Brick& brick, const VoxelBox& box);
 
 // Whether any sample of the brick can have a non-zero opacity under `tf`.
@@ -51,6 +53,8 @@ int ghost_for_margin(const Volume& volume, double margin);
 std::vector<uint8_t> brick_voxels(const Volume& volume, const Brick& brick);
 // The same into `out`, brick_voxel_bytes() long (a mapped device buffer: no host copy).
 void read_brick_voxels(const Volume& volume, const Brick& brick, uint8_t* out);
+// The voxels of `box` converted to the device's voxel type into `out`.
+void device_voxels(const VoxelBox& box, uint8_t* out);
 size_t brick_voxel_bytes(const Volume& volume, const Brick& brick);
 // Device type of a volume: "uchar", "ushort" or "float", and its size in bytes.
 const char* device_voxel_type(VoxelType type);

@@ -46,7 +46,17 @@ size_t BrickRenderer::voxel_bytes() const {
 
 void BrickRenderer::release_voxels() { buffers_.release_voxels(); }
 
-void BrickRenderer::upload_voxels() { buffers_.upload_voxels(volume_, brick_); }
+void BrickRenderer::upload_voxels() {
+  if (!buffers_.resident()) buffers_.upload_voxels(volume_, brick_, held_ ? &*held_ : nullptr);
+  held_.reset();  // on the device now
+}
+
+const VoxelBox& BrickRenderer::buffer_voxels() {
+  if (!held_) held_ = volume_.read_box(brick_.buf_origin, brick_.buf_dims);
+  return *held_;
+}
+
+void BrickRenderer::measure_value_range(Brick& brick) { set_value_range(brick, buffer_voxels()); }
 
 void BrickRenderer::set_transfer_table(const TransferTable& t) { buffers_.set_table(t); }
 
@@ -61,7 +71,7 @@ void BrickRenderer::set_transfer_function(const TransferFunction& tf, int table_
 
 void BrickRenderer::build_skip_grid() {
   if (!skip_wanted_ || skip_) return;
-  skip_ = std::make_unique<SkipGrid>(volume_, brick_, skip_tf_, buffers_.table_size());
+  skip_ = std::make_unique<SkipGrid>(volume_, buffer_voxels(), skip_tf_, buffers_.table_size());
   skip_->set_margin(skip_margin_);
 }
 
@@ -93,6 +103,11 @@ void BrickRenderer::use_frame_modes(const FrameSetup& f) {
 }
 
 void BrickRenderer::prepare(const FrameSetup& f) {
+  fit(f);
+  build_skip_grid();
+}
+
+void BrickRenderer::fit(const FrameSetup& f) {
   use_frame_modes(f);
   if (!(brick_.box == f.volume_box)) {
     // Pre-integration: a ray's first sample in the brick takes its previous plane's
@@ -100,7 +115,6 @@ void BrickRenderer::prepare(const FrameSetup& f) {
     const double reach = kernels_.preintegrated() ? segment_reach(f) : 0.0;
     ensure_ghost(ghost_for_margin(volume_, f.light_margin + reach));
   }
-  build_skip_grid();
 }
 
 void BrickRenderer::ensure_ghost(int ghost) {
@@ -108,7 +122,8 @@ void BrickRenderer::ensure_ghost(int ghost) {
   brick_ = with_ghost(brick_, volume_, ghost);
   ghost_ = ghost;
   release_voxels();  // the pass that asked for the wider ghost uploads the new buffer
-  if (skip_) skip_->retile(brick_);  // the cells tile the buffer, which just grew
+  held_.reset();
+  skip_.reset();  // the cells tile the buffer, which just grew: built again from it
 }
 
 SpreadSteps BrickRenderer::frame_spread(const FrameSetup& f) const {

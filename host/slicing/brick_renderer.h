@@ -24,6 +24,7 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,8 +86,17 @@ class BrickRenderer {
   void release_voxels();
   void upload_voxels();
   // Fits the buffer to what `frame` needs (the ghost layer its pass-2 light sweep
-  // reads), so that voxel_bytes() is what the passes will upload. render() does it too.
+  // reads), so that voxel_bytes() is what the passes will upload; reads nothing.
+  void fit(const FrameSetup& frame);
+  // fit(), then the skip grid (reading the buffer's voxels). render() does it too.
   void prepare(const FrameSetup& frame);
+  // The value range of `brick` (this brick with a narrower ghost layer: the frame plan's),
+  // from the buffer's voxels.
+  void measure_value_range(Brick& brick);
+  // The set-up reads the buffer's voxels once (skip grid, value range) and holds them
+  // until the upload takes them (issue #13: one read a brick). Drops what is held, for
+  // the caller that cannot spare the host memory (under a cap) or after the frame.
+  void drop_held_voxels() { held_.reset(); }
 
   const Brick& brick() const { return brick_; }
   // The region this brick's pass-2 light sweep covers: its box grown by the frame's
@@ -143,6 +153,9 @@ class BrickRenderer {
   TransferFunction skip_tf_;
   double skip_margin_ = 0.0;
   std::unique_ptr<SkipGrid> skip_;
+  // The buffer's voxels as read for the set-up, until uploaded (drop_held_voxels).
+  std::optional<VoxelBox> held_;
+  const VoxelBox& buffer_voxels();
 };
 
 }  // namespace dtvr

@@ -26,6 +26,8 @@ namespace dtvr {
 
 namespace {
 
+VoxelRegion buffer_region(const Brick& b) { return VoxelRegion{b.buf_origin, b.buf_dims}; }
+
 // Rank-level tags of this file; brick-level tags (BrickNetwork) are encoded below 2^30.
 constexpr int kSpeedsTag = (1 << 30) + 1;
 constexpr int kImageTag = (1 << 30) + 2;
@@ -103,6 +105,8 @@ struct DistributedRenderer::Local {
   std::vector<int> worker_of_device;                        // -1: a device that renders nothing
   std::vector<std::vector<int>> resident_lru;               // per device (DeviceMemory::lru)
   std::unique_ptr<BrickNetwork> network;
+  std::vector<VoxelRegion> prefetched;                      // the boxes the volume's source was told of
+  bool ranges_known = false;                                // share_value_ranges has run
   std::vector<std::array<double, 5>> tf_points;             // the TF the renderers hold
   double tf_reference = -1;
   int tf_size = 0;
@@ -144,26 +148,57 @@ DistributedRenderer::DistributedRenderer(Communicator* ranks, const Volume& volu
   for (const Worker& w : workers_) worker_speed.push_back(w.speed);
   placement_.worker_of_brick = assign_by_speed(brick_costs(bricks_), worker_speed);
   place_local_bricks();
-  share_value_ranges();
 }
 
 // A volume left in its file (issue #13): each rank reads only its own bricks, so the value
 // ranges that decide which bricks can show anything — part of the plan every rank
-// computes alike — are measured by the bricks' owners and shared.
-void DistributedRenderer::share_value_ranges() {
-  if (volume_.resident()) return;  // make_bricks measured every brick
-  std::vector<double> mine;  // (brick, min, max) triples
-  for (const auto& entry : local_->renderers) {
-    Brick& b = bricks_[size_t(entry.first)];
-    set_value_range(b, volume_.read_box(b.buf_origin, b.buf_dims));
-    mine.insert(mine.end(), {double(b.id), b.value_min, b.value_max});
+// computes alike — are measured by the bricks' owners and shared, at the first frame,
+// from the same read of each brick that builds its skip grid and fills its upload.
+void DistributedRenderer::share_value_ranges(const Frame& f) {
+  if (local_->ranges_known) return;
+  if (volume_.resident()) {  // make_bricks measured every brick
+    local_->ranges_known = true;
+    return;
   }
+  std::vector<double> mine;  // (brick, min, max) triples
+  prepare_local_bricks(f, &mine);
   for (const std::vector<double>& ranges : allgather_values(ranks_, mine, kValueRangesTag))
     for (size_t i = 0; i + 2 < ranges.size(); i += 3) {
       Brick& b = bricks_.at(size_t(ranges[i]));
       b.value_min = ranges[i + 1];
       b.value_max = ranges[i + 2];
     }
+  local_->ranges_known = true;
+}
+
+// Fits every local brick's buffer to the frame, tells the volume's source the boxes (a
+// gzip stream decodes them once), then builds each skip grid from one read of its box,
+// which also gives the brick's value range (into `ranges`, when asked) and, where the
+// host can spare it, the upload.
+void DistributedRenderer::prepare_local_bricks(const Frame& f, std::vector<double>* ranges) {
+  std::vector<VoxelRegion> boxes;
+  for (auto& [id, r] : local_->renderers) {
+    r->fit(f.setup);
+    boxes.push_back(buffer_region(r->brick()));
+  }
+  prefetch(boxes);
+  for (auto& [id, r] : local_->renderers) {
+    r->prepare(f.setup);
+    if (ranges) {
+      Brick& b = bricks_[size_t(id)];
+      r->measure_value_range(b);
+      ranges->insert(ranges->end(), {double(b.id), b.value_min, b.value_max});
+    }
+    if (!hold_voxels()) r->drop_held_voxels();
+  }
+}
+
+// Whether a brick's voxels, read for its skip grid, are held until its upload: when
+// reading them again means the file (not a copy from memory: a resident volume, a gzip
+// stream's kept boxes) and no memory cap asks for every byte.
+bool DistributedRenderer::hold_voxels() const {
+  return !volume_.resident() && volume_.source && !volume_.source->streamed() && !options_.host_memory_cap &&
+         !options_.device_memory_cap;
 }
 
 DistributedRenderer::~DistributedRenderer() = default;
@@ -219,6 +254,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   check_scene(scene, bricks_.size(), options_);
   use_transfer_function(scene);
   Frame f(scene, volume_);
+  share_value_ranges(f);
   f.plan = make_frame_plan(f.setup, bricks_,
                            visible_bricks(bricks_, volume_, scene.transfer_function, scene.quality.tf_table_size),
                            placement_);
@@ -239,6 +275,7 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   render_pass(f);
   if (ranks_) ranks_->barrier();
   c.render_done = Clock::now();
+  for (auto& [id, r] : local_->renderers) r->drop_held_voxels();  // bricks no pass uploaded
   Image image = hand_to_rank0(f, composite_pass(f));
   c.composite_done = Clock::now();
   if (stats) *stats = frame_stats(f);
@@ -264,8 +301,8 @@ void DistributedRenderer::plan_residency_here(Frame& f) {
   DeviceMemory bricks_here;
   bricks_here.voxel_bytes.assign(bricks_.size(), 0);
   bricks_here.resident.assign(bricks_.size(), 0);
+  prepare_local_bricks(f, nullptr);
   for (auto& [id, r] : L.renderers) {
-    r->prepare(f.setup);
     bricks_here.voxel_bytes[id] = r->voxel_bytes();
     bricks_here.resident[id] = r->resident();
   }
@@ -279,12 +316,37 @@ void DistributedRenderer::plan_residency_here(Frame& f) {
   }
 }
 
+// Tells the volume's source the boxes this rank will read, unless it was told of boxes
+// holding them all: a gzip stream decodes only then (a ghost that widened), not per frame.
+void DistributedRenderer::prefetch(const std::vector<VoxelRegion>& boxes) {
+  if (volume_.resident() || !volume_.source) return;
+  std::vector<VoxelRegion>& told = local_->prefetched;
+  const bool known = std::all_of(boxes.begin(), boxes.end(), [&](const VoxelRegion& r) {
+    return std::any_of(told.begin(), told.end(), [&](const VoxelRegion& t) { return t.contains(r); });
+  });
+  if (known) return;
+  volume_.source->prefetch(boxes);
+  told = boxes;
+  check_kept_bytes();
+}
+
+// Under --host-memory-mb, what a stream keeps decoded is host memory too: it must fit
+// under the cap, and the CPU devices get what it leaves (voxel_cap).
+void DistributedRenderer::check_kept_bytes() const {
+  const size_t kept = volume_.source->kept_bytes();
+  if (!options_.host_memory_cap || kept < options_.host_memory_cap) return;
+  throw Error("--host-memory-mb: this rank keeps " + std::to_string(kept >> 20) + " MiB of " +
+              volume_.source->name() + " decoded (gzip data cannot be read box by box), not under the cap of " +
+              std::to_string(options_.host_memory_cap >> 20) + " MiB");
+}
+
 size_t DistributedRenderer::voxel_cap(int d) const {
   size_t cap = options_.device_memory_cap;
   if (!options_.host_memory_cap || local_->devices[size_t(d)]->info().type != "CPU") return cap;
   size_t cpu_devices = 0;
   for (const auto& device : local_->devices) cpu_devices += device->info().type == "CPU";
-  const size_t share = options_.host_memory_cap / cpu_devices;
+  const size_t kept = volume_.resident() || !volume_.source ? 0 : volume_.source->kept_bytes();
+  const size_t share = (options_.host_memory_cap - std::min(kept, options_.host_memory_cap)) / cpu_devices;
   return cap ? std::min(cap, share) : share;
 }
 
@@ -292,7 +354,7 @@ void DistributedRenderer::check_volume(const Volume& volume, const DistributedOp
   const size_t whole = volume.bytes.size();
   if (!options.host_memory_cap || whole <= options.host_memory_cap) return;
   throw Error("--host-memory-mb: the volume is held whole in host memory (" + std::to_string(whole >> 20) +
-              " MiB; only raw, raw-encoded NRRD and HDF5 files are read brick by brick), over the cap of " +
+              " MiB; only raw, NRRD and HDF5 files are read brick by brick), over the cap of " +
               std::to_string(options.host_memory_cap >> 20) + " MiB");
 }
 

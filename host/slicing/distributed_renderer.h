@@ -88,7 +88,11 @@ class DistributedRenderer {
   struct Frame;  // one frame: its plan, what the passes produce, what they measure
   void find_workers();
   void place_local_bricks();
-  void share_value_ranges();
+  void share_value_ranges(const Frame& f);
+  void prepare_local_bricks(const Frame& f, std::vector<double>* ranges);
+  bool hold_voxels() const;
+  void prefetch(const std::vector<VoxelRegion>& boxes);
+  void check_kept_bytes() const;
   void use_transfer_function(const Scene& scene);
   void plan_residency_here(Frame& f);
   size_t voxel_cap(int local_device) const;

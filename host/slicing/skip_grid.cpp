@@ -7,8 +7,11 @@
 namespace dtvr {
 
 SkipGrid::SkipGrid(const Volume& volume, const Brick& brick, const TransferFunction& tf, int table_size)
+    : SkipGrid(volume, volume.read_box(brick.buf_origin, brick.buf_dims), tf, table_size) {}
+
+SkipGrid::SkipGrid(const Volume& volume, const VoxelBox& buffer, const TransferFunction& tf, int table_size)
     : volume_(volume), tf_(tf), table_size_(table_size) {
-  compute_ranges(brick);
+  compute_ranges(buffer);
   update_visible();
 }
 
@@ -25,7 +28,7 @@ void SkipGrid::set_margin(double margin) {
 }
 
 void SkipGrid::retile(const Brick& brick) {
-  compute_ranges(brick);
+  compute_ranges(volume_.read_box(brick.buf_origin, brick.buf_dims));
   update_visible();
 }
 
@@ -84,14 +87,13 @@ void cell_ranges(const VoxelBox& box, const glm::ivec3& cells, const std::functi
 
 }  // namespace
 
-void SkipGrid::compute_ranges(const Brick& brick) {
-  const glm::ivec3 n = brick.buf_dims;
-  origin_ = brick.buf_origin;
+void SkipGrid::compute_ranges(const VoxelBox& box) {
+  const glm::ivec3 n = box.dims;
+  origin_ = box.lo;
   cells_ = (n + kCell - 1) / kCell;
   const size_t count = size_t(cells_.x) * cells_.y * cells_.z;
   min_.assign(count, 0.f);
   max_.assign(count, 0.f);
-  const VoxelBox box = volume_.read_box(origin_, n);  // from the file when not resident
   with_voxel_type(box.type, [&](auto type) {
     cell_ranges<decltype(type)>(box, cells_, [this](const glm::ivec3& c) { return id(c); }, min_, max_);
   });

@@ -22,11 +22,14 @@ class SkipGrid {
   // The cells of `brick`'s buffer and their value ranges; `tf` as its table of
   // `table_size` entries gives it decides which are visible.
   SkipGrid(const Volume& volume, const Brick& brick, const TransferFunction& tf, int table_size);
+  // The same from the voxels of the brick's buffer, already read (`buffer` is that box):
+  // one read serves the grid, the brick's value range and its upload.
+  SkipGrid(const Volume& volume, const VoxelBox& buffer, const TransferFunction& tf, int table_size);
   void set_transfer_function(const TransferFunction& tf, int table_size);
   // Grows every visible cell by `margin` world units on each side (pre-integration's
   // longest segment, see preintegration_margin in host/slicing/segment_length.h).
   void set_margin(double margin);
-  // Tiles the buffer of `brick` anew (after its ghost layer grew).
+  // Tiles the buffer of `brick` anew (after its ghost layer grew), reading its voxels.
   void retile(const Brick& brick);
 
   glm::ivec3 cells() const { return cells_; }
@@ -42,7 +45,7 @@ class SkipGrid {
 
  private:
   size_t id(const glm::ivec3& c) const { return (size_t(c.z) * cells_.y + c.y) * cells_.x + c.x; }
-  void compute_ranges(const Brick& brick);
+  void compute_ranges(const VoxelBox& buffer);
   bool cell_visible(size_t id) const;
   Box cell_box(const glm::ivec3& c) const;
   void update_visible();
