@@ -7,7 +7,9 @@
 #include <thread>
 
 #include "host/cli/render_options.h"
+#include "comm/collectives.h"
 #include "host/core/error.h"
+#include "host/core/histogram.h"
 #include "host/io/scene_json.h"
 #include "host/view/frame_loop.h"
 #include "host/view/scene_validator.h"
@@ -19,6 +21,7 @@ namespace dtvr {
 namespace {
 
 constexpr double kDefaultFrameRate = 10.0;
+constexpr int kHistogramTag = (1 << 30) + 12;  // beside job.cpp's set-up tags (+10, +11)
 // After a failure the page is told why; this gives the message time to leave.
 constexpr auto kFatalMessageGrace = std::chrono::milliseconds(500);
 
@@ -65,6 +68,27 @@ void serve(Job& job, VolumeCache& volumes, FrameLoop& loop, const ServerConfig& 
   server.stop();
 }
 
+// The histogram of the job's volume, counted by every rank over its own z slabs (its
+// share of the voxels, read from the file where the volume was left there) and summed,
+// rather than by rank 0 over the whole volume (issue #13). A rank that fails to read
+// fails the set-up of all before anyone waits for its counts.
+std::vector<uint64_t> reduce_histogram(const Volume& volume, Session& session) {
+  const int rank = session.rank, ranks = session.ranks ? session.ranks->size() : 1;
+  const int z0 = int(int64_t(rank) * volume.dims.z / ranks), z1 = int(int64_t(rank + 1) * volume.dims.z / ranks);
+  std::vector<uint64_t> mine;
+  std::string error;
+  try {
+    mine = tf_histogram(volume, kHistogramBins, z0, z1);
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  agree_on_setup(session, error);
+  std::vector<uint64_t> sum(size_t(kHistogramBins), 0);
+  for (const std::vector<uint64_t>& part : allgather_values(session.ranks.get(), mine, kHistogramTag))
+    for (size_t b = 0; b < sum.size() && b < part.size(); ++b) sum[b] += part[b];
+  return sum;
+}
+
 }  // namespace
 
 const std::vector<OptionSpec>& view_options() {
@@ -89,7 +113,9 @@ int run_view(int argc, char** argv, Session& session) {
   if (job.options.method == Method::Reference) throw Error("--method reference is too slow to view; use render");
   job.options.distributed.brick.count_samples = true;  // the page shows samples per frame
   VolumeCache volumes;
-  volumes.put(scene_to_json(job.scene).at("volume").dump(), std::make_shared<const Volume>(std::move(job.volume)));
+  std::vector<uint64_t> histogram = reduce_histogram(job.volume, session);
+  volumes.put(scene_to_json(job.scene).at("volume").dump(), std::make_shared<const Volume>(std::move(job.volume)),
+              std::move(histogram));
   FrameLoop loop(job.options, volumes, o.get<double>("--fps", kDefaultFrameRate));
   if (session.rank == 0) {
     serve(job, volumes, loop, config, session);

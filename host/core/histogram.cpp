@@ -61,14 +61,19 @@ void add_voxels(const Volume& v, const Voxels& voxels, std::vector<uint64_t>& bi
 
 }  // namespace
 
-std::vector<uint64_t> tf_histogram(const Volume& v, int bins) {
+std::vector<uint64_t> tf_histogram(const Volume& v, int bins) { return tf_histogram(v, bins, 0, v.dims.z); }
+
+std::vector<uint64_t> tf_histogram(const Volume& v, int bins, int z0, int z1) {
   if (bins < 1) throw Error("tf_histogram: bins must be >= 1, not " + std::to_string(bins));
+  if (z0 < 0 || z1 > v.dims.z || z0 > z1) throw Error("internal: tf_histogram slices outside the volume");
   std::vector<uint64_t> counts(size_t(bins), 0);
   if (v.resident()) {
-    add_voxels(v, Voxels{v.bytes.data(), v.voxel_count()}, counts);
+    const size_t slice = size_t(v.dims.x) * v.dims.y;
+    add_voxels(v, Voxels{v.bytes.data() + size_t(z0) * slice * voxel_type_size(v.type), size_t(z1 - z0) * slice},
+               counts);
     return counts;
   }
-  for_each_slab(v, 0, v.dims.z, [&](const VoxelBox& slab) {
+  for_each_slab(v, z0, z1, [&](const VoxelBox& slab) {
     add_voxels(v, Voxels{slab.bytes.data(), slab.voxel_count()}, counts);
   });
   return counts;

@@ -9,7 +9,6 @@ namespace dtvr {
 
 namespace {
 constexpr size_t kVolumesKept = 2;
-constexpr int kHistogramBins = 256;
 }  // namespace
 
 VolumeCache::Entry& VolumeCache::entry(const std::string& key, const VolumeDesc& desc) {
@@ -29,11 +28,11 @@ std::shared_ptr<const Volume> VolumeCache::get(const std::string& key, const Vol
   return entry(key, desc).volume;
 }
 
-void VolumeCache::put(const std::string& key, std::shared_ptr<const Volume> volume) {
+void VolumeCache::put(const std::string& key, std::shared_ptr<const Volume> volume, std::vector<uint64_t> histogram) {
   std::lock_guard<std::mutex> lock(mutex_);
   entries_.erase(std::remove_if(entries_.begin(), entries_.end(), [&](const Entry& e) { return e.key == key; }),
                  entries_.end());
-  entries_.insert(entries_.begin(), Entry{key, std::move(volume), {}});
+  entries_.insert(entries_.begin(), Entry{key, std::move(volume), std::move(histogram)});
   if (entries_.size() > kVolumesKept) entries_.pop_back();
 }
 

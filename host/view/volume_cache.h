@@ -14,14 +14,19 @@
 
 namespace dtvr {
 
+// Bins of the viewer's histogram.
+constexpr int kHistogramBins = 256;
+
 class VolumeCache {
  public:
   // The volume `desc` names; `key` identifies it (the scene file's "volume" block,
   // serialised). Loads it on first use; throws dtvr::Error as load_volume does.
   std::shared_ptr<const Volume> get(const std::string& key, const VolumeDesc& desc);
-  // Keeps a volume loaded elsewhere (the command line's) under `key`.
-  void put(const std::string& key, std::shared_ptr<const Volume> volume);
-  // Voxel counts over 256 bins of the TF coordinate (the viewer's histogram), cached.
+  // Keeps a volume loaded elsewhere (the command line's) under `key`, with its histogram
+  // when that was counted elsewhere too (by every rank, each over its slabs).
+  void put(const std::string& key, std::shared_ptr<const Volume> volume, std::vector<uint64_t> histogram = {});
+  // Voxel counts over kHistogramBins bins of the TF coordinate (the viewer's histogram),
+  // cached; counted here (rank 0 alone) unless put() was given them.
   std::vector<uint64_t> histogram(const std::string& key, const VolumeDesc& desc);
 
  private:

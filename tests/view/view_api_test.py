@@ -350,6 +350,22 @@ def check_histogram(server, voxels=None):
     assert lo <= hi, f"range {histogram['range']}"
 
 
+def check_histogram_counts(server, raw_path):
+    """Every voxel of the uint8 file counted in its bin, exactly: under --np the ranks
+    count their own slabs and the counts are summed (issue #13), which must give the
+    single-process histogram."""
+    with open(raw_path, "rb") as f:
+        data = f.read()
+    lo, hi = get_json(server, "/api/histogram")["range"]
+    assert (lo, hi) == (0, 255), f"range [{lo}, {hi}] of a uint8 volume"
+    expected = [0] * 256
+    for v in data:
+        expected[min(int((v - lo) / (hi - lo) * 256), 255)] += 1
+    bins = get_json(server, "/api/histogram")["bins"]
+    wrong = [(i, b, e) for i, (b, e) in enumerate(zip(bins, expected)) if b != e]
+    assert not wrong, f"bins differ from the file's counts (bin, got, expected): {wrong[:5]}"
+
+
 def check_file_scene(server, dtvr, directory, raw_path):
     scene = get_json(server, "/api/scene")
     assert_complete_scene(scene)
@@ -404,6 +420,7 @@ def run_checks(args, directory):
         checks.run("a file volume: absolute path, render = frame", check_file_scene, server, args.dtvr, directory,
                    raw_path)
         checks.run("/api/histogram (file)", check_histogram, server, voxels)
+        checks.run("/api/histogram (file) counts every voxel in its bin", check_histogram_counts, server, raw_path)
     checks.exit()
 
 
