@@ -33,3 +33,9 @@ target_compile_options(dtvr-micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 # (bench/scale_bench.py) and the MPI tests that read a file brick by brick.
 add_executable(dtvr-make-volume make_volume.cpp)
 target_compile_options(dtvr-make-volume PRIVATE -O2 -Wall -Wextra)
+
+# dtvr-mpiio-bench: each rank's brick boxes read by pread against MPI-IO subarray views,
+# independent and collective (bench/mpiio_bench.py, docs/data.md).
+add_executable(dtvr-mpiio-bench mpiio_bench.cpp)
+target_link_libraries(dtvr-mpiio-bench PRIVATE dtvr_cli MPI::MPI_CXX)
+target_compile_options(dtvr-mpiio-bench PRIVATE -Wall -Wextra)
