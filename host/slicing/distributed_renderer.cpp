@@ -189,16 +189,19 @@ void DistributedRenderer::prepare_local_bricks(const Frame& f, std::vector<doubl
       r->measure_value_range(b);
       ranges->insert(ranges->end(), {double(b.id), b.value_min, b.value_max});
     }
-    if (!hold_voxels()) r->drop_held_voxels();
+    if (!hold_voxels(id)) r->drop_held_voxels();
   }
 }
 
-// Whether a brick's voxels, read for its skip grid, are held until its upload: when
+// Whether brick b's voxels, read for its skip grid, are held until its upload: when
 // reading them again means the file (not a copy from memory: a resident volume, a gzip
-// stream's kept boxes) and no memory cap asks for every byte.
-bool DistributedRenderer::hold_voxels() const {
+// stream's kept boxes), no memory cap asks for every byte, and the brick goes to a CPU
+// device, whose buffer takes the place of what is held (a GPU's host keeps only the
+// brick being read).
+bool DistributedRenderer::hold_voxels(int b) const {
+  const int d = workers_[size_t(placement_.worker_of_brick[size_t(b)])].local_device;
   return !volume_.resident() && volume_.source && !volume_.source->streamed() && !options_.host_memory_cap &&
-         !options_.device_memory_cap;
+         !options_.device_memory_cap && local_->devices[size_t(d)]->info().type == "CPU";
 }
 
 DistributedRenderer::~DistributedRenderer() = default;
