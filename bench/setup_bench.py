@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """One read per brick at set-up (issue #13): the set-up and first frame of a generated
 1 GiB uint8 volume (8 bricks, 512², the scene of bench/scale_bench.py) on one rank,
-with two dtvr binaries run alternately --reps times: --before (each local brick read
-for its value range, again for its skip grid, again for its upload) and --after (one
-read serves all three). Records `dtvr orbit --frames 1`'s load, set-up and first-frame
+with two dtvr binaries run alternately --reps times (--before, --after; the committed
+results: 5796c7e, each local brick read for its value range, again for its skip grid,
+again for its upload, against one read held for all three, which docs/data.md says
+why was then given up). Records `dtvr orbit --frames 1`'s load, set-up and first-frame
 times, their medians and the after/before ratio, and checks that both render the same
 first frame (dtvr-bench compare).
 

@@ -25,7 +25,7 @@ cl::Buffer& BrickBuffers::Scratch::at_least(cl::Context& ctx, size_t n, size_t e
 
 BrickBuffers::BrickBuffers(ClDevice& device, bool half_planes) : device_(device), half_(half_planes) {}
 
-void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick, const VoxelBox* held) {
+void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick) {
   if (resident_) return;
   const size_t bytes = brick_voxel_bytes(volume, brick);
   try {
@@ -35,8 +35,7 @@ void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick, const
     cl::CommandQueue& queue = device_.queue();
     void* mapped = queue.enqueueMapBuffer(voxels_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes);
     try {
-      if (held) device_voxels(*held, static_cast<uint8_t*>(mapped));
-      else read_brick_voxels(volume, brick, static_cast<uint8_t*>(mapped));
+      read_brick_voxels(volume, brick, static_cast<uint8_t*>(mapped));
     } catch (...) {
       queue.enqueueUnmapMemObject(voxels_, mapped);
       voxels_ = cl::Buffer();

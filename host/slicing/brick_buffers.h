@@ -51,10 +51,9 @@ class BrickBuffers {
   bool resident() const { return resident_; }
   // How many times the voxels went up to the device (what a memory cap makes stream).
   int uploads() const { return uploads_; }
-  // Uploads the brick's buffer range unless resident: from `held` (that range, already
-  // read) where given, else read from the volume. Throws dtvr::Error when the device
+  // Uploads the brick's buffer range unless resident. Throws dtvr::Error when the device
   // cannot hold it.
-  void upload_voxels(const Volume& volume, const Brick& brick, const VoxelBox* held = nullptr);
+  void upload_voxels(const Volume& volume, const Brick& brick);
   void release_voxels();
   const cl::Buffer& voxels() const { return voxels_; }
 

@@ -47,8 +47,8 @@ size_t BrickRenderer::voxel_bytes() const {
 void BrickRenderer::release_voxels() { buffers_.release_voxels(); }
 
 void BrickRenderer::upload_voxels() {
-  if (!buffers_.resident()) buffers_.upload_voxels(volume_, brick_, held_ ? &*held_ : nullptr);
-  held_.reset();  // on the device now
+  held_.reset();  // a set-up read nobody dropped (a renderer used without a plan)
+  buffers_.upload_voxels(volume_, brick_);
 }
 
 const VoxelBox& BrickRenderer::buffer_voxels() {

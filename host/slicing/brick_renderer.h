@@ -93,9 +93,9 @@ class BrickRenderer {
   // The value range of `brick` (this brick with a narrower ghost layer: the frame plan's),
   // from the buffer's voxels.
   void measure_value_range(Brick& brick);
-  // The set-up reads the buffer's voxels once (skip grid, value range) and holds them
-  // until the upload takes them (issue #13: one read a brick). Drops what is held, for
-  // the caller that cannot spare the host memory (under a cap) or after the frame.
+  // The set-up reads the buffer's voxels once for both the skip grid and the value range
+  // (issue #13), and drops them here: the upload reads again, straight into the mapped
+  // device buffer, so that a brick is never held twice in host memory.
   void drop_held_voxels() { held_.reset(); }
 
   const Brick& brick() const { return brick_; }
@@ -153,7 +153,7 @@ class BrickRenderer {
   TransferFunction skip_tf_;
   double skip_margin_ = 0.0;
   std::unique_ptr<SkipGrid> skip_;
-  // The buffer's voxels as read for the set-up, until uploaded (drop_held_voxels).
+  // The buffer's voxels as read for the set-up (skip grid, value range), until dropped.
   std::optional<VoxelBox> held_;
   const VoxelBox& buffer_voxels();
 };

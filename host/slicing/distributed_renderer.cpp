@@ -173,8 +173,9 @@ void DistributedRenderer::share_value_ranges(const Frame& f) {
 
 // Fits every local brick's buffer to the frame, tells the volume's source the boxes (a
 // gzip stream decodes them once), then builds each skip grid from one read of its box,
-// which also gives the brick's value range (into `ranges`, when asked) and, where the
-// host can spare it, the upload.
+// which also gives the brick's value range (into `ranges`, when asked). The read is not
+// kept for the upload: holding every brick until its upload cost the peak a brick's
+// worth of host memory and bought no time once part rows were sieved (docs/data.md).
 void DistributedRenderer::prepare_local_bricks(const Frame& f, std::vector<double>* ranges) {
   std::vector<VoxelRegion> boxes;
   for (auto& [id, r] : local_->renderers) {
@@ -189,20 +190,10 @@ void DistributedRenderer::prepare_local_bricks(const Frame& f, std::vector<doubl
       r->measure_value_range(b);
       ranges->insert(ranges->end(), {double(b.id), b.value_min, b.value_max});
     }
-    if (!hold_voxels(id)) r->drop_held_voxels();
+    r->drop_held_voxels();
   }
 }
 
-// Whether brick b's voxels, read for its skip grid, are held until its upload: when
-// reading them again means the file (not a copy from memory: a resident volume, a gzip
-// stream's kept boxes), no memory cap asks for every byte, and the brick goes to a CPU
-// device, whose buffer takes the place of what is held (a GPU's host keeps only the
-// brick being read).
-bool DistributedRenderer::hold_voxels(int b) const {
-  const int d = workers_[size_t(placement_.worker_of_brick[size_t(b)])].local_device;
-  return !volume_.resident() && volume_.source && !volume_.source->streamed() && !options_.host_memory_cap &&
-         !options_.device_memory_cap && local_->devices[size_t(d)]->info().type == "CPU";
-}
 
 DistributedRenderer::~DistributedRenderer() = default;
 
@@ -278,7 +269,6 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
   render_pass(f);
   if (ranks_) ranks_->barrier();
   c.render_done = Clock::now();
-  for (auto& [id, r] : local_->renderers) r->drop_held_voxels();  // bricks no pass uploaded
   Image image = hand_to_rank0(f, composite_pass(f));
   c.composite_done = Clock::now();
   if (stats) *stats = frame_stats(f);

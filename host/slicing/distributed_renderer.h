@@ -90,7 +90,6 @@ class DistributedRenderer {
   void place_local_bricks();
   void share_value_ranges(const Frame& f);
   void prepare_local_bricks(const Frame& f, std::vector<double>* ranges);
-  bool hold_voxels(int brick) const;
   void prefetch(const std::vector<VoxelRegion>& boxes);
   void check_kept_bytes() const;
   void use_transfer_function(const Scene& scene);
