@@ -65,3 +65,9 @@ target_compile_options(dtvr-pingpong PRIVATE -Wall -Wextra -Wno-ignored-attribut
 
 # dtvr-sim: the frame's communication on simulated clusters (SimGrid SMPI), when found.
 add_subdirectory(sim)
+
+# dtvr-mpiio-bench: each rank's brick boxes read by pread against MPI-IO subarray views,
+# independent and collective (bench/mpiio_bench.py, docs/data.md).
+add_executable(dtvr-mpiio-bench mpiio_bench.cpp)
+target_link_libraries(dtvr-mpiio-bench PRIVATE dtvr_cli MPI::MPI_CXX)
+target_compile_options(dtvr-mpiio-bench PRIVATE -Wall -Wextra)
