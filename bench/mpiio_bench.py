@@ -38,7 +38,7 @@ def run(build, path, ranks, bricks, mode):
     return json.loads(out.strip().splitlines()[-1])
 
 
-def main():
+def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build", default="build")
     p.add_argument("--work", default="/tmp/dtvr_mpiio")
@@ -52,32 +52,56 @@ def main():
     p.add_argument("--modes", default=",".join(MODES))
     p.add_argument("--tag", default="", help="appended to the modes' names in the results")
     p.add_argument("--merge", action="store_true", help="add the rows to those already in --json")
-    a = p.parse_args()
+    return p.parse_args()
+
+
+def measure(a, path, ranks, bricks, mode):
+    """One row: cold (page cache dropped) and warm reads, a.reps times each."""
+    cold, warm, sums = [], [], set()
+    for _ in range(a.reps):
+        drop_caches()
+        c = run(a.build, path, ranks, bricks, mode)
+        w = run(a.build, path, ranks, bricks, mode)
+        cold.append(c["seconds"])
+        warm.append(w["seconds"])
+        sums |= {c["checksum"], w["checksum"]}
+    return {"bricks": list(bricks), "ranks": ranks, "mode": mode + a.tag, "bytes": c["bytes"],
+            "cold_s": cold, "warm_s": warm, "cold_median_s": statistics.median(cold),
+            "warm_median_s": statistics.median(warm), "checksums": sorted(sums)}
+
+
+def measure_all(a, path):
+    rows = []
+    for bricks in [tuple(int(x) for x in b.split(",")) for b in a.bricks.split(";")]:
+        for ranks in [int(r) for r in a.ranks.split(",")]:
+            for mode in a.modes.split(","):
+                row = measure(a, path, ranks, bricks, mode)
+                print(json.dumps(row), flush=True)
+                rows.append(row)
+    return rows
+
+
+def check_same_bytes(rows):
+    for key in {(tuple(r["bricks"]), r["ranks"]) for r in rows}:
+        sums = {s for r in rows if (tuple(r["bricks"]), r["ranks"]) == key for s in r["checksums"]}
+        assert len(sums) == 1, f"the three ways read different bytes for {key}: {sums}"
+
+
+def uptime():
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+
+
+def main():
+    a = parse_args()
     os.makedirs(a.work, exist_ok=True)
     path = a.volume or os.path.join(a.work, "mpiio_1GiB.nrrd")
     a.keep = a.keep or bool(a.volume)
     if not os.path.exists(path):
         subprocess.run([os.path.join(a.build, "bench", "dtvr-make-volume"), "--dims", *map(str, DIMS), "--out", path],
                        check=True)
-    uptime = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    rows, can_drop = [], drop_caches()
+    before, can_drop = uptime(), drop_caches()
     try:
-        for bricks in [tuple(int(x) for x in b.split(",")) for b in a.bricks.split(";")]:
-            for ranks in [int(r) for r in a.ranks.split(",")]:
-                for mode in a.modes.split(","):
-                    cold, warm, sums = [], [], set()
-                    for _ in range(a.reps):
-                        drop_caches()
-                        c = run(a.build, path, ranks, bricks, mode)
-                        w = run(a.build, path, ranks, bricks, mode)
-                        cold.append(c["seconds"])
-                        warm.append(w["seconds"])
-                        sums |= {c["checksum"], w["checksum"]}
-                    row = {"bricks": list(bricks), "ranks": ranks, "mode": mode + a.tag, "bytes": c["bytes"],
-                           "cold_s": cold, "warm_s": warm, "cold_median_s": statistics.median(cold),
-                           "warm_median_s": statistics.median(warm), "checksums": sorted(sums)}
-                    print(json.dumps(row), flush=True)
-                    rows.append(row)
+        rows = measure_all(a, path)
     finally:
         if not a.keep:
             os.remove(path)
@@ -86,12 +110,9 @@ def main():
         with open(a.json) as f:
             earlier = json.load(f)
         rows = earlier["rows"] + rows
-    for key in {(tuple(r["bricks"]), r["ranks"]) for r in rows}:
-        sums = {s for r in rows if (tuple(r["bricks"]), r["ranks"]) == key for s in r["checksums"]}
-        assert len(sums) == 1, f"the three ways read different bytes for {key}: {sums}"
+    check_same_bytes(rows)
     result = {"volume": list(DIMS), "type": "uint8", "reps": a.reps, "page_cache_dropped": can_drop,
-              "uptime_before": uptime, "uptime_after": subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip(),
-              "rows": rows}
+              "uptime_before": before, "uptime_after": uptime(), "rows": rows}
     if earlier:
         result["earlier_runs"] = [{k: v for k, v in earlier.items() if k != "rows"}] + earlier.get("earlier_runs", [])
     with open(a.json, "w") as f:
