@@ -6,12 +6,14 @@ only (the same scene without light.scattering: what translucency costs), on 1-4 
 ranks with one brick per rank: seam error against the single-brick image, and frame
 time from `dtvr orbit` (average over --frames frames of a turning volume), all in one run.
 
-The scene is the translucent default (scenes/default_translucent.json) with spread 0
-(the exact scheme's domain) and early termination off (SPEC 6's condition for the 1e-4
-bound). Writes JSON (--json) and a chart (--chart: seam error against frame time).
+The scene is the translucent default (scenes/default_translucent.json) with the
+spread of --spread (0 by default: the maps compose; above 0 the exact scheme has each
+brick sweep the light from the volume's start) and early termination off (SPEC 6's
+condition for the 1e-4 bound). Writes JSON (--json) and a chart (--chart: seam error
+against frame time).
 
 Usage: /usr/bin/python3 bench/translucency_split_bench.py [--build build] [--frames 8]
-       [--size 256] [--json OUT.json] [--chart OUT.png]
+       [--size 256] [--spread 0] [--json OUT.json] [--chart OUT.png]
        /usr/bin/python3 bench/translucency_split_bench.py --chart-from OUT.json --chart OUT.png
 """
 import argparse
@@ -29,11 +31,11 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
 MODES = ("exact", "local", "shadows")
 
 
-def scene_file(folder, size, translucent):
+def scene_file(folder, size, translucent, spread):
     with open(os.path.join(ROOT, "scenes", "default_translucent.json")) as f:
         scene = json.load(f)
     if translucent:
-        scene["light"]["scattering"]["spread"] = 0
+        scene["light"]["scattering"]["spread"] = spread
     else:
         del scene["light"]["scattering"]
     scene["quality"]["early_termination"] = False
@@ -55,7 +57,7 @@ def compare(bench, a, b):
     return json.loads(out.strip().splitlines()[-1])
 
 
-def chart(rows, path):
+def chart(rows, path, spread=0):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -70,7 +72,7 @@ def chart(rows, path):
     ax.set_yscale("log")
     ax.set_xlabel("frame time (ms, orbit average)")
     ax.set_ylabel("max difference from the single-brick image")
-    ax.set_title("translucency across bricks: exact against the paper's local scheme")
+    ax.set_title(f"translucency across bricks (spread {spread:g}): exact against local", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -113,19 +115,21 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--frames", type=int, default=8)
     ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--spread", type=float, default=0.0, help="light.scattering.spread of the scene")
     ap.add_argument("--json")
     ap.add_argument("--chart")
     ap.add_argument("--chart-from", help="only draw the chart of an earlier --json")
     args = ap.parse_args()
     if args.chart_from:
         with open(args.chart_from) as f:
-            chart(json.load(f)["rows"], args.chart)
+            run = json.load(f)
+        chart(run["rows"], args.chart, run.get("spread", 0))
         return
     dtvr = os.path.join(args.build, "dtvr")
     bench = os.path.join(args.build, "bench", "dtvr-bench")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        scenes = {True: scene_file(tmp, args.size, True), False: scene_file(tmp, args.size, False)}
+        scenes = {t: scene_file(tmp, args.size, t, args.spread) for t in (True, False)}
         singles = {}
         for translucent, scene in scenes.items():
             singles[translucent] = os.path.join(tmp, f"single_{translucent}.exr")
@@ -136,11 +140,11 @@ def main():
     print_table(rows)
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"what": __doc__.splitlines()[0], "frames": args.frames, "size": args.size,
+            json.dump({"what": __doc__.splitlines()[0], "frames": args.frames, "size": args.size, "spread": args.spread,
                        "command": " ".join(["bench/translucency_split_bench.py"] + sys.argv[1:]), "rows": rows}, f,
                       indent=1)
     if args.chart:
-        chart(rows, args.chart)
+        chart(rows, args.chart, args.spread)
 
 
 if __name__ == "__main__":

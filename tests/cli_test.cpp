@@ -517,8 +517,6 @@ std::vector<BadInput> bad_inputs() {
        {"light.scattering.albedo"}},
       {"scattering with an unknown key", scene_file(with(base, P("/light/scattering"), {{"blur", 1}})), {},
        {"light.scattering.blur"}},
-      {"scattering spread on a split", scene_file(with(base, P("/light/scattering"), json::object())),
-       {"--bricks", "2,1,1"}, {"light.scattering", "--scattering-split local"}},
       {"--scattering-split bogus", scene_file(base), {"--scattering-split", "both"}, {"--scattering-split"}},
       {"DTVR_KERNEL_DIR missing", scene_file(base), {}, {"DTVR_KERNEL_DIR"},
        "DTVR_KERNEL_DIR=/nonexistent/dtvr_kernels"},

@@ -4,7 +4,8 @@
 // 0, the single-brick image rendered by rank 0 alone within 1e-4 per channel (dtvr's
 // bricks have no light seam, see tests/distribution_test.cpp). Also: rank 0 as a display
 // rank without bricks, bricks streamed through a device memory cap, and dense as well as
-// sparse messages (comm/wire_format.h), and translucency without spread (SPEC §2b).
+// sparse messages (comm/wire_format.h), and translucency (SPEC §2b) without spread (maps
+// that compose) and with it (each brick's light swept from the volume's start).
 // Every rank exits
 // non-zero when any check failed anywhere. --quick (the sanitized build's registration,
 // tests/mpi/CMakeLists.txt) keeps every strategy and variant but only two view/light
@@ -61,12 +62,14 @@ int main(int argc, char** argv) {
       if (n >= 2) variants.push_back({CompositeStrategy::ParallelPipeline, true, 0, WireFormat::Sparse});
       variants.push_back({CompositeStrategy::DirectSend, false, 4096, WireFormat::Sparse});
 
-      // Each case also with translucency (SPEC §2b without spread, whose maps compose
-      // exactly across bricks), for the default strategy and the dense wire.
+      // Each case also with translucency (SPEC §2b): without spread, whose maps compose
+      // exactly across bricks, for the default strategy and the dense wire; with spread,
+      // whose light each brick sweeps from the volume's start, for the default strategy.
       for (const ViewLight& vl : cases)
-        for (bool translucent : {false, true}) {
+        for (double spread : {-1.0, 0.0, 2.0}) {
+        const bool translucent = spread >= 0.0;
         Scene scene = make_case_scene(volume, vl, 40, 36);
-        if (translucent) turn_on_scattering(scene, 0.0);
+        if (translucent) turn_on_scattering(scene, spread);
         DistributedOptions local;
         local.calibrate = false;
         Image single;
@@ -74,7 +77,7 @@ int main(int argc, char** argv) {
         for (const glm::ivec3& split : splits)
           for (size_t vi = 0; vi < variants.size(); ++vi) {
             const Variant& v = variants[vi];
-            if (translucent && vi != 0 && v.wire != WireFormat::Dense) continue;
+            if (translucent && vi != 0 && (spread > 0.0 || v.wire != WireFormat::Dense)) continue;
             DistributedOptions o = local;
             o.strategy = v.strategy;
             o.display_rank = v.display_rank;
@@ -88,7 +91,8 @@ int main(int argc, char** argv) {
             if (!(diff <= 1e-4)) {
               ++failures;
               std::printf("FAILED: %d ranks, %s%s, split %dx%dx%d, %s, %s wire%s%s: max difference %g\n", n,
-                          vl.name.c_str(), translucent ? " (translucent)" : "", split.x, split.y, split.z,
+                          vl.name.c_str(), !translucent ? "" : spread > 0.0 ? " (translucent, spread)" : " (translucent)",
+                          split.x, split.y, split.z,
                           composite_strategy_name(v.strategy), wire_format_name(v.wire),
                           v.display_rank ? ", display rank" : "", v.memory_cap ? ", memory cap" : "", diff);
             }

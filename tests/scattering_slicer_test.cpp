@@ -168,14 +168,27 @@ TEST_CASE("slicer with scattering: the 90-degree switch of slicing order is cont
   CHECK(jump < 2.0 * turn + 5e-4);
 }
 
-TEST_CASE("scattering: splits with spread are refused until they render it",
-          "[device][scattering]") {
-  const Volume volume = blob_volume(16);
-  Scene s = make_case_scene(volume, view_light_cases()[0], 16, 16);
-  turn_on_scattering(s, 2.0);
-  s.distribution.bricks = {2, 1, 1};
-  CHECK_THROWS_WITH(render(s, volume, RenderOptions{}),
-                    Catch::StartsWith("light.scattering: a spread above 0 with more than one brick is not implemented yet"));
+// With spread, the exact scheme has each brick sweep the light from the volume's first
+// plane itself (FrameSetup::light_from_volume_start): the single brick's light over the
+// planes before each brick's last one, so every split renders the single-brick image up
+// to float rounding (SPEC §6), on both sides of the 90-degree switch, backlit and in
+// perspective, with planes along the light and half-angle ones.
+TEST_CASE("slicer with scattering and spread: every split renders the single-brick image",
+          "[device][scattering][distribution]") {
+  const Volume volume = blob_volume(20);
+  for (const ViewLight& vl : view_light_cases())
+    SECTION(vl.name) {
+      Scene s = make_case_scene(volume, vl, 36, 30);
+      turn_on_scattering(s, 2.0);
+      const Image single = render(s, volume, RenderOptions{}).image;
+      for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 2), glm::ivec3(2, 2, 2)}) {
+        s.distribution.bricks = split;
+        const double diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
+        INFO("split " << split.x << "x" << split.y << "x" << split.z << ": max difference " << diff);
+        CHECK(diff <= 1e-5);
+      }
+      s.distribution.bricks = {1, 1, 1};
+    }
 }
 
 // Without spread each brick's shadow map says what it does to the scattered light along
@@ -274,7 +287,13 @@ TEST_CASE("slicer with scattering: the local scheme renders splits with seams", 
   INFO("exact " << exact_diff << ", local " << local_diff);
   CHECK(exact_diff <= 1e-5);
   CHECK(local_diff > 1e-2);
-  turn_on_scattering(s, 2.0);  // with spread only the local scheme takes a split
-  CHECK(all_finite(render(s, volume, local).image));
-  CHECK_THROWS(render(s, volume, RenderOptions{}));
+  turn_on_scattering(s, 2.0);  // with spread: the exact scheme sweeps from the volume's start
+  s.distribution.bricks = {1, 1, 1};
+  const Image single_spread = render(s, volume, RenderOptions{}).image;
+  s.distribution.bricks = {2, 2, 1};
+  const double exact_spread = image_difference(render(s, volume, RenderOptions{}).image, single_spread).max_abs;
+  const double local_spread = image_difference(render(s, volume, local).image, single_spread).max_abs;
+  INFO("with spread: exact " << exact_spread << ", local " << local_spread);
+  CHECK(exact_spread <= 1e-5);
+  CHECK(local_spread > 1e-2);
 }

@@ -118,7 +118,7 @@ std::vector<OptionSpec> distribution_settings() {
        [](const V& v, RenderOptions& o) { o.distributed.calibrate = std::get<bool>(v); }},
       {"--scattering-split", "exact|local",
        read::one_of({"exact", "local"}), "",
-       "translucency across bricks: exact (default; spread 0 only)\nor local (each brick's scattered light alone: seams)",
+       "translucency across bricks: exact (default; with spread each\nbrick sweeps the light from the volume's start) or local\n(each brick's scattered light alone: seams)",
        nullptr, [](const V& v, RenderOptions& o) { o.distributed.local_scattering = std::get<std::string>(v) == "local"; }},
   };
 }

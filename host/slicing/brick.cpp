@@ -87,6 +87,20 @@ Brick with_ghost(const Brick& brick, const Volume& volume, int ghost) {
   return b;
 }
 
+Brick with_buffer_covering(const Brick& brick, const Volume& volume, const Box& region, int ghost) {
+  Brick b = brick;
+  const glm::dvec3 half = volume.extent() * 0.5;
+  for (int a = 0; a < 3; ++a) {
+    const double s = volume.spacing[a];
+    const int lo = int(std::floor((region.lo[a] + half[a]) / s)) - ghost;
+    const int hi = int(std::ceil((region.hi[a] + half[a]) / s)) + ghost;
+    const int end = std::max(b.buf_origin[a] + b.buf_dims[a], std::min(hi, volume.dims[a]));
+    b.buf_origin[a] = std::min(b.buf_origin[a], std::max(lo, 0));
+    b.buf_dims[a] = end - b.buf_origin[a];
+  }
+  return b;
+}
+
 bool brick_visible(const Brick& b, const Volume& volume, const TransferFunction& tf, int table_size) {
   // NaN voxels compare false both ways: keep such a brick.
   if (!(b.value_min <= b.value_max)) return true;

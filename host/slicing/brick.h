@@ -45,6 +45,9 @@ std::vector<double> brick_costs(const std::vector<Brick>& bricks);
 // to the volume). One ghost voxel is what trilinear sampling needs; the pass-2 light
 // sweep over the brick grown by the light margin needs more.
 Brick with_ghost(const Brick& brick, const Volume& volume, int ghost);
+// The brick with a buffer that also holds every voxel a sample in the world box `region`
+// reads, with `ghost` more on each side (clamped to the volume); never smaller than its own.
+Brick with_buffer_covering(const Brick& brick, const Volume& volume, const Box& region, int ghost);
 // Ghost voxels a brick needs to sweep `margin` world units beyond its box.
 int ghost_for_margin(const Volume& volume, double margin);
 

@@ -104,19 +104,22 @@ void BrickRenderer::prepare(const FrameSetup& f) {
 
 void BrickRenderer::fit(const FrameSetup& f) {
   use_frame_modes(f);
-  if (!(brick_.box == f.volume_box)) {
-    // Pre-integration: a ray's first sample in the brick takes its previous plane's
-    // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out.
-    const double reach = kernels_.preintegrated() ? segment_reach(f) : 0.0;
-    ensure_ghost(ghost_for_margin(volume_, f.light_margin + reach));
-  }
+  if (brick_.box == f.volume_box) return;
+  // Pre-integration: a ray's first sample in the brick takes its previous plane's
+  // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out.
+  const double reach = kernels_.preintegrated() ? segment_reach(f) : 0.0;
+  Brick wanted = with_ghost(brick_, volume_, ghost_for_margin(volume_, f.light_margin + reach));
+  if (f.light_from_volume_start) wanted = with_buffer_covering(wanted, volume_, light_box(brick_, f), 1);
+  ensure_buffer(wanted);
 }
 
-void BrickRenderer::ensure_ghost(int ghost) {
-  if (ghost <= ghost_) return;
-  brick_ = with_ghost(brick_, volume_, ghost);
-  ghost_ = ghost;
-  release_voxels();  // the pass that asked for the wider ghost uploads the new buffer
+void BrickRenderer::ensure_buffer(const Brick& wanted) {
+  const glm::ivec3 lo = brick_.buf_origin, hi = lo + brick_.buf_dims;
+  const glm::ivec3 want_lo = wanted.buf_origin, want_hi = want_lo + wanted.buf_dims;
+  if (glm::all(glm::lessThanEqual(lo, want_lo)) && glm::all(glm::greaterThanEqual(hi, want_hi))) return;
+  brick_.buf_origin = glm::min(lo, want_lo);
+  brick_.buf_dims = glm::max(hi, want_hi) - brick_.buf_origin;
+  release_voxels();  // the pass that asked for the wider buffer uploads the new one
   held_.reset();
   skip_.reset();  // the cells tile the buffer, which just grew: built again from it
 }

@@ -121,8 +121,8 @@ class BrickRenderer {
   // The kernels, tables and skipping margin for the frame's quality.preintegrated and
   // light.scattering (no work when nothing changes).
   void use_frame_modes(const FrameSetup& frame);
-  // Widens the ghost layer (dropping the device copy) when `ghost` exceeds the current one.
-  void ensure_ghost(int ghost);
+  // Widens the buffer (dropping the device copy) to `wanted`'s when that holds more.
+  void ensure_buffer(const Brick& wanted);
   // Queues the slices and waits for them: the eye kernel on this brick's box (eye_pass),
   // the light kernel on `light_region`, both only where the TF can show anything.
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
@@ -140,7 +140,6 @@ class BrickRenderer {
   ClDevice& device_;
   const Volume& volume_;
   Brick brick_;
-  int ghost_ = 1;
   BrickRendererOptions options_;  // with the device's tuning in place of the autos
   SliceKernels kernels_;
   BrickBuffers buffers_;

@@ -235,20 +235,20 @@ void DistributedRenderer::place_local_bricks() {
   local_->network = std::make_unique<BrickNetwork>(ranks_, owner);
 }
 
-void DistributedRenderer::check_scene(const Scene& scene, size_t brick_count, const DistributedOptions& options) {
-  // Translucency's sideways spread couples bricks beside each other slice by slice
-  // (SPEC §2b): pass 1's maps cannot carry it yet, so such a split is refused rather than
-  // rendered with seams. Without spread the maps carry it exactly (Plane).
-  if (scene.light.scattering.on() && scene.light.scattering.spread > 0.0 && brick_count > 1 &&
-      !options.local_scattering)
-    throw Error("light.scattering: a spread above 0 with more than one brick is not implemented yet (" +
-                std::to_string(brick_count) + " bricks; use distribution.bricks [1, 1, 1], or --scattering-split local for the approximate scheme)");
+// Translucency's sideways spread couples bricks beside each other slice by slice (SPEC
+// §2b), which pass 1's maps cannot carry: the exact scheme then has each brick sweep the
+// light from the volume's first plane itself (FrameSetup::light_from_volume_start).
+// Without spread the maps carry the scattered light exactly (Plane), and the local scheme
+// keeps only T across bricks.
+bool DistributedRenderer::light_from_volume_start(const Scene& scene) const {
+  const Scattering& s = scene.light.scattering;
+  return s.on() && s.spread > 0.0 && bricks_.size() > 1 && !options_.local_scattering;
 }
 
 Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
-  check_scene(scene, bricks_.size(), options_);
   use_transfer_function(scene);
   Frame f(scene, volume_);
+  f.setup.light_from_volume_start = light_from_volume_start(scene);
   share_value_ranges(f);
   f.plan = make_frame_plan(f.setup, bricks_,
                            visible_bricks(bricks_, volume_, scene.transfer_function, scene.quality.tf_table_size),

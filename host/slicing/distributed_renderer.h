@@ -53,9 +53,10 @@ struct DistributedOptions {
   // sends only what is not empty.
   WireFormat wire = WireFormat::Sparse;
   // Translucency across bricks (docs/translucency.md): exact (default) sends each brick's
-  // scattered light with its shadow map and composes them; local is the paper's cheaper
-  // scheme, where each brick's scattered light starts at 0 in its own box (only T
-  // crosses bricks): seams, but any spread on any split.
+  // scattered light with its shadow map and composes them, or, with a sideways spread,
+  // has each brick sweep the light from the volume's start itself; local is the paper's
+  // cheaper scheme, where each brick's scattered light starts at 0 in its own box (only
+  // T crosses bricks): seams, and no redundant light sweeps.
   bool local_scattering = false;
 };
 
@@ -70,9 +71,6 @@ class DistributedRenderer {
   // One frame of `scene` (resolved; any camera, light and TF). Returns the image on rank
   // 0 and an empty Image elsewhere; `stats` (may be null) gets this rank's numbers.
   Image render(const Scene& scene, nlohmann::json* stats);
-  // What render() refuses of a scene before any work (throws dtvr::Error), for callers
-  // that validate a scene before handing it to every rank (dtvr view).
-  static void check_scene(const Scene& scene, size_t brick_count, const DistributedOptions& options);
   // What the constructor refuses of a volume (a volume held whole over the host memory
   // cap), for the set-up that every rank agrees on before any renders.
   static void check_volume(const Volume& volume, const DistributedOptions& options);
@@ -91,6 +89,7 @@ class DistributedRenderer {
  private:
   struct Local;  // this rank's devices, brick renderers, compositing backends, network
   struct Frame;  // one frame: its plan, what the passes produce, what they measure
+  bool light_from_volume_start(const Scene& scene) const;
   void find_workers();
   void place_local_bricks();
   void share_value_ranges(const Frame& f);

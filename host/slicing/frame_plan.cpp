@@ -32,6 +32,8 @@ namespace {
 // Brick a sends its map to brick b when some light ray passes through a and then into
 // b's light box (the region b's light buffer must be right for), within b's light rect.
 void link_shadow_maps(const FrameSetup& frame, const std::vector<Brick>& bricks, FramePlan& plan) {
+  // Each brick sweeps the light from the volume's start itself: nothing to send.
+  if (frame.light_from_volume_start) return;
   const int n = int(bricks.size());
   for (int a = 0; a < n; ++a)
     for (int b = 0; b < n; ++b) {

@@ -104,11 +104,31 @@ FrameParams brick_frame_params(const FrameSetup& f, const Brick& b, const Rect& 
 
 Box brick_light_box(const Brick& brick, const FrameSetup& f) {
   if (brick.box == f.volume_box) return brick.box;
+  if (f.light_from_volume_start) return upstream_light_box(brick, f);
   return grow_box(brick.box, f.light_margin, f.volume_box);
 }
 
 Rect brick_light_rect(const Brick& brick, const FrameSetup& f) {
   return light_rect(f.light, box_corners(brick_light_box(brick, f)));
+}
+
+Box upstream_light_box(const Brick& brick, const FrameSetup& f) {
+  int first, last;
+  slice_range(f.slices, brick.box, first, last);
+  if (first > last) return Box{glm::dvec3(1), glm::dvec3(-1)};  // no plane meets it
+  // Planes are processed by increasing position along the normal: the region is the
+  // volume's part at or below the last plane, bounded by its corners there and its cut.
+  const double limit = f.slices.position(last);
+  std::vector<glm::dvec3> points = slice_polygon(f.slices.normal, limit, f.volume_box);
+  for (const glm::dvec3& c : box_corners(f.volume_box))
+    if (glm::dot(f.slices.normal, c) <= limit) points.push_back(c);
+  Box region{glm::dvec3(1e300), glm::dvec3(-1e300)};
+  for (const glm::dvec3& p : points) {
+    region.lo = glm::min(region.lo, p);
+    region.hi = glm::max(region.hi, p);
+  }
+  // The light midpoint rule and the rounding of the cut: one margin more, in the volume.
+  return grow_box(intersect_boxes(region, f.volume_box), f.light_margin, f.volume_box);
 }
 
 }  // namespace dtvr

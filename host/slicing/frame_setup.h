@@ -20,6 +20,13 @@ struct FrameSetup {
   // farthest a texel that an eye lookup inside the brick touches can meet the lookup's
   // plane from the lookup point (a plane at most 45 degrees from the light plane).
   double light_margin = 0;
+  // Translucency's exact split with a sideways spread (docs/translucency.md, "Across
+  // bricks"): the spread couples every texel of the light plane to its neighbours slice by
+  // slice, so no product of per-brick maps carries it. Each brick then sweeps the light
+  // itself from the volume's first plane, through every brick before it, up to its own
+  // last plane (upstream_light_box): the single brick's light, computed redundantly. The
+  // distributed renderer sets it; pass 1 then sends nothing.
+  bool light_from_volume_start = false;
   FrameParams params{};  // brick fields left zero
 };
 
@@ -36,10 +43,15 @@ FrameParams brick_frame_params(const FrameSetup& frame, const Brick& brick, cons
                                const Rect& light_rect, int tf_size);
 
 // The region a brick's pass-2 light sweep covers: its box grown by the frame's light
-// margin when it has neighbours (clipped to the volume), else its box; and that region's
+// margin when it has neighbours (clipped to the volume), else its box (with
+// light_from_volume_start, upstream_light_box instead); and that region's
 // footprint on the light grid (the brick's light buffer). Pure geometry, so the frame plan
 // (frame_plan.h) and the simulator (bench/sim) use them without a device.
 Box brick_light_box(const Brick& brick, const FrameSetup& frame);
 Rect brick_light_rect(const Brick& brick, const FrameSetup& frame);
+// The part of the volume box on the planes up to the brick's last one (its bounding box):
+// every sample the light meets before it reaches the brick's last plane, wherever the
+// light then enters the brick.
+Box upstream_light_box(const Brick& brick, const FrameSetup& frame);
 
 }  // namespace dtvr

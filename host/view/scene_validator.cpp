@@ -3,7 +3,6 @@
 #include "host/io/scene_file.h"
 #include "host/io/scene_json.h"
 #include "host/slicing/brick.h"
-#include "host/slicing/distributed_renderer.h"
 
 namespace dtvr {
 
@@ -30,10 +29,7 @@ ViewState::Validator make_scene_validator(VolumeCache& volumes, const RenderOpti
     const nlohmann::json next = patch_scene_json(current, patch, "/", &scene);
     const std::shared_ptr<const Volume> volume = volumes.get(next.at("volume").dump(), scene.volume);
     resolve_scene(scene, *volume);
-    if (options.method == Method::Slicing) {
-      const size_t bricks = make_bricks(shape_of(*volume), scene.distribution.bricks).size();
-      DistributedRenderer::check_scene(scene, bricks, options.distributed);
-    }
+    if (options.method == Method::Slicing) make_bricks(shape_of(*volume), scene.distribution.bricks);
     return next;
   };
 }
