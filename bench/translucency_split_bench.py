@@ -73,7 +73,7 @@ def chart(rows, path, spread=0):
     ax.set_xlabel("frame time (ms, orbit average)")
     ax.set_ylabel("max difference from the single-brick image")
     ax.set_title(f"translucency across bricks (spread {spread:g}): exact against local", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="center right")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
