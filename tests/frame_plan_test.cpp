@@ -336,3 +336,32 @@ TEST_CASE("frame plan: residency under a memory cap, least recently used out", "
     CHECK(p.after.lru == std::vector<int>{1, 2});
   }
 }
+
+// Translucency with spread split exactly (FrameSetup::light_from_volume_start): no maps,
+// and each brick's light sweep covers the volume up to its own last plane. Planes along
+// the light (the view 11 degrees off it): light from +x travels -x, planes are x =
+// const, swept from x = 12 down.
+TEST_CASE("frame plan: with the light from the volume's start, no maps and upstream light boxes", "[plan]") {
+  Split s({2, 1, 1}, glm::normalize(glm::dvec3(-1, 0.2, 0)), kFromPlusX);
+  testing::turn_on_scattering(s.scene, 2.0);
+  s.frame = make_frame_setup(s.scene, s.volume);
+  REQUIRE(s.frame.slices.normal.x == Approx(-1.0));
+  CHECK(links_of(s.plan()) == Links{{0, 1}, {1, 0}});  // maps, as without spread
+  s.frame.light_from_volume_start = true;
+  const FramePlan plan = s.plan();
+  CHECK(links_of(plan).empty());
+  const double m = s.frame.light_margin, spacing = s.frame.slices.spacing;
+  // Brick 1 (x > 0) meets the light first: from x = 12 to its last plane, in [0, spacing).
+  const Box& first = plan.bricks[1].light_box;
+  CHECK(first.hi == glm::dvec3(12, 12, 12));
+  CHECK(first.lo.y == -12);
+  CHECK(first.lo.x >= -m - 1e-9);
+  CHECK(first.lo.x <= spacing - m + 1e-9);
+  // Brick 0 (x < 0) is last along the light: it sweeps the whole volume's light.
+  CHECK(plan.bricks[0].light_box == Box{{-12, -12, -12}, {12, 12, 12}});
+  CHECK(same_rect(plan.bricks[0].light_rect, 0, 0, 64, 64));
+  // One brick alone keeps its box: the single brick's sweep.
+  Split one({1, 1, 1}, glm::normalize(glm::dvec3(-1, 0.2, 0)), kFromPlusX);
+  one.frame.light_from_volume_start = true;
+  CHECK(one.plan().bricks[0].light_box == one.bricks[0].box);
+}
