@@ -168,49 +168,38 @@ TEST_CASE("slicer with scattering: the 90-degree switch of slicing order is cont
   CHECK(jump < 2.0 * turn + 5e-4);
 }
 
-// With spread, the exact scheme has each brick sweep the light from the volume's first
-// plane itself (FrameSetup::light_from_volume_start): the single brick's light over the
-// planes before each brick's last one, so every split renders the single-brick image up
-// to float rounding (SPEC §6), on both sides of the 90-degree switch, backlit and in
-// perspective, with planes along the light and half-angle ones.
-TEST_CASE("slicer with scattering and spread: every split renders the single-brick image",
-          "[device][scattering][distribution]") {
+// Every split of every view/light case against the single brick, with scattering of
+// `spread`: within float rounding (SPEC §6 asks 1e-4).
+static void check_splits_render_single_brick(double spread) {
   const Volume volume = blob_volume(20);
-  for (const ViewLight& vl : view_light_cases())
-    SECTION(vl.name) {
-      Scene s = make_case_scene(volume, vl, 36, 30);
-      turn_on_scattering(s, 2.0);
-      const Image single = render(s, volume, RenderOptions{}).image;
-      for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 2), glm::ivec3(2, 2, 2)}) {
-        s.distribution.bricks = split;
-        const double diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
-        INFO("split " << split.x << "x" << split.y << "x" << split.z << ": max difference " << diff);
-        CHECK(diff <= 1e-5);
-      }
-      s.distribution.bricks = {1, 1, 1};
+  for (const ViewLight& vl : view_light_cases()) {
+    Scene s = make_case_scene(volume, vl, 36, 30);
+    turn_on_scattering(s, spread);
+    const Image single = render(s, volume, RenderOptions{}).image;
+    for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 2), glm::ivec3(2, 2, 2)}) {
+      s.distribution.bricks = split;
+      const double diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
+      INFO(vl.name << ", split " << split.x << "x" << split.y << "x" << split.z << ": max difference " << diff);
+      CHECK(diff <= 1e-5);
     }
+  }
 }
 
 // Without spread each brick's shadow map says what it does to the scattered light along
 // each ray (Plane: T and the light it scatters), and the receiver composes the maps in
-// their order along the light: every split renders the single-brick image (SPEC §6).
+// their order along the light.
 TEST_CASE("slicer with scattering without spread: every split renders the single-brick image",
           "[device][scattering][distribution]") {
-  const Volume volume = blob_volume(20);
-  for (const ViewLight& vl : view_light_cases())
-    SECTION(vl.name) {
-      Scene s = make_case_scene(volume, vl, 36, 30);
-      turn_on_scattering(s, 0.0);
-      const Image single = render(s, volume, RenderOptions{}).image;
-      for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(1, 3, 2), glm::ivec3(2, 2, 2)}) {
-        s.distribution.bricks = split;
-        const double diff = image_difference(render(s, volume, RenderOptions{}).image, single).max_abs;
-        INFO("split " << split.x << "x" << split.y << "x" << split.z << ": max difference " << diff);
-        CHECK(diff <= 1e-4);
-        CHECK(diff <= 1e-5);  // float rounding only, as for shadows
-      }
-      s.distribution.bricks = {1, 1, 1};
-    }
+  check_splits_render_single_brick(0.0);
+}
+
+// With spread, the exact scheme has each brick sweep the light from the volume's first
+// plane itself (FrameSetup::light_from_volume_start): the single brick's light over the
+// planes up to each brick's last one, on both sides of the 90-degree switch, backlit and
+// in perspective, with planes along the light and half-angle ones.
+TEST_CASE("slicer with scattering and spread: every split renders the single-brick image",
+          "[device][scattering][distribution]") {
+  check_splits_render_single_brick(2.0);
 }
 
 // Translucency with the slicer's other modes: empty-space skipping leaves out only
