@@ -66,6 +66,9 @@ MUTATIONS = [
     ("SIGTERM during a write leaves the temporary", "host/io/atomic_file.cpp",
      "if (in_flight) ::unlink(in_flight_path);", "(void)in_flight;",
      ["SIGINT or SIGTERM during a write removes the temporary and ends the process"]),
+    ("translucency with spread split: each brick's light from its own box only", "host/slicing/frame_setup.cpp",
+     "const double limit = f.slices.position(last);", "const double limit = f.slices.position(first);",
+     ["[plan]", "slicer with scattering and spread: every split renders the single-brick image"]),
 ]
 
 
