@@ -45,7 +45,12 @@ struct Point {
   int tf_table_size;
   glm::ivec3 bricks;
   bool half_buffers = false;  // 16-bit eye and light buffers (its rows: method "slicing-float16")
+  bool preintegrated = false;  // quality.preintegrated (its rows: method "slicing-preintegrated")
 };
+
+std::string method_name(const Point& p) {
+  return p.half_buffers ? "slicing-float16" : p.preintegrated ? "slicing-preintegrated" : "slicing";
+}
 
 json measure(const Scene& base, const Volume& volume, const Image& reference, const Point& p, int repeats,
              double min_spacing) {
@@ -54,17 +59,19 @@ json measure(const Scene& base, const Volume& volume, const Image& reference, co
   s.quality.light_resolution = p.light_resolution;
   s.quality.early_termination = p.early_termination;
   s.quality.tf_table_size = p.tf_table_size;
+  s.quality.preintegrated = p.preintegrated;
   s.distribution.bricks = p.bricks;
   RenderOptions o;
   o.distributed.calibrate = false;
   o.distributed.brick.half_buffers = p.half_buffers;
   const TimedFrames t = time_frames(s, volume, o, repeats);
   const ReferenceError e = image_difference(t.last.image, reference);
-  return {{"method", p.half_buffers ? "slicing-float16" : "slicing"},
+  return {{"method", method_name(p)},
           {"buffer_precision", p.half_buffers ? "float16" : "float32"},
           {"slice_spacing_voxels", p.spacing},
           {"light_resolution", p.light_resolution},
           {"early_termination", p.early_termination},
+          {"preintegrated", p.preintegrated},
           {"tf_table_size", p.tf_table_size},
           {"bricks", {p.bricks.x, p.bricks.y, p.bricks.z}},
           {"time_ms", t.median_wall_ms()},
@@ -170,12 +177,25 @@ std::vector<Point> slicing_points(bool scattering) {
   return points;
 }
 
+// `--sweep defaults`: what the default quality's settings buy, as they are used (early
+// termination on, light 512): spacing 1..1/8 voxel post-classified and pre-integrated,
+// beside early termination off and a 2048 light buffer at the default spacing.
+std::vector<Point> default_quality_points() {
+  std::vector<Point> points;
+  for (bool pre : {false, true})
+    for (double spacing : {1.0, 0.5, 0.25, 0.125}) points.push_back({spacing, 512, true, 4096, {1, 1, 1}, false, pre});
+  for (bool pre : {false, true}) points.push_back({0.5, 512, false, 4096, {1, 1, 1}, false, pre});
+  points.push_back({0.5, 2048, true, 4096, {1, 1, 1}});
+  return points;
+}
+
 void print_slicing_rows(const json& rows) {
-  std::printf("%-8s %-6s %-3s %-5s %-6s %10s %10s %10s %8s\n", "spacing", "light", "ET", "TF", "bricks",
+  std::printf("%-8s %-6s %-3s %-3s %-5s %-6s %10s %10s %10s %8s\n", "spacing", "light", "ET", "pre", "TF", "bricks",
               "time_ms", "rmse", "max_abs", "psnr");
   for (const json& r : rows)
-    std::printf("%-8.2f %-6d %-3d %-5d %dx%dx%d  %10.1f %10.2e %10.2e %8.1f\n", r["slice_spacing_voxels"].get<double>(),
+    std::printf("%-8.3f %-6d %-3d %-3d %-5d %dx%dx%d  %10.1f %10.2e %10.2e %8.1f\n", r["slice_spacing_voxels"].get<double>(),
                 r["light_resolution"].get<int>(), int(r["early_termination"].get<bool>()),
+                int(r["preintegrated"].get<bool>()),
                 r["tf_table_size"].get<int>(), r["bricks"][0].get<int>(), r["bricks"][1].get<int>(),
                 r["bricks"][2].get<int>(), r["time_ms"].get<double>(), r["rmse"].get<double>(),
                 r["max_abs"].get<double>(), r["psnr_db"].get<double>());
@@ -213,8 +233,10 @@ int run_accuracy_bench(const OptionValues& args) {
   const References ref =
       reference_images(scene, volume, args.get<double>("--reference-step", kReferenceStep) * min_spacing);
   const bool scattering = scene.light.scattering.on();
-  const std::vector<Point> points = slicing_points(scattering);
-  const size_t lightvolume_rows = scattering ? 0 : lightvolume_points().size();
+  const std::string sweep = args.get<std::string>("--sweep", "all");
+  const bool all = sweep == "all";
+  const std::vector<Point> points = all ? slicing_points(scattering) : default_quality_points();
+  const size_t lightvolume_rows = scattering || !all ? 0 : lightvolume_points().size();
   Progress progress("dtvr-bench accuracy", "rows", int(points.size() + lightvolume_rows));
   json rows = json::array();
   for (const Point& p : points) {
@@ -237,7 +259,7 @@ int run_accuracy_bench(const OptionValues& args) {
   print_slicing_rows(rows);
   std::printf("reference: step %.3g, its RMS change when halving %.2e (estimated error %.2e)\n", ref.fine.eye_step,
               ref.self_rms, ref.self_rms / 3.0);
-  if (!scattering) add_lightvolume_rows(out["rows"], scene, volume, ref.image, repeats, min_spacing, progress);
+  if (!scattering && all) add_lightvolume_rows(out["rows"], scene, volume, ref.image, repeats, min_spacing, progress);
   progress.clear();
   const std::string json_out = args.get<std::string>("--json", "");
   if (!json_out.empty()) write_text_atomically(json_out, out.dump(2) + "\n");
@@ -248,7 +270,7 @@ int run_accuracy_bench(const OptionValues& args) {
 
 BenchCommand accuracy_bench_command() {
   return {"accuracy",
-          "[--scene S.json] [--size N] [--repeats R] [--reference-step H] [--json OUT]",
+          "[--scene S.json] [--size N] [--repeats R] [--reference-step H] [--sweep all|defaults] [--json OUT]",
           "      error against the reference integrator (SPEC section 2) and frame time for a sweep of\n"
           "      slice spacing x light resolution, early termination, TF table size, bricks and\n"
           "      16-bit buffers, and of --method lightvolume's step x light volume resolution\n",
@@ -257,6 +279,8 @@ BenchCommand accuracy_bench_command() {
            {"--repeats", "R", read::integer(1, 100), "", "timed frames per point (default 3)"},
            {"--reference-step", "H", read::number(), "",
             "the reference's step, in units of the smallest voxel\nspacing (default 0.5)"},
+           {"--sweep", "all|defaults", read::one_of({"all", "defaults"}), "",
+            "all (default): the sweep above; defaults: spacing 1..1/8 voxel at\nlight 512 with early termination, post-classified and pre-integrated"},
            {"--json", "OUT", read::text(), "", "also write the rows as JSON"}},
           run_accuracy_bench};
 }

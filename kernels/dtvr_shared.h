@@ -80,8 +80,9 @@ typedef struct {
   float value_lo, value_scale;
   dtvr_int tf_size;
 
-  /* Early termination (the paper's thresholds): eye pixels stop above eye_termination
-   * opacity, light texels below light_termination transmittance. Off: 2 and -1. */
+  /* Early termination (host/slicing/frame_setup.h: 0.999 and 0.001): eye pixels stop
+   * above eye_termination opacity, light texels below light_termination transmittance.
+   * Off: 2 and -1. */
   float eye_termination, light_termination;
 
   /* Translucency (SPEC §2b; kernels built with SCATTERING=1, scattering.h): the albedo,

@@ -101,7 +101,7 @@ TEST_CASE("bricks: early termination keeps splits within the thresholds", "[devi
   s.light.ambient = 1.0;
   const Image one = render_split(s, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
   for (const glm::ivec3& split : kSplits)
-    CHECK(image_difference(one, render_split(s, volume, split, CompositeStrategy::DirectSend)).max_abs <= 0.011);
+    CHECK(image_difference(one, render_split(s, volume, split, CompositeStrategy::DirectSend)).max_abs <= 0.0011);
 }
 
 // Run by CTest with POCL_DEVICES="basic pthread" (tests/CMakeLists.txt): two devices of

@@ -151,9 +151,10 @@ TEST_CASE("lightvolume: early termination stops within its thresholds and takes 
   const RenderResult off = render_lightvolume_full(s, volume, 0.5, 32);
   s.quality.early_termination = true;
   const RenderResult on = render_lightvolume_full(s, volume, 0.5, 32);
-  // The eye stops above opacity 0.99 (at most 0.01 of the colour is left out), light rays
-  // below transmittance 0.01 (light that dim changes the colour by at most 0.01).
-  CHECK(image_difference(on.image, off.image).max_abs <= 0.02);
+  // The eye stops above opacity 0.999 (at most 0.001 of the colour is left out), light rays
+  // below transmittance 0.001 (light that dim changes the colour by at most 0.001;
+  // host/slicing/frame_setup.h).
+  CHECK(image_difference(on.image, off.image).max_abs <= 0.002);
   CHECK(on.stats["eye_samples"].get<double>() < 0.9 * off.stats["eye_samples"].get<double>());
   CHECK(on.stats["light_samples"].get<double>() < 0.9 * off.stats["light_samples"].get<double>());
 }

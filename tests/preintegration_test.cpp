@@ -131,7 +131,7 @@ TEST_CASE("preintegration: brick splits render the single-brick image", "[device
   // A ray's first sample in a brick takes its previous plane's sample from the ghost
   // voxels (kernels/sampling.h), so every segment is classified as in the single brick
   // and SPEC 6's 1e-4 holds (measured: 3e-6, float rounding of the plane positions).
-  // Early termination on: within its thresholds (0.01 opacity left, 0.01 light) of off.
+  // Early termination on: within its thresholds (0.001 opacity left, 0.001 light) of off.
   const Volume v = stability_blobs(24);
   for (const ViewLight& vl : view_light_cases()) {
     if (vl.name != "side light 60deg" && vl.name != "light at 91deg" && vl.name != "perspective close") continue;
@@ -147,7 +147,7 @@ TEST_CASE("preintegration: brick splits render the single-brick image", "[device
       Scene terminated = s;
       terminated.quality.early_termination = true;
       INFO(vl.name << " with early termination");
-      CHECK(image_difference(render_with(terminated, v, true, 0.5, 0, {2, 1, 1}), single).max_abs <= 0.02);
+      CHECK(image_difference(render_with(terminated, v, true, 0.5, 0, {2, 1, 1}), single).max_abs <= 0.002);
     }
   }
 }

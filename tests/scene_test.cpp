@@ -340,6 +340,7 @@ TEST_CASE("default_scene is the perspective head phantom at 512x512", "[scene]")
   CHECK(glm::length(s.light.direction) == Approx(1.0));
   CHECK(s.light.ambient == 0.08);
   CHECK(s.quality.slice_spacing <= 0.0);
+  CHECK(s.quality.preintegrated);  // the phantom's skin aliases without (docs/accuracy.md)
   // Air is transparent, brain (x 0.31) translucent, the inner features (x 0.41-0.47)
   // more opaque so they cast shadows into it, the skull (x 0.98) a faint shell.
   const auto& tf = s.transfer_function;

@@ -99,8 +99,8 @@ TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]
   // Opacity 1 per voxel (sigma 13.8 / voxel, alpha 0.999 per 0.5-voxel sample), 40 px,
   // light 128. Measured RMS error 1.01e-2 (spacing 0.5) and 4.3e-3 (0.25), first order
   // (the visible surface is located to within a sample); bounds 2x. Early termination
-  // (eye at A > 0.99, light below T 0.01) changes pixels by at most 9.8e-3, within the
-  // 0.011 the thresholds allow (as in tests/distribution_test.cpp).
+  // (eye at A > 0.999, light below T 0.001; host/slicing/frame_setup.h) changes pixels by
+  // at most the 0.0011 the thresholds allow (as in tests/distribution_test.cpp).
   const Volume volume = stability_blobs(24);
   Scene s = light_angle_scene(volume, 120, 40);
   set_near_opaque_tf(s, 1.0);
@@ -115,7 +115,7 @@ TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]
     const double et = image_difference(on, off).max_abs;
     WARN("near-opaque, spacing " << spacing << ": rms error " << e[i] << ", early termination changes "
                                  << et << " at most");
-    CHECK(et <= 0.011);
+    CHECK(et <= 0.0011);
   }
   CHECK(e[0] <= 0.02);
   CHECK(e[1] <= 0.0086);

@@ -31,7 +31,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // The embedded default scene: a procedural head phantom whose soft tissue is a faint
 // warm haze and whose bone is ivory and fairly opaque, lit from the upper front right so
 // that the skull casts visible volumetric shadows. It goes through parse_scene like any
-// file, so it cannot drift out of what the validator accepts.
+// file, so it cannot drift out of what the validator accepts. Pre-integrated: the
+// phantom's 8-bit soft edges alias at half-voxel point samples into a wood-grain
+// cross-hatch on the skin; segments remove it (docs/accuracy.md, "The default quality").
 const char* const kDefaultSceneJson = R"json({
   "volume": { "procedural": "head_phantom", "dims": [128, 128, 128] },
   "transfer_function": {
@@ -51,7 +53,8 @@ const char* const kDefaultSceneJson = R"json({
               "up": [0, 0, 1], "fov_y_deg": 22 },
   "light": { "direction": [-1.0, -0.1, 0.45], "color": [1, 1, 1], "ambient": 0.08 },
   "image": { "width": 512, "height": 512, "background": [0.08, 0.08, 0.1, 1] },
-  "quality": { "slice_spacing": "auto", "light_resolution": 512, "early_termination": true }
+  "quality": { "slice_spacing": "auto", "light_resolution": 512, "early_termination": true,
+               "preintegrated": true }
 })json";
 
 [[noreturn]] void fail(const std::string& path, const std::string& what) {

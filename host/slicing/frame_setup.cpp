@@ -62,8 +62,8 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
                       ? float(1.0 / (volume.range_hi - volume.range_lo))
                       : std::numeric_limits<float>::max();
   P.tf_size = scene.quality.tf_table_size;
-  P.eye_termination = scene.quality.early_termination ? 0.99f : 2.0f;
-  P.light_termination = scene.quality.early_termination ? 0.01f : -1.0f;
+  P.eye_termination = scene.quality.early_termination ? kEyeTermination : 2.0f;
+  P.light_termination = scene.quality.early_termination ? kLightTermination : -1.0f;
   return f;
 }
 

@@ -10,6 +10,15 @@
 
 namespace dtvr {
 
+// Early termination's thresholds (quality.early_termination): an eye pixel stops once its
+// opacity passes kEyeTermination, a light texel once its transmittance falls below
+// kLightTermination. Each leaves out at most its margin of the pixel's colour or of the
+// light: the paper's 0.99 / 0.01 left up to 1% out and were the largest error on CT data
+// with opaque bone (headsq at the default quality: 2.1e-3 RMS against the reference, 8.7e-4
+// without termination; docs/accuracy.md), so these are ten times tighter.
+constexpr float kEyeTermination = 0.999f;
+constexpr float kLightTermination = 0.001f;
+
 struct FrameSetup {
   const Scene* scene = nullptr;
   CameraBasis camera;
