@@ -63,14 +63,23 @@ class Page:
 
     def settle(self, after_frame, quiet_s=1.0):
         """Waits for a full frame newer than `after_frame`, then until no frame has come
-        for `quiet_s`; returns the last frame."""
-        self.wait(f"dtvr.frames.some(f => f.frame > {after_frame} && f.quality === 'full')",
-                  f"a full frame after frame {after_frame}")
-        count = -1
-        while count != self.js("return dtvr.frames.length"):
-            count = self.js("return dtvr.frames.length")
-            time.sleep(quiet_s)
-        frame = self.last_frame()
+        for `quiet_s`; returns the last frame. Where the last is an interactive one (a full
+        frame of an earlier request came first, and this request's full frame takes longer
+        than `quiet_s` to render: the default scene is pre-integrated, 1.4-1.9x a frame),
+        it waits for a full frame after that one, within the page timeout: a page that
+        never refines to full still fails."""
+        deadline = time.monotonic() + PAGE_TIMEOUT_S
+        while True:
+            self.wait(f"dtvr.frames.some(f => f.frame > {after_frame} && f.quality === 'full')",
+                      f"a full frame after frame {after_frame}", max(0.1, deadline - time.monotonic()))
+            count = -1
+            while count != self.js("return dtvr.frames.length"):
+                count = self.js("return dtvr.frames.length")
+                time.sleep(quiet_s)
+            frame = self.last_frame()
+            if frame["quality"] == "full" or time.monotonic() > deadline:
+                break
+            after_frame = frame["frame"]
         assert frame["quality"] == "full", f"the page settled on a frame of quality {frame['quality']}"
         return frame
 
