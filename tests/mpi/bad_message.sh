@@ -13,7 +13,7 @@ DTVR_TEST_CORRUPT_PASS=$pass DTVR_TEST_CORRUPT_RANK=$rank DTVR_TEST_CORRUPT_HOW=
   timeout 60 "$mpiexec" -np 3 --oversubscribe \
   -x DTVR_TEST_CORRUPT_PASS -x DTVR_TEST_CORRUPT_RANK -x DTVR_TEST_CORRUPT_HOW \
   -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
-  "$dtvr" render --size 48x48 --bricks 3,1,1 --out "$dir/out.exr" >/dev/null 2>"$dir/err"
+  "$dtvr" render --size 48x48 --bricks 3,1,1 --calibrate off --out "$dir/out.exr" >/dev/null 2>"$dir/err"
 status=$?
 echo "job ended with status $status after $(( $(date +%s) - start )) s; its stderr:"
 cat "$dir/err"
