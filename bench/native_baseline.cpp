@@ -250,12 +250,12 @@ struct LightLoop {
 }  // namespace
 
 double native_eye_slice(const NativeSliceBuffers& b, float position, const Rect& pixels) {
-  if (b.params->has_exclusion) throw Error("native baseline: exclusion boxes are not supported");
+  if (b.params->exclusions) throw Error("native baseline: exclusion boxes are not supported");
   return by_type<EyeLoop>(b.voxel_type, b, position, pixels);
 }
 
 double native_light_slice(const NativeSliceBuffers& b, float position, const Rect& texels) {
-  if (b.params->has_exclusion) throw Error("native baseline: exclusion boxes are not supported");
+  if (b.params->exclusions) throw Error("native baseline: exclusion boxes are not supported");
   return by_type<LightLoop>(b.voxel_type, b, position, texels);
 }
 

@@ -17,7 +17,7 @@ namespace dtvr {
 
 // Host twins of one brick's device buffers (layouts of kernels/slice.cl).
 struct NativeSliceBuffers {
-  const FrameParams* params = nullptr;  // has_exclusion must be 0
+  const FrameParams* params = nullptr;  // exclusions must be 0
   VoxelType voxel_type = VoxelType::UInt8;  // UInt8, UInt16 or Float32 (the device types)
   const void* voxels = nullptr;  // buf_dims voxels, then at least 4 bytes of padding
   const float *tf_sigma = nullptr, *tf_r = nullptr, *tf_g = nullptr, *tf_b = nullptr;

@@ -19,6 +19,10 @@ typedef int32_t dtvr_int;
 typedef int dtvr_int;
 #endif
 
+/* The most receivers one pass-1 sweep makes maps for (FrameParams exclusions); a
+ * brick with more sweeps once per group of them. */
+#define DTVR_MAX_RECEIVERS 8
+
 typedef struct {
   /* Camera (SPEC §3). Perspective: ray origin `eye`, direction normalize(fwd + px*tan_x*right
    * + py*tan_y*up). Orthographic: origin eye + px*tan_x*right + py*tan_y*up (tan_x, tan_y
@@ -61,14 +65,16 @@ typedef struct {
   /* The region the light kernel sweeps: this brick's own samples (light_grown 0), or the
    * closed box light_lo..light_hi (pass 2: the brick grown by the light margin, so that
    * every texel an eye lookup touches holds the light at its own point on the plane).
-   * With has_exclusion (pass 1's map for one receiver, whose light box is
-   * excl_lo..excl_hi), a texel is attenuated only by samples before its light ray enters
-   * that box: the receiver sweeps the rest itself and never reads the texel later. */
+   * With exclusions = K > 0 (pass 1's maps for K receivers, whose light boxes are
+   * excl_lo[k]..excl_hi[k]), plane k of the light buffer is receiver k's map: a texel of
+   * it is attenuated only by samples before its light ray enters box k: the receiver
+   * sweeps the rest itself and never reads the texel later. One sweep serves all K
+   * (pass 1 was launch-bound sweeping once per receiver, docs/distribution.md). */
   float light_lo[3];
   float light_hi[3];
-  float excl_lo[3];
-  float excl_hi[3];
-  dtvr_int light_grown, has_exclusion;
+  float excl_lo[DTVR_MAX_RECEIVERS][3];
+  float excl_hi[DTVR_MAX_RECEIVERS][3];
+  dtvr_int light_grown, exclusions;
   float to_voxel_scale[3];
   float to_voxel_offset[3];
   dtvr_int vol_dims[3];

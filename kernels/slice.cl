@@ -17,7 +17,8 @@
  * Buffers (structure of arrays: interleaved neighbouring loads get packed into pairs
  * early, which blocks PoCL's vectorizer, ../shared/POCL.md): the eye buffer is four
  * planes R, G, B, A of frame_w x frame_h (premultiplied); the light buffer is one plane
- * of lrect_w x lrect_h transmittance values; the TF is four float tables sigma, r, g, b.
+ * of lrect_w x lrect_h transmittance values (pass 1 for several receivers: one such
+ * plane per receiver, one after another); the TF is four float tables sigma, r, g, b.
  * The FrameParams come by value (lanes.h says why). Slices are processed in increasing
  * dot(slice_normal, p): an eye ray whose direction has a positive component along the
  * normal meets its samples front to back and composites "under", one with a negative
@@ -175,66 +176,31 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   store_row(eye_a + idx, count, select(alpha + keep * acc_a, acc_a + rest * alpha, front_to_back));
 }
 
-__kernel void light_slice(FrameParams params, float position, __global const VOXEL_T* vol,
-                          __global const float* tf_sigma, __global BUF_T* light,
-                          __global int* counts
-#if PREINTEGRATED
-                          , __global BUF_T* light_prev, __global const float* cum_sigma
-#endif
-#if SCATTERING
-                          , __global BUF_T* scat_r, __global BUF_T* scat_g, __global BUF_T* scat_b,
-                          __global float* light_sigma
-#endif
-                          ) {
-  const FrameParams* P = &params;
-  const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
-  if (li0 >= P->lrect_w || lj >= P->lrect_h) return;
-  const int count = min(VW, P->lrect_w - li0);
-  const int idx = lj * P->lrect_w + li0;
-  const FV trans = load_row(light + idx, count);
+/* Whether each lane's sample lies before its light ray enters receiver k's light box
+ * (FrameParams exclusions): pass 1's map for that receiver counts only those. Rays that
+ * miss the box are never read by the receiver; they are left alone. */
+static inline IV before_receiver(const FrameParams* P, int k, float position, FV qx, FV qy, FV qz, FV qn,
+                                 float ln) {
+  FV tmin = (FV)(-INFINITY), tmax = (FV)(INFINITY);
+  clip_slab(qx, (FV)(P->light_dir[0]), P->excl_lo[k][0], P->excl_hi[k][0], &tmin, &tmax);
+  clip_slab(qy, (FV)(P->light_dir[1]), P->excl_lo[k][1], P->excl_hi[k][1], &tmin, &tmax);
+  clip_slab(qz, (FV)(P->light_dir[2]), P->excl_lo[k][2], P->excl_hi[k][2], &tmin, &tmax);
+  return (tmin <= tmax) & (position < qn + tmin * ln);
+}
 
-  /* The light rays through the texels' centres, and where they meet the slice's plane. */
-  const FV a = P->light_u0 + (CONVERT_FV((IV)(li0 + P->lrect_x0)) + IOTA + 0.5f) * P->light_du;
-  const float b = P->light_v0 + ((float)(lj + P->lrect_y0) + 0.5f) * P->light_dv;
-  const FV qx = a * P->light_u[0] + b * P->light_v[0];
-  const FV qy = a * P->light_u[1] + b * P->light_v[1];
-  const FV qz = a * P->light_u[2] + b * P->light_v[2];
-  const FV qn = qx * P->slice_normal[0] + qy * P->slice_normal[1] + qz * P->slice_normal[2];
-  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
-                   P->light_dir[2] * P->slice_normal[2];
-  const FV lambda = (position - qn) / ln;
-  const FV x = qx + lambda * P->light_dir[0];
-  const FV y = qy + lambda * P->light_dir[1];
-  const FV z = qz + lambda * P->light_dir[2];
-  /* The samples this sweep attenuates by (FrameParams light_grown), at the texels that
-   * still carry light. */
-#if SCATTERING
-  /* Early termination once direct and scattered light are both spent. */
-  const FV s_r = load_row(scat_r + idx, count), s_g = load_row(scat_g + idx, count);
-  const FV s_b = load_row(scat_b + idx, count);
-  IV active = (IOTA < (float)count) & (trans + s_r + s_g + s_b >= P->light_termination);
+#if PREINTEGRATED
+#define LIGHT_PREV_PARAMS , __global BUF_T* light_prev, __global const float* cum_sigma
+#define LIGHT_PREV_ARGS , light_prev, cum_sigma
 #else
-  IV active = (IOTA < (float)count) & (trans >= P->light_termination);
+#define LIGHT_PREV_PARAMS
+#define LIGHT_PREV_ARGS
 #endif
-  active &= P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z);
-  if (P->has_exclusion) {
-    /* Pass 1's map for one receiver: only samples before the light ray enters the
-     * receiver's light box (FrameParams has_exclusion). Rays that miss the box are never
-     * read by the receiver; they are left alone. */
-    FV tmin = (FV)(-INFINITY), tmax = (FV)(INFINITY);
-    clip_slab(qx, (FV)(P->light_dir[0]), P->excl_lo[0], P->excl_hi[0], &tmin, &tmax);
-    clip_slab(qy, (FV)(P->light_dir[1]), P->excl_lo[1], P->excl_hi[1], &tmin, &tmax);
-    clip_slab(qz, (FV)(P->light_dir[2]), P->excl_lo[2], P->excl_hi[2], &tmin, &tmax);
-    active &= (tmin <= tmax) & (position < qn + tmin * ln);
-  }
-#if SCATTERING
-  if (!ANY(active)) { /* nothing to attenuate, and nothing for spread_slice to spread */
-    store_floats(light_sigma + idx, count, (FV)(0.0f));
-    return;
-  }
-#else
-  if (!ANY(active)) return; /* nothing to attenuate: see eye_slice */
-#endif
+
+/* The slab's optical depth along the light at the lanes `active` (0 elsewhere): one
+ * sample (with pre-integration, the segment from the previous plane's) per lane. */
+static inline FV light_depth(const FrameParams* P, float position, __global const VOXEL_T* vol,
+                             __global const float* tf_sigma, __global int* counts LIGHT_PREV_PARAMS, int idx,
+                             int count, IV active, FV qx, FV qy, FV qz, FV qn, float ln, FV x, FV y, FV z) {
 #if PREINTEGRATED
   const FV xb = tf_coordinate(P, sample_volume(P, vol, x, y, z));
   const FV stored = load_row(light_prev + idx, count);
@@ -254,10 +220,103 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
   add_ints(counts + idx, count, COUNT_OF(active));
 #endif
 #if PREINTEGRATED
-  const FV depth = sigma * entry_share(xf) * P->light_step;
+  return sigma * entry_share(xf) * P->light_step;
 #else
-  const FV depth = sigma * P->light_step;
+  return sigma * P->light_step;
 #endif
+}
+
+#if !SCATTERING
+/* Pass 1's maps for P->exclusions receivers in one sweep: plane k of `light` (lrect_w x
+ * lrect_h each) is receiver k's. The volume is sampled once per texel for all of them
+ * (at the lanes any receiver still takes), and each plane takes the attenuation where its
+ * own receiver's test (termination on its own value, before_receiver) admits it: the
+ * values of one sweep per receiver, bit for bit. A receiver's texels start taking samples
+ * at the same slice as the others' (the brick's box, the launches), so the previous
+ * sample that pre-integration keeps per texel is theirs too. */
+static void light_slice_maps(const FrameParams* P, float position, __global const VOXEL_T* vol,
+                             __global const float* tf_sigma, __global BUF_T* light, __global int* counts
+                             LIGHT_PREV_PARAMS, int idx, int count, IV inside, FV qx, FV qy, FV qz, FV qn,
+                             float ln, FV x, FV y, FV z) {
+  if (!ANY(inside)) return;
+  const int n = P->lrect_w * P->lrect_h;
+  FV trans[DTVR_MAX_RECEIVERS];
+  IV admitted[DTVR_MAX_RECEIVERS];
+  IV taken = (IV)(0); /* the lanes some receiver still takes */
+  for (int k = 0; k < P->exclusions; ++k) {
+    trans[k] = load_row(light + k * n + idx, count);
+    admitted[k] = inside & (trans[k] >= P->light_termination) & before_receiver(P, k, position, qx, qy, qz, qn, ln);
+    taken |= admitted[k];
+  }
+  if (!ANY(taken)) return; /* nothing to attenuate: see eye_slice */
+  const FV through = exp(-light_depth(P, position, vol, tf_sigma, counts LIGHT_PREV_ARGS, idx, count, taken, qx,
+                                      qy, qz, qn, ln, x, y, z));
+  for (int k = 0; k < P->exclusions; ++k)
+    store_row(light + k * n + idx, count, select(trans[k], trans[k] * through, admitted[k]));
+}
+#endif
+
+__kernel void light_slice(FrameParams params, float position, __global const VOXEL_T* vol,
+                          __global const float* tf_sigma, __global BUF_T* light,
+                          __global int* counts
+#if PREINTEGRATED
+                          , __global BUF_T* light_prev, __global const float* cum_sigma
+#endif
+#if SCATTERING
+                          , __global BUF_T* scat_r, __global BUF_T* scat_g, __global BUF_T* scat_b,
+                          __global float* light_sigma
+#endif
+                          ) {
+  const FrameParams* P = &params;
+  const int li0 = get_global_id(0) * VW, lj = get_global_id(1);
+  if (li0 >= P->lrect_w || lj >= P->lrect_h) return;
+  const int count = min(VW, P->lrect_w - li0);
+  const int idx = lj * P->lrect_w + li0;
+
+  /* The light rays through the texels' centres, and where they meet the slice's plane. */
+  const FV a = P->light_u0 + (CONVERT_FV((IV)(li0 + P->lrect_x0)) + IOTA + 0.5f) * P->light_du;
+  const float b = P->light_v0 + ((float)(lj + P->lrect_y0) + 0.5f) * P->light_dv;
+  const FV qx = a * P->light_u[0] + b * P->light_v[0];
+  const FV qy = a * P->light_u[1] + b * P->light_v[1];
+  const FV qz = a * P->light_u[2] + b * P->light_v[2];
+  const FV qn = qx * P->slice_normal[0] + qy * P->slice_normal[1] + qz * P->slice_normal[2];
+  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
+                   P->light_dir[2] * P->slice_normal[2];
+  const FV lambda = (position - qn) / ln;
+  const FV x = qx + lambda * P->light_dir[0];
+  const FV y = qy + lambda * P->light_dir[1];
+  const FV z = qz + lambda * P->light_dir[2];
+  /* The samples this sweep attenuates by (FrameParams light_grown). */
+  const IV inside = (IOTA < (float)count) &
+                    (P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z));
+#if !SCATTERING
+  if (P->exclusions > 1) {
+    light_slice_maps(P, position, vol, tf_sigma, light, counts LIGHT_PREV_ARGS, idx, count, inside, qx, qy, qz,
+                     qn, ln, x, y, z);
+    return;
+  }
+#endif
+  /* ... at the texels that still carry light. */
+  const FV trans = load_row(light + idx, count);
+#if SCATTERING
+  /* Early termination once direct and scattered light are both spent. */
+  const FV s_r = load_row(scat_r + idx, count), s_g = load_row(scat_g + idx, count);
+  const FV s_b = load_row(scat_b + idx, count);
+  IV active = inside & (trans + s_r + s_g + s_b >= P->light_termination);
+#else
+  IV active = inside & (trans >= P->light_termination);
+#endif
+  if (P->exclusions) active &= before_receiver(P, 0, position, qx, qy, qz, qn, ln);
+#if SCATTERING
+  if (!ANY(active)) { /* nothing to attenuate, and nothing for spread_slice to spread */
+    store_floats(light_sigma + idx, count, (FV)(0.0f));
+    return;
+  }
+#else
+  if (!ANY(active)) return; /* nothing to attenuate: see eye_slice */
+#endif
+  const FV depth = light_depth(P, position, vol, tf_sigma, counts LIGHT_PREV_ARGS, idx, count, active, qx, qy,
+                               qz, qn, ln, x, y, z);
 #if SCATTERING
   store_row(scat_r + idx, count, react(P, trans, s_r, depth, 0));
   store_row(scat_g + idx, count, react(P, trans, s_g, depth, 1));

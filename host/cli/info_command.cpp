@@ -24,7 +24,7 @@ constexpr int kBarWidth = 40;
 struct Subject {
   std::string source;
   VolumeDesc desc;
-  glm::ivec3 bricks{1};  // the scene's or --bricks; (1,1,1): not given
+  Scene scene;  // a scene file's (its split and light), else the defaults with no split named
   Volume volume;
 };
 
@@ -43,9 +43,8 @@ Subject load_subject(const std::string& target, const OptionValues& o) {
   s.source = target;
   const std::string ext = std::filesystem::path(target).extension().string();
   if (ext == ".json") {
-    const Scene scene = load_scene_file(target);
-    s.desc = scene.volume;
-    s.bricks = scene.distribution.bricks;
+    s.scene = load_scene_file(target);
+    s.desc = s.scene.volume;
   } else {
     s.desc.file = expand_data_root(target);
   }
@@ -56,7 +55,8 @@ Subject load_subject(const std::string& target, const OptionValues& o) {
   s.volume = load_volume(s.desc, loading);
   if (o.has("--bricks")) {
     const std::vector<int> b = o.get<std::vector<int>>("--bricks", {});
-    s.bricks = {b[0], b[1], b[2]};
+    s.scene.distribution.bricks = {b[0], b[1], b[2]};
+    s.scene.distribution.given = true;
   }
   return s;
 }
@@ -123,8 +123,9 @@ void print_memory(const Volume& v) {
 }
 
 void print_split(const Subject& s, int ranks) {
-  const bool given = s.bricks != glm::ivec3(1);
-  const JobSplit plan = split_job(s.volume, given ? s.bricks : suggest_bricks(s.volume.dims, ranks), ranks);
+  // What dtvr render on `ranks` ranks of one device each would use.
+  const bool given = s.scene.distribution.given;
+  const JobSplit plan = split_job(s.volume, automatic_bricks(s.scene, s.volume.dims, ranks, false), ranks);
   std::printf("ranks:    %d, bricks %d,%d,%d (%s); each brick's device buffer holds a ghost layer\n", ranks,
               plan.counts.x, plan.counts.y, plan.counts.z, given ? "given" : "suggested");
   if (s.volume.resident())
@@ -161,7 +162,7 @@ int run_info(int argc, char** argv, const Session& session) {
   print_volume(s);
   print_histogram(s.volume);
   print_memory(s.volume);
-  if (o.has("--np") || s.bricks != glm::ivec3(1)) print_split(s, o.get<int>("--np", 1));
+  if (o.has("--np") || s.scene.distribution.given) print_split(s, o.get<int>("--np", 1));
   return 0;
 }
 

@@ -41,6 +41,13 @@ glm::ivec3 suggest_bricks(const glm::ivec3& dims, int n) {
   return counts;
 }
 
+glm::ivec3 automatic_bricks(const Scene& scene, const glm::ivec3& dims, int workers, bool local_scattering) {
+  if (scene.distribution.given) return scene.distribution.bricks;
+  const Scattering& s = scene.light.scattering;
+  if (workers <= 1 || (s.on() && s.spread > 0.0 && !local_scattering)) return glm::ivec3(1);
+  return suggest_bricks(dims, workers);
+}
+
 JobSplit split_job(const Volume& volume, const glm::ivec3& counts, int ranks) {
   JobSplit plan;
   plan.counts = counts;

@@ -7,6 +7,7 @@
 
 #include <glm/glm.hpp>
 
+#include "host/core/scene.h"
 #include "host/core/volume.h"
 #include "host/slicing/brick.h"
 
@@ -28,6 +29,14 @@ struct JobSplit {
 // along the axis whose bricks are then longest (in voxels), so bricks stay near cubes
 // (4 ranks of 256x256x128: 2,2,1). A factor no axis has room for is left out.
 glm::ivec3 suggest_bricks(const glm::ivec3& dims, int n);
+
+// The split of a job whose scene and command line name none (Distribution::given false):
+// suggest_bricks for `workers` (the OpenCL devices that render, over all ranks), so that
+// mpirun -np N uses its N ranks. One worker keeps one brick (the image of one process on
+// one device is unchanged), and so does a translucent scene whose light spreads sideways
+// (light.scattering.spread > 0: pass 1 cannot carry the spread across bricks yet, and such
+// a split is refused) unless `local_scattering` (--scattering-split local) is asked for.
+glm::ivec3 automatic_bricks(const Scene& scene, const glm::ivec3& dims, int workers, bool local_scattering);
 
 // The bricks of `counts` dealt to `ranks` ranks. Throws dtvr::Error (from make_bricks)
 // when a count exceeds the voxels on its axis.

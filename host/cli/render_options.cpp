@@ -19,6 +19,7 @@ std::vector<OptionSpec> scene_overrides() {
        [](const V& v, Scene& s) {
          const auto& b = std::get<std::vector<int>>(v);
          s.distribution.bricks = {b[0], b[1], b[2]};
+         s.distribution.given = true;
        }},
       {"--slice-spacing", "S|auto", read::positive_or_auto(), "quality.slice_spacing", "",
        [](const V& v, Scene& s) { s.quality.slice_spacing = std::get<double>(v); }},

@@ -85,6 +85,9 @@ struct Quality {
 
 struct Distribution {
   glm::ivec3 bricks{1, 1, 1};
+  // The scene's distribution.bricks or --bricks named the split; else the job picks one
+  // for its workers (host/cli/job_split.h automatic_bricks) and writes it into `bricks`.
+  bool given = false;
 };
 
 struct Scene {

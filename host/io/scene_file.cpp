@@ -405,7 +405,10 @@ Distribution read_distribution(const json& j) {
   const std::string path = "distribution";
   check_object(j, path, {"bricks"});
   Distribution d;
-  if (const json* v = find(j, "bricks")) d.bricks = read_ivec3(*v, child(path, "bricks"), 1);
+  if (const json* v = find(j, "bricks")) {
+    d.bricks = read_ivec3(*v, child(path, "bricks"), 1);
+    d.given = true;
+  }
   return d;
 }
 

@@ -91,14 +91,14 @@ void BrickBuffers::fill_plane(cl::Buffer& b, float value, size_t n) {
   else device_.queue().enqueueFillBuffer(b, value, 0, n * 4);
 }
 
-void BrickBuffers::read_plane(cl::Buffer& b, size_t n, float* out) {
+void BrickBuffers::read_plane(cl::Buffer& b, size_t n, float* out, size_t first) {
   if (n == 0) return;
   if (!half_) {
-    device_.queue().enqueueReadBuffer(b, CL_TRUE, 0, n * 4, out);
+    device_.queue().enqueueReadBuffer(b, CL_TRUE, first * 4, n * 4, out);
     return;
   }
   std::vector<uint16_t> h(n);
-  device_.queue().enqueueReadBuffer(b, CL_TRUE, 0, n * 2, h.data());
+  device_.queue().enqueueReadBuffer(b, CL_TRUE, first * 2, n * 2, h.data());
   for (size_t i = 0; i < n; ++i) out[i] = glm::unpackHalf1x16(h[i]);
 }
 
@@ -130,9 +130,10 @@ void BrickBuffers::size_pass(PassScratch& s, int channels, size_t n, bool preint
   fill_plane(s.previous.at_least(ctx, n, plane_bytes()), kNoPrevious, n);
 }
 
-LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counted, bool scattering) {
+LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counted, bool scattering, int maps) {
   size_pass(light_, 1, n, preintegrated, counted);
-  fill_plane(light_.values[0].buffer, 1.0f, n);
+  if (maps > 1) light_.values[0].at_least(device_.context(), n * size_t(maps), plane_bytes());
+  fill_plane(light_.values[0].buffer, 1.0f, n * size_t(maps));
   LightPlanes l;
   l.values = &light_.values[0].buffer;
   l.counts = &light_.counts.buffer;

@@ -66,9 +66,12 @@ class BrickBuffers {
   const DeviceTable& cumulative();
 
   // The pass's planes; with `counted` the counts start from 0 (else they are only bound).
-  LightPlanes light_planes(size_t n, bool preintegrated, bool counted, bool scattering = false);
+  // `maps` transmittance planes of n texels each, one after another (pass 1's maps for
+  // several receivers in one sweep); the other planes are one each.
+  LightPlanes light_planes(size_t n, bool preintegrated, bool counted, bool scattering = false, int maps = 1);
   EyePlanes eye_planes(size_t n, bool preintegrated, bool counted);
-  void read_plane(cl::Buffer& plane, size_t n, float* out);
+  // n values from element `first` of `plane`.
+  void read_plane(cl::Buffer& plane, size_t n, float* out, size_t first = 0);
   void write_plane(cl::Buffer& plane, const std::vector<float>& values);  // float or half
   uint64_t sum_counts(cl::Buffer& counts, size_t n);  // on the host (stats only)
 

@@ -200,6 +200,8 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
     }
   }
   q.finish();
+  ++stats.sweeps;
+  stats.light_launches += int(light_events.size());
   stats.eye_ms += events_ms(eye_events);
   stats.light_ms += events_ms(light_events);
   stats.spread_ms += events_ms(spread_events);
@@ -210,11 +212,11 @@ Error BrickRenderer::pass_error(const char* pass, const cl::Error& e) const {
                device_.info().name + ": " + cl_error_text(e));
 }
 
-static void set_exclusion(FrameParams& P, const Box& exclude) {
-  P.has_exclusion = 1;
+static void set_exclusion(FrameParams& P, int k, const Box& exclude) {
+  P.exclusions = std::max(P.exclusions, k + 1);
   for (int a = 0; a < 3; ++a) {
-    P.excl_lo[a] = float(exclude.lo[a]);
-    P.excl_hi[a] = float(exclude.hi[a]);
+    P.excl_lo[k][a] = float(exclude.lo[a]);
+    P.excl_hi[k][a] = float(exclude.hi[a]);
   }
 }
 
@@ -246,7 +248,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
   try {
     const LightPlanes light = buffers_.light_planes(n, kernels_.preintegrated(), options_.count_samples, scattering);
     FrameParams P = brick_params(f, Rect{}, map.rect);
-    if (exclude) set_exclusion(P, *exclude);
+    if (exclude) set_exclusion(P, 0, *exclude);
     kernels_.bind_light(buffers_, light);
     sweep(f, P, false, brick_.box, stats);
     buffers_.read_plane(*light.values, n, map.values.data());
@@ -267,6 +269,47 @@ static std::vector<float> sub_plane(const Plane& m, const Rect& r) {
     std::copy_n(&m.values[size_t(r.y0 - m.rect.y0 + j) * m.rect.w + (r.x0 - m.rect.x0)], r.w,
                 &sub[size_t(j) * r.w]);
   return sub;
+}
+
+// One sweep, one light plane per request over the union of their rectangles (kernels/
+// slice.cl light_slice_maps), each request's map then cut from its plane.
+std::vector<Plane> BrickRenderer::shadow_maps(const FrameSetup& f, PassStats& stats,
+                                              const std::vector<MapRequest>& requests) {
+  const int k = int(requests.size());
+  if (k == 1) return {shadow_map(f, stats, &requests[0].exclude, &requests[0].region)};
+  use_frame_modes(f);
+  if (k > kMaxMapsPerSweep || kernels_.scattering())
+    throw Error("shadow_maps: " + std::to_string(k) + " maps in one sweep are not supported here");
+  build_skip_grid();
+  const Box part = visible_part();
+  const Rect footprint = box_empty(part) ? Rect{} : light_rect(f.light, box_corners(part));
+  std::vector<Plane> maps(static_cast<size_t>(k));
+  Plane swept;
+  for (int i = 0; i < k; ++i) {
+    maps[i].rect = intersect(footprint, requests[i].region);
+    maps[i].values.assign(size_t(std::max(0, maps[i].rect.w)) * std::max(0, maps[i].rect.h), 1.0f);
+    swept.rect = unite(swept.rect, maps[i].rect);
+  }
+  const size_t n = swept.rect.empty() ? 0 : size_t(swept.rect.w) * swept.rect.h;
+  if (n == 0) return maps;
+  upload_voxels();
+  try {
+    const LightPlanes light = buffers_.light_planes(n, kernels_.preintegrated(), options_.count_samples, false, k);
+    FrameParams P = brick_params(f, Rect{}, swept.rect);
+    for (int i = 0; i < k; ++i) set_exclusion(P, i, requests[i].exclude);
+    kernels_.bind_light(buffers_, light);
+    sweep(f, P, false, brick_.box, stats);
+    swept.values.resize(n);
+    for (int i = 0; i < k; ++i) {
+      if (maps[i].rect.empty()) continue;
+      buffers_.read_plane(*light.values, n, swept.values.data(), size_t(i) * n);
+      maps[i].values = sub_plane(swept, maps[i].rect);
+    }
+    if (options_.count_samples) stats.light_samples += buffers_.sum_counts(*light.counts, n);
+  } catch (const cl::Error& e) {
+    throw pass_error("shadow", e);
+  }
+  return maps;
 }
 
 // Pass 2's start: the product of the received transparency maps (paper §4).

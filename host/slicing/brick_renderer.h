@@ -112,6 +112,15 @@ class BrickRenderer {
   // the receiver of this map sweeps itself).
   Plane shadow_map(const FrameSetup& frame, PassStats& stats, const Box* exclude = nullptr,
                    const Rect* region = nullptr);
+  // Pass 1 for several receivers in one sweep: per request, the map shadow_map(frame,
+  // stats, &exclude, &region) gives, value for value, from one sweep over the union of
+  // the regions. At most kMaxMapsPerSweep requests; with translucency one.
+  struct MapRequest {
+    Rect region;
+    Box exclude;
+  };
+  static constexpr int kMaxMapsPerSweep = DTVR_MAX_RECEIVERS;
+  std::vector<Plane> shadow_maps(const FrameSetup& frame, PassStats& stats, const std::vector<MapRequest>& requests);
   // Pass 2: multiplies `incoming` maps (each over a sub-rectangle of the light grid) into
   // a light buffer of ones, then renders the framelet.
   Framelet render(const FrameSetup& frame, const std::vector<Plane>& incoming, PassStats& stats);

@@ -405,17 +405,29 @@ void DistributedRenderer::make_resident(const ResidencyStep& step) {
 }
 
 // Pass 1 for one brick: its map for each brick it shades, over that brick's light buffer.
+// One sweep makes the maps of up to BrickRenderer::kMaxMapsPerSweep receivers (each a
+// plane of its own: what a receiver's map leaves out depends on the receiver); with
+// translucency one sweep per receiver still (the scattered planes are not multiplied).
 void DistributedRenderer::send_shadow_maps(Frame& f, int brick, PassStats& stats) {
   BrickRenderer& r = *local_->renderers.at(brick);
-  for (const ShadowMapSend& s : f.plan.bricks[brick].sends) {
-    Plane map = r.shadow_map(f.setup, stats, &s.exclude, &s.region);
-    if (options_.local_scattering)
-      for (auto& g : map.generated) g.clear();  // only T crosses bricks
-    std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
-    corrupt_message_for_test(msg, "shadow");
-    local_->network->endpoint(brick).send(s.receiver, kShadowTag, msg.data(), msg.size());
-    f.counts.shadow_message_bytes += msg.size();
+  const std::vector<ShadowMapSend>& sends = f.plan.bricks[brick].sends;
+  const size_t group = f.scene.light.scattering.on() ? 1 : size_t(BrickRenderer::kMaxMapsPerSweep);
+  for (size_t first = 0; first < sends.size(); first += group) {
+    std::vector<BrickRenderer::MapRequest> requests;
+    for (size_t i = first; i < std::min(sends.size(), first + group); ++i)
+      requests.push_back({sends[i].region, sends[i].exclude});
+    std::vector<Plane> maps = r.shadow_maps(f.setup, stats, requests);
+    for (size_t i = 0; i < maps.size(); ++i) send_shadow_map(f, brick, sends[first + i].receiver, maps[i]);
   }
+}
+
+void DistributedRenderer::send_shadow_map(Frame& f, int brick, int receiver, Plane& map) {
+  if (options_.local_scattering)
+    for (auto& g : map.generated) g.clear();  // only T crosses bricks
+  std::vector<uint8_t> msg = pack_plane(map, map.rect, options_.wire);
+  corrupt_message_for_test(msg, "shadow");
+  local_->network->endpoint(brick).send(receiver, kShadowTag, msg.data(), msg.size());
+  f.counts.shadow_message_bytes += msg.size();
 }
 
 void DistributedRenderer::shadow_pass(Frame& f) {

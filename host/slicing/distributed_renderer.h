@@ -110,6 +110,7 @@ class DistributedRenderer {
   void note_resident_bytes(Frame& f, int d) const;
   nlohmann::json device_memory_json(const Frame& f) const;
   void send_shadow_maps(Frame& f, int brick, PassStats& stats);
+  void send_shadow_map(Frame& f, int brick, int receiver, Plane& map);
   void shadow_pass(Frame& f);
   Plane receive_shadow_map(const Frame& f, int from, int to, const Rect& grid);
   void render_pass(Frame& f);

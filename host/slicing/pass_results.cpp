@@ -10,6 +10,8 @@ void PassStats::add(const PassStats& o) {
   other_ms += o.other_ms;
   spread_ms += o.spread_ms;
   slices += o.slices;
+  sweeps += o.sweeps;
+  light_launches += o.light_launches;
   eye_samples += o.eye_samples;
   light_samples += o.light_samples;
   eye_work_items += o.eye_work_items;
@@ -66,6 +68,7 @@ std::vector<float> interleave_rgba(const Framelet& f) {
 nlohmann::json pass_stats_json(const PassStats& s) {
   return {{"device_ms_eye", s.eye_ms},   {"device_ms_light", s.light_ms},
           {"device_ms_other", s.other_ms}, {"device_ms_spread", s.spread_ms}, {"slices", s.slices},
+          {"sweeps", s.sweeps}, {"light_launches", s.light_launches},
           {"eye_samples", s.eye_samples}, {"light_samples", s.light_samples},
           {"eye_work_items", s.eye_work_items}, {"light_work_items", s.light_work_items}};
 }

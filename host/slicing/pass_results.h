@@ -40,6 +40,9 @@ struct PassStats {
   double eye_ms = 0, light_ms = 0, other_ms = 0;  // device time from profiling events
   double spread_ms = 0;  // translucency's spread steps (kernels/slice.cl spread_slice)
   int slices = 0;
+  // Sweeps through the brick (one per pass-1 sweep, however many maps it makes, and
+  // one per pass 2) and the light kernel's launches in them.
+  int sweeps = 0, light_launches = 0;
   uint64_t eye_samples = 0, light_samples = 0;  // with count_samples only
   uint64_t eye_work_items = 0, light_work_items = 0;
   void add(const PassStats& o);
