@@ -623,6 +623,42 @@ TEST_CASE("bad input under mpirun -np 2: one error line, from rank 0", "[cli][mp
 }
 
 
+// A scene that names no split uses every rank (host/cli/job_split.h automatic_bricks):
+// mpirun -np 2 renders 2 bricks, within 1e-4 of one process (SPEC 6, early termination
+// off); a split the scene names, even [1, 1, 1], is kept, and so is one brick for a
+// translucent scene whose light spreads sideways (such a split is refused).
+TEST_CASE("a scene without a distribution block uses every rank under mpirun", "[cli][mpi]") {
+  ScratchDir dir;
+  json scene = procedural_scene();
+  scene["quality"]["early_termination"] = false;
+  write_text(dir.file("auto.json"), scene.dump(2));
+  write_text(dir.file("spread.json"),
+             with(scene, json::json_pointer("/light/scattering"), json{{"albedo", 0.8}, {"spread", 1.0}}).dump(2));
+  scene["distribution"] = {{"bricks", {1, 1, 1}}};
+  write_text(dir.file("one.json"), scene.dump(2));
+  const std::string cwd = dir.path().string();
+  auto bricks_of = [&](const std::vector<std::string>& launcher, const std::string& scene_file, const std::string& out) {
+    std::vector<std::string> args = launcher;
+    for (const std::string& a : {DTVR_BINARY, "render", "--scene", scene_file.c_str(), "--out", out.c_str(), "--stats", "s.json"})
+      args.push_back(a);
+    const RunResult r = run_program(args, cwd, kMpiEnv);
+    INFO(describe(r));
+    REQUIRE(r.exit_code == 0);
+    return json::parse(read_file_text(dir.file("s.json")))["bricks"].get<int>();
+  };
+  const std::vector<std::string> np2 = {DTVR_MPIEXEC, "-np", "2", "--oversubscribe"};
+  CHECK(bricks_of({}, "auto.json", "one_process.exr") == 1);
+  CHECK(bricks_of(np2, "auto.json", "two_ranks.exr") == 2);
+  CHECK(bricks_of(np2, "one.json", "named.exr") == 1);
+  CHECK(bricks_of(np2, "spread.json", "spread.exr") == 1);
+  const dtvr::Image a = dtvr::read_exr(dir.file("one_process.exr")), b = dtvr::read_exr(dir.file("two_ranks.exr"));
+  REQUIRE(a.rgba.size() == b.rgba.size());
+  float most = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) most = std::max(most, std::abs(a.rgba[i] - b.rgba[i]));
+  CHECK(most <= 1e-4f);
+  CHECK(dtvr::read_exr(dir.file("named.exr")).rgba == a.rgba);  // one brick on rank 0: the same image
+}
+
 TEST_CASE("unknown or missing command fails with usage", "[cli]") {
   ScratchDir dir;
   for (const std::vector<std::string>& args :

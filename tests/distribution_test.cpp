@@ -13,6 +13,8 @@
 #include "host/cl/cl_runtime.h"
 #include "host/slicing/assignment.h"
 #include "host/slicing/brick.h"
+#include "host/slicing/frame_plan.h"
+#include "host/slicing/frame_setup.h"
 #include "tests/test_scenes.h"
 
 using namespace dtvr;
@@ -264,4 +266,36 @@ TEST_CASE("bricks: sparse wire formats send what is visible, and sparse is lossl
     CHECK(bytes(half, key) < bytes(sparse, key));
   }
   CHECK(sparse.stats["wire"] == "sparse");
+}
+
+// Pass 1 sweeps each brick once, however many bricks it shades (issue #15): each
+// receiver's map is a plane of that one sweep. With the light along the 2x2x1 split's
+// diagonal the first brick shades three bricks, so one sweep per receiver would be five
+// sweeps where one per brick is three; the image is the one of a sweep per receiver
+// (the seam-free test above checks it against the single brick), and with early
+// termination off within float rounding (1e-5) of the single brick.
+TEST_CASE("bricks: pass 1 sweeps each brick once for all the bricks it shades", "[device][distribution]") {
+  const Volume volume = test_volume();
+  Scene s = make_scene(volume, {0.2, 0.3, 1.0}, {1.0, 1.0, 0.4});
+  s.quality.early_termination = false;
+  s.image.width = s.image.height = 40;
+  resolve_scene(s, volume);
+  RenderOptions o;
+  o.distributed.calibrate = false;
+  const Image single = render_split(s, volume, {1, 1, 1}, CompositeStrategy::DirectSend);
+  s.distribution.bricks = {2, 2, 1};
+  const RenderResult split = render(s, volume, o);
+  const std::vector<Brick> bricks = make_bricks(volume, s.distribution.bricks);
+  const FramePlan plan = make_frame_plan(make_frame_setup(s, volume), bricks, std::vector<char>(4, 1),
+                                         BrickPlacement{{0, 0, 0, 0}, {0}});
+  int senders = 0, sends = 0;
+  for (const BrickPlan& b : plan.bricks) {
+    senders += !b.sends.empty();
+    sends += int(b.sends.size());
+  }
+  REQUIRE(senders == 3);
+  REQUIRE(sends == 5);
+  CHECK(split.stats["shadow_pass"]["sweeps"].get<int>() == senders);
+  CHECK(split.stats["render_pass"]["sweeps"].get<int>() == 4);
+  CHECK(image_difference(split.image, single).max_abs <= 1e-5);
 }

@@ -43,12 +43,12 @@ static KernelWork sweep_work(const FrameSetup& f, const SweepRegions& regions) {
   return w;
 }
 
-KernelWork shadow_map_work(const FrameSetup& f, const Brick& brick, const ShadowMapSend& send) {
+KernelWork shadow_maps_work(const FrameSetup& f, const Brick& brick, const std::vector<ShadowMapSend>& sends) {
   SweepRegions s;
   s.eye_pass = false;
   s.eye = brick.box;
   s.light = brick.box;
-  s.lrect = shadow_map_rect(f, brick, send);
+  for (const ShadowMapSend& send : sends) s.lrect = unite(s.lrect, shadow_map_rect(f, brick, send));
   if (s.lrect.empty()) return KernelWork{};
   return sweep_work(f, s);
 }

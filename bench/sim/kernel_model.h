@@ -28,7 +28,9 @@ struct KernelWork {
 Rect framelet_rect(const FrameSetup& frame, const Brick& brick);
 Rect shadow_map_rect(const FrameSetup& frame, const Brick& brick, const ShadowMapSend& send);
 
-KernelWork shadow_map_work(const FrameSetup& frame, const Brick& brick, const ShadowMapSend& send);
+// Pass 1's one sweep that makes the maps of `sends` (at most DTVR_MAX_RECEIVERS of one
+// brick's; BrickRenderer::shadow_maps): over the union of their rectangles.
+KernelWork shadow_maps_work(const FrameSetup& frame, const Brick& brick, const std::vector<ShadowMapSend>& sends);
 KernelWork render_work(const FrameSetup& frame, const Brick& brick);
 
 // A device's speed: work-items per second of each kernel and the cost of one launch.

@@ -1,5 +1,6 @@
 #include "bench/sim/sim_frame.h"
 
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -34,7 +35,9 @@ struct PlannedFrame {
   // The kernels' work, counted here and not while the frame runs: SMPI charges the CPU
   // time of code between MPI calls to the frame, and counting the sweeps is the model's
   // cost, not dtvr's (the launch cost it stands for is in the device model).
-  std::vector<std::vector<KernelWork>> shadow_work;  // per brick, per pass-1 send
+  // Per brick, per pass-1 send: one sweep makes the maps of up to DTVR_MAX_RECEIVERS
+  // sends (BrickRenderer::shadow_maps), charged to the first of them, the rest none.
+  std::vector<std::vector<KernelWork>> shadow_work;
   std::vector<KernelWork> render_work;               // per brick
 };
 
@@ -44,8 +47,13 @@ void count_work(const SimJob& job, PlannedFrame& p) {
   p.render_work.resize(n);
   for (size_t b = 0; b < n; ++b) {
     if (!p.plan.bricks[b].visible) continue;
-    for (const ShadowMapSend& s : p.plan.bricks[b].sends)
-      p.shadow_work[b].push_back(shadow_map_work(p.setup, job.bricks[b], s));
+    const std::vector<ShadowMapSend>& sends = p.plan.bricks[b].sends;
+    for (size_t first = 0; first < sends.size(); first += DTVR_MAX_RECEIVERS) {
+      const size_t end = std::min(sends.size(), first + DTVR_MAX_RECEIVERS);
+      const std::vector<ShadowMapSend> group(sends.begin() + long(first), sends.begin() + long(end));
+      p.shadow_work[b].push_back(shadow_maps_work(p.setup, job.bricks[b], group));
+      p.shadow_work[b].resize(end);  // the group's other maps cost no sweep of their own
+    }
     p.render_work[b] = render_work(p.setup, job.bricks[b]);
   }
 }
