@@ -74,6 +74,9 @@ typedef struct {
   float light_hi[3];
   float excl_lo[DTVR_MAX_RECEIVERS][3];
   float excl_hi[DTVR_MAX_RECEIVERS][3];
+  /* With exclusions > 1: receiver k's map covers the texels [x0, x1) x [y0, y1) of the
+   * light buffer (excl_rect[k] = x0, y0, x1, y1); the sweep tests its box only there. */
+  dtvr_int excl_rect[DTVR_MAX_RECEIVERS][4];
   dtvr_int light_grown, exclusions;
   float to_voxel_scale[3];
   float to_voxel_offset[3];

@@ -234,16 +234,27 @@ static inline FV light_depth(const FrameParams* P, float position, __global cons
  * values of one sweep per receiver, bit for bit. A receiver's texels start taking samples
  * at the same slice as the others' (the brick's box, the launches), so the previous
  * sample that pre-integration keeps per texel is theirs too. */
+/* Whether receiver k's map holds any texel of the work-item's row piece (FrameParams
+ * excl_rect): the plane's other texels are cut away on the host, so only these need its
+ * tests (which, for every texel of the union of the maps, would cost more than sweeping
+ * once per receiver). */
+static inline bool in_receiver_rect(const FrameParams* P, int k, int li0, int lj) {
+  return lj >= P->excl_rect[k][1] && lj < P->excl_rect[k][3] && li0 + VW > P->excl_rect[k][0] &&
+         li0 < P->excl_rect[k][2];
+}
+
 static void light_slice_maps(const FrameParams* P, float position, __global const VOXEL_T* vol,
                              __global const float* tf_sigma, __global BUF_T* light, __global int* counts
-                             LIGHT_PREV_PARAMS, int idx, int count, IV inside, FV qx, FV qy, FV qz, FV qn,
-                             float ln, FV x, FV y, FV z) {
+                             LIGHT_PREV_PARAMS, int li0, int lj, int idx, int count, IV inside, FV qx, FV qy,
+                             FV qz, FV qn, float ln, FV x, FV y, FV z) {
   if (!ANY(inside)) return;
   const int n = P->lrect_w * P->lrect_h;
   FV trans[DTVR_MAX_RECEIVERS];
   IV admitted[DTVR_MAX_RECEIVERS];
   IV taken = (IV)(0); /* the lanes some receiver still takes */
   for (int k = 0; k < P->exclusions; ++k) {
+    admitted[k] = (IV)(0);
+    if (!in_receiver_rect(P, k, li0, lj)) continue;
     trans[k] = load_row(light + k * n + idx, count);
     admitted[k] = inside & (trans[k] >= P->light_termination) & before_receiver(P, k, position, qx, qy, qz, qn, ln);
     taken |= admitted[k];
@@ -252,7 +263,7 @@ static void light_slice_maps(const FrameParams* P, float position, __global cons
   const FV through = exp(-light_depth(P, position, vol, tf_sigma, counts LIGHT_PREV_ARGS, idx, count, taken, qx,
                                       qy, qz, qn, ln, x, y, z));
   for (int k = 0; k < P->exclusions; ++k)
-    store_row(light + k * n + idx, count, select(trans[k], trans[k] * through, admitted[k]));
+    if (ANY(admitted[k])) store_row(light + k * n + idx, count, select(trans[k], trans[k] * through, admitted[k]));
 }
 #endif
 
@@ -291,8 +302,8 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
                     (P->light_grown ? in_closed_box(P->light_lo, P->light_hi, x, y, z) : brick_owns(P, x, y, z));
 #if !SCATTERING
   if (P->exclusions > 1) {
-    light_slice_maps(P, position, vol, tf_sigma, light, counts LIGHT_PREV_ARGS, idx, count, inside, qx, qy, qz,
-                     qn, ln, x, y, z);
+    light_slice_maps(P, position, vol, tf_sigma, light, counts LIGHT_PREV_ARGS, li0, lj, idx, count, inside, qx,
+                     qy, qz, qn, ln, x, y, z);
     return;
   }
 #endif

@@ -296,7 +296,13 @@ std::vector<Plane> BrickRenderer::shadow_maps(const FrameSetup& f, PassStats& st
   try {
     const LightPlanes light = buffers_.light_planes(n, kernels_.preintegrated(), options_.count_samples, false, k);
     FrameParams P = brick_params(f, Rect{}, swept.rect);
-    for (int i = 0; i < k; ++i) set_exclusion(P, i, requests[i].exclude);
+    for (int i = 0; i < k; ++i) {
+      set_exclusion(P, i, requests[i].exclude);
+      const Rect& r = maps[i].rect;  // in the swept buffer's texels
+      const int x0 = r.x0 - swept.rect.x0, y0 = r.y0 - swept.rect.y0;
+      const int corners[4] = {x0, y0, x0 + std::max(0, r.w), y0 + std::max(0, r.h)};
+      std::copy_n(corners, 4, P.excl_rect[i]);
+    }
     kernels_.bind_light(buffers_, light);
     sweep(f, P, false, brick_.box, stats);
     swept.values.resize(n);
