@@ -44,3 +44,19 @@ TEST_CASE("job split: ranks get the bricks longest-first, device bytes with the 
   CHECK(idle.ranks[2].device_bytes == 0);
   CHECK_THROWS_AS(split_job(v, {17, 1, 1}, 2), Error);
 }
+
+// The split of a job whose scene names none (mpirun -np N uses its N ranks).
+TEST_CASE("job split: a scene without a split takes one for its workers", "[info]") {
+  Scene s;
+  CHECK(automatic_bricks(s, {256, 256, 128}, 4, false) == glm::ivec3(2, 2, 1));
+  CHECK(automatic_bricks(s, {256, 256, 128}, 1, false) == glm::ivec3(1, 1, 1));  // one device: one brick
+  s.distribution.given = true;  // named, [1, 1, 1] included: kept
+  CHECK(automatic_bricks(s, {256, 256, 128}, 4, false) == glm::ivec3(1, 1, 1));
+  s.distribution = Distribution{};
+  s.light.scattering.given = true;
+  s.light.scattering.albedo = 0.8;
+  s.light.scattering.spread = 1.0;
+  REQUIRE(s.light.scattering.on());
+  CHECK(automatic_bricks(s, {256, 256, 128}, 4, false) == glm::ivec3(1, 1, 1));  // such a split is refused
+  CHECK(automatic_bricks(s, {256, 256, 128}, 4, true) == glm::ivec3(2, 2, 1));   // --scattering-split local
+}

@@ -141,6 +141,17 @@ TEST_CASE("parse_scene applies defaults for optional keys", "[scene]") {
   CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
 }
 
+TEST_CASE("parse_scene tells an omitted split from a named [1, 1, 1]", "[scene]") {
+  CHECK_FALSE(dtvr::parse_scene(minimal_scene(), "/base").distribution.given);
+  json j = minimal_scene();
+  j["distribution"] = json::object();
+  CHECK_FALSE(dtvr::parse_scene(j, "/base").distribution.given);
+  j["distribution"] = {{"bricks", {1, 1, 1}}};
+  const Scene s = dtvr::parse_scene(j, "/base");
+  CHECK(s.distribution.given);
+  CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
+}
+
 TEST_CASE("parse_scene normalises the light direction", "[scene]") {
   json j = minimal_scene();
   j["light"]["direction"] = {1, -2, 2};
