@@ -108,8 +108,10 @@ def chart(cases, path):
     ax.set_xticks(list(x))
     ax.set_xticklabels(labels)
     ax.set_ylabel("ms per frame (median)")
-    ax.set_title(f"Pass 1: one sweep per receiver (before) vs one per brick (after), bricks {cases[0]['bricks']}")
-    ax.legend(fontsize=8)
+    ax.set_title(f"Pass 1: a sweep per receiver (before), per brick (after); bricks {cases[0]['bricks']}",
+                 fontsize=10)
+    ax.set_ylim(0, 1.3 * max(c[n]["frame_ms"] for c in cases for n in ("before", "after")))
+    ax.legend(fontsize=8, loc="upper center", ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
