@@ -141,7 +141,7 @@ TEST_CASE("parse_scene applies defaults for optional keys", "[scene]") {
   CHECK(s.distribution.bricks == glm::ivec3(1, 1, 1));
 }
 
-TEST_CASE("parse_scene tells an omitted split from a named [1, 1, 1]", "[scene]") {
+TEST_CASE("parse_scene tells an omitted split from one that names a single brick", "[scene]") {
   CHECK_FALSE(dtvr::parse_scene(minimal_scene(), "/base").distribution.given);
   json j = minimal_scene();
   j["distribution"] = json::object();
