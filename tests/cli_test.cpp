@@ -517,8 +517,6 @@ std::vector<BadInput> bad_inputs() {
        {"light.scattering.albedo"}},
       {"scattering with an unknown key", scene_file(with(base, P("/light/scattering"), {{"blur", 1}})), {},
        {"light.scattering.blur"}},
-      {"scattering spread on a split", scene_file(with(base, P("/light/scattering"), json::object())),
-       {"--bricks", "2,1,1"}, {"light.scattering", "--scattering-split local"}},
       {"--scattering-split bogus", scene_file(base), {"--scattering-split", "both"}, {"--scattering-split"}},
       {"DTVR_KERNEL_DIR missing", scene_file(base), {}, {"DTVR_KERNEL_DIR"},
        "DTVR_KERNEL_DIR=/nonexistent/dtvr_kernels"},
@@ -626,7 +624,7 @@ TEST_CASE("bad input under mpirun -np 2: one error line, from rank 0", "[cli][mp
 // A scene that names no split uses every rank (host/cli/job_split.h automatic_bricks):
 // mpirun -np 2 renders 2 bricks, within 1e-4 of one process (SPEC 6, early termination
 // off); a split the scene names, even [1, 1, 1], is kept, and so is one brick for a
-// translucent scene whose light spreads sideways (such a split is refused).
+// translucent scene whose light spreads sideways (its exact split repeats light work).
 TEST_CASE("a scene without a distribution block uses every rank under mpirun", "[cli][mpi]") {
   ScratchDir dir;
   json scene = procedural_scene();

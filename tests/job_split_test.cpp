@@ -57,6 +57,6 @@ TEST_CASE("job split: a scene without a split takes one for its workers", "[info
   s.light.scattering.albedo = 0.8;
   s.light.scattering.spread = 1.0;
   REQUIRE(s.light.scattering.on());
-  CHECK(automatic_bricks(s, {256, 256, 128}, 4, false) == glm::ivec3(1, 1, 1));  // such a split is refused
+  CHECK(automatic_bricks(s, {256, 256, 128}, 4, false) == glm::ivec3(1, 1, 1));  // each brick would sweep from the start
   CHECK(automatic_bricks(s, {256, 256, 128}, 4, true) == glm::ivec3(2, 2, 1));   // --scattering-split local
 }

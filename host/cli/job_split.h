@@ -34,8 +34,10 @@ glm::ivec3 suggest_bricks(const glm::ivec3& dims, int n);
 // suggest_bricks for `workers` (the OpenCL devices that render, over all ranks), so that
 // mpirun -np N uses its N ranks. One worker keeps one brick (the image of one process on
 // one device is unchanged), and so does a translucent scene whose light spreads sideways
-// (light.scattering.spread > 0: pass 1 cannot carry the spread across bricks yet, and such
-// a split is refused) unless `local_scattering` (--scattering-split local) is asked for.
+// (light.scattering.spread > 0: there each brick of an exact split sweeps the light from
+// the volume's start and holds the voxels of it, redundant work that made frames slower
+// on every rank count measured, docs/translucency.md) unless `local_scattering`
+// (--scattering-split local) is asked for.
 glm::ivec3 automatic_bricks(const Scene& scene, const glm::ivec3& dims, int workers, bool local_scattering);
 
 // The bricks of `counts` dealt to `ranks` ranks. Throws dtvr::Error (from make_bricks)
