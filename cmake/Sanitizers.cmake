@@ -12,3 +12,7 @@ set(DTVR_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=undefined)
 add_compile_options(${DTVR_SANITIZE_FLAGS})
 add_link_options(${DTVR_SANITIZE_FLAGS})
+# Every executable defined after this keeps its shared libraries loaded to the end
+# (tests/sanitizers/keep_loaded.cpp says why: leak stacks that name Open MPI's components).
+add_library(dtvr_keep_loaded OBJECT ${CMAKE_CURRENT_LIST_DIR}/../tests/sanitizers/keep_loaded.cpp)
+link_libraries(dtvr_keep_loaded)

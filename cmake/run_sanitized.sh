@@ -10,12 +10,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
-# -O1 -g1: the instrumented build at -O2 -g did not fit the CI time on 2 cores; -O1 keeps
-# ASan's checks (it is what the sanitizer docs suggest for speed) and -g1 the line tables
-# the reports name. NDEBUG as in Release, so the code checked is the code shipped.
+# -O0 -g1: the compiler's optimiser is most of an instrumented build's time (gcc at -O1
+# took 1.6 times the CPU of -O0 on the same sources), and the tests' time is mostly PoCL's
+# kernels and the sanitizer runtime, which the level does not change (docs/reliability.md
+# has the measurements); -g1 keeps the line tables the reports name. NDEBUG as in
+# Release, so the code checked is the code shipped. No compiler cache: CI has none.
 cmake -S . -B build-asan -DDTVR_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
-cmake --build build-asan -j"$(nproc)" --target dtvr dtvr_tests mpi_compositing mpi_render
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O0 -g1 -DNDEBUG" >/dev/null
+# Only what the tests that run here need: no benchmarks but the composite bench its MPI
+# test runs, no fuzzers (build-fuzz), no viewer browser test.
+cmake --build build-asan -j"$(nproc)" --target dtvr dtvr_tests mpi_compositing mpi_render dtvr-composite-bench
 echo "run_sanitized.sh: build done after ${SECONDS} s"
 
 supp=$root/tests/sanitizers
@@ -32,10 +36,9 @@ if [ "${DTVR_SANITIZE_ALL:-0}" != 1 ]; then
 fi
 : "${skip:=^$}"  # none: a pattern no test name matches
 cd build-asan
-# Without MPI: fast unwinding (frame pointers) is enough to name PoCL's frames.
-ASAN_OPTIONS=$asan ctest --output-on-failure -j"$(nproc)" -LE mpi -E "$skip" "$@"
-# Under mpiexec: Open MPI's leaks start in components it has dlclosed by the leak check,
-# so only a full (slow) unwind reaches the frames that name it (lsan.supp).
-echo "run_sanitized.sh: tests without MPI done after ${SECONDS} s"
-ASAN_OPTIONS=$asan:fast_unwind_on_malloc=0 ctest --output-on-failure -j"$(nproc)" -L mpi -E "$skip" "$@"
-echo "run_sanitized.sh: MPI tests done after ${SECONDS} s"
+# One ctest run for the tests with and without MPI, so that the two cores stay busy to the
+# end. ASan's fast (frame-pointer) unwinder is enough for every stack: the programs of
+# this build keep the libraries they load mapped (tests/sanitizers/keep_loaded.cpp), so
+# the leaks of Open MPI's components name them (lsan.supp).
+ASAN_OPTIONS=$asan ctest --output-on-failure -j"$(nproc)" -E "$skip" "$@"
+echo "run_sanitized.sh: tests done after ${SECONDS} s"
