@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 namespace dtvr {
 
@@ -13,14 +14,28 @@ int env_int(const char* name, int fallback) {
   return v && *v ? std::atoi(v) : fallback;
 }
 
+// What the environment asks of this rank, read once (every message goes past here).
+struct Fault {
+  std::string pass;  // empty: none for this rank
+  bool garbage = false;
+};
+
+Fault read_fault() {
+  Fault f;
+  const char* when = std::getenv("DTVR_TEST_CORRUPT_PASS");
+  if (!when || env_int("OMPI_COMM_WORLD_RANK", 0) != env_int("DTVR_TEST_CORRUPT_RANK", 0)) return f;
+  f.pass = when;
+  const char* how = std::getenv("DTVR_TEST_CORRUPT_HOW");
+  f.garbage = how && std::strcmp(how, "garbage") == 0;
+  return f;
+}
+
 }  // namespace
 
 void corrupt_message_for_test(std::vector<uint8_t>& message, const char* pass) {
-  const char* when = std::getenv("DTVR_TEST_CORRUPT_PASS");
-  if (!when || std::strcmp(when, pass) != 0) return;
-  if (env_int("OMPI_COMM_WORLD_RANK", 0) != env_int("DTVR_TEST_CORRUPT_RANK", 0)) return;
-  const char* how = std::getenv("DTVR_TEST_CORRUPT_HOW");
-  if (!how || std::strcmp(how, "garbage") != 0) {
+  static const Fault fault = read_fault();
+  if (fault.pass.empty() || fault.pass != pass) return;
+  if (!fault.garbage) {
     message.resize(message.size() / 2);
     return;
   }

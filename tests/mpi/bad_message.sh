@@ -4,22 +4,14 @@
 # rank the test corrupted (comm/message_fault.h). Not a crash, not a hang, no image.
 # Usage: bad_message.sh MPIEXEC DTVR PASS RANK HOW   (PASS shadow|composite, HOW truncate|garbage)
 set -u
+. "$(dirname "$0")/fault_job.sh"
 mpiexec=$1 dtvr=$2 pass=$3 rank=$4 how=$5
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-start=$(date +%s)
-DTVR_TEST_CORRUPT_PASS=$pass DTVR_TEST_CORRUPT_RANK=$rank DTVR_TEST_CORRUPT_HOW=$how \
-  POCL_MAX_PTHREAD_COUNT=1 DTVR_COMM_TIMEOUT=10 \
-  timeout 60 "$mpiexec" -np 3 --oversubscribe \
-  -x DTVR_TEST_CORRUPT_PASS -x DTVR_TEST_CORRUPT_RANK -x DTVR_TEST_CORRUPT_HOW \
-  -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
-  "$dtvr" render --size 48x48 --bricks 3,1,1 --out "$dir/out.exr" >/dev/null 2>"$dir/err"
-status=$?
-echo "job ended with status $status after $(( $(date +%s) - start )) s; its stderr:"
-cat "$dir/err"
-fail() { echo "FAIL: $*"; exit 1; }
-[ $status -ne 124 ] || fail "the job still ran after 60 s"
-[ $status -ne 0 ] || fail "exit status 0"
+export DTVR_TEST_CORRUPT_PASS=$pass DTVR_TEST_CORRUPT_RANK=$rank DTVR_TEST_CORRUPT_HOW=$how
+run_fault_job "$dir/err" DTVR_TEST_CORRUPT_PASS DTVR_TEST_CORRUPT_RANK DTVR_TEST_CORRUPT_HOW -- \
+  "$dtvr" render --size 48x48 --bricks 3,1,1 --out "$dir/out.exr"
+check_job_failed
 [ ! -e "$dir/out.exr" ] || fail "an image was written"
 # The sender is named as "... from brick B (rank R)" (a message that does not decode) or
 # "brick B (rank R) has ..." (a compositing header whose fields are impossible).

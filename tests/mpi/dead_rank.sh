@@ -10,22 +10,14 @@
 # rank may be named as the one that died.
 # Usage: dead_rank.sh MPIEXEC DTVR PASS RANK HOW   (PASS shadow|render|composite, HOW kill|fail)
 set -u
+. "$(dirname "$0")/fault_job.sh"
 mpiexec=$1 dtvr=$2 pass=$3 rank=$4 how=$5
 err=$(mktemp)
 trap 'rm -f "$err"' EXIT
-start=$(date +%s)
-DTVR_TEST_DIE_IN_PASS=$pass DTVR_TEST_DIE_RANK=$rank DTVR_TEST_DIE_HOW=$how \
-  POCL_MAX_PTHREAD_COUNT=1 DTVR_COMM_TIMEOUT=10 \
-  timeout 60 "$mpiexec" -np 3 --oversubscribe \
-  -x DTVR_TEST_DIE_IN_PASS -x DTVR_TEST_DIE_RANK -x DTVR_TEST_DIE_HOW \
-  -x POCL_MAX_PTHREAD_COUNT -x DTVR_COMM_TIMEOUT \
-  "$dtvr" orbit --frames 3 --size 48x48 --bricks 3,1,1 >/dev/null 2>"$err"
-status=$?
-echo "job ended with status $status after $(( $(date +%s) - start )) s; its stderr:"
-cat "$err"
-fail() { echo "FAIL: $*"; exit 1; }
-[ $status -ne 124 ] || fail "the job still ran after 60 s"
-[ $status -ne 0 ] || fail "exit status 0"
+export DTVR_TEST_DIE_IN_PASS=$pass DTVR_TEST_DIE_RANK=$rank DTVR_TEST_DIE_HOW=$how
+run_fault_job "$err" DTVR_TEST_DIE_IN_PASS DTVR_TEST_DIE_RANK DTVR_TEST_DIE_HOW -- \
+  "$dtvr" orbit --frames 3 --size 48x48 --bricks 3,1,1
+check_job_failed
 verb=$([ "$how" = kill ] && echo "is killed" || echo "fails")
 grep -q "test fault: rank $rank $verb at the start of the $pass pass" "$err" ||
   fail "rank $rank did not die at the start of the $pass pass"
