@@ -11,72 +11,24 @@
 #include <vector>
 
 #include <catch2/catch.hpp>
-#include <gdcmAttribute.h>
-#include <gdcmImageWriter.h>
-#include <gdcmTrace.h>
 
 #include "host/core/error.h"
 #include "host/io/dicom_series.h"
 #include "host/io/volume_io.h"
+#include "tests/dicom_slices.h"
 #include "tests/temp_dir.h"
 #include "tests/volume_loading.h"
 
 using namespace dtvr;
 using dtvr::testing::load_error;
 using dtvr::testing::load_file;
+using dtvr::testing::SliceSpec;
+using dtvr::testing::write_slice;
 using dtvr::testing::TempDir;
 
 namespace {
 
-constexpr int kSize = 16;
-
-struct SliceSpec {
-  double z = 0;  // Image Position (Patient) z
-  int value = 0;  // pixel (x, y) holds value + x
-  std::string series = "1.2.826.0.1.3680043.2.1125.1";
-  double slope = 1.0, inter = 0.0;
-  double orientation[6] = {1, 0, 0, 0, 1, 0};
-};
-
-template <typename Attr>
-void put(gdcm::DataSet& ds, const Attr& a) {
-  ds.Replace(a.GetAsDataElement());
-}
-
-// One CT slice of kSize x kSize uint16 at 0.5 x 0.75 mm.
-void write_slice(const std::string& path, const SliceSpec& s) {
-  gdcm::Trace::SetWarning(false);  // "no PhotometricInterpretation found" while writing
-  gdcm::ImageWriter w;
-  gdcm::Image& im = w.GetImage();
-  im.SetNumberOfDimensions(3);  // so that SetOrigin keeps z (GDCM copies NumberOfDimensions values)
-  im.SetDimension(0, kSize);
-  im.SetDimension(1, kSize);
-  im.SetDimension(2, 1);
-  im.SetPixelFormat(gdcm::PixelFormat::UINT16);
-  im.SetPhotometricInterpretation(gdcm::PhotometricInterpretation::MONOCHROME2);
-  im.SetSpacing(0, 0.5);
-  im.SetSpacing(1, 0.75);
-  im.SetSpacing(2, 1.0);
-  const double origin[3] = {-4, -6, s.z};
-  im.SetOrigin(origin);
-  im.SetDirectionCosines(s.orientation);
-  im.SetSlope(s.slope);
-  im.SetIntercept(s.inter);
-  std::vector<uint16_t> pixels(kSize * kSize);
-  for (int i = 0; i < kSize * kSize; ++i) pixels[size_t(i)] = uint16_t(s.value + i % kSize);
-  gdcm::DataElement data(gdcm::Tag(0x7fe0, 0x0010));
-  data.SetByteValue(reinterpret_cast<const char*>(pixels.data()), uint32_t(pixels.size() * 2));
-  im.SetDataElement(data);
-  gdcm::DataSet& ds = w.GetFile().GetDataSet();
-  gdcm::Attribute<0x0008, 0x0016> sop_class;  // CT Image Storage: GDCM then writes the position
-  sop_class.SetValue("1.2.840.10008.5.1.4.1.1.2");
-  put(ds, sop_class);
-  gdcm::Attribute<0x0020, 0x000e> series;
-  series.SetValue(s.series.c_str());
-  put(ds, series);
-  w.SetFileName(path.c_str());
-  REQUIRE(w.Write());
-}
+constexpr int kSize = 16;  // SliceSpec's default size
 
 // 8 slices 2 mm apart from z = 10, slice k holding 100 k + x; the file names run against
 // the slice order (slice 7 in f0.dcm) so that only the positions can sort them.
@@ -86,7 +38,7 @@ std::string write_series(const TempDir& dir, const std::string& folder, SliceSpe
     SliceSpec s = base;
     s.z = 10 + 2.0 * k;
     s.value = 100 * k;
-    write_slice(dir.file(folder + "/f" + std::to_string(7 - k) + ".dcm"), s);
+    REQUIRE(write_slice(dir.file(folder + "/f" + std::to_string(7 - k) + ".dcm"), s));
   }
   return dir.file(folder);
 }
@@ -126,7 +78,7 @@ TEST_CASE("dicom: a gap, a mixed series and a rotated orientation are errors nam
   SliceSpec other;
   other.z = 26;
   other.series = "1.2.3.999";
-  write_slice(dir.file("mixed/g.dcm"), other);
+  REQUIRE(write_slice(dir.file("mixed/g.dcm"), other));
   CHECK_THAT(load_error(mixed), Catch::StartsWith(dir.file("mixed/g.dcm") + ": Series Instance UID 1.2.3.999 differs") &&
                                   Catch::Contains("(the folder must hold one series)"));
 
@@ -160,7 +112,7 @@ TEST_CASE("dicom: a stray file, an empty folder, a truncated slice and a duplica
 
   SliceSpec again;
   again.z = 12;
-  write_slice(dir.file("s/dup.dcm"), again);
+  REQUIRE(write_slice(dir.file("s/dup.dcm"), again));
   CHECK_THAT(load_error(series), Catch::Contains("at the same position as"));
   std::filesystem::remove(dir.file("s/dup.dcm"));
 
@@ -181,4 +133,24 @@ TEST_CASE("dicom: a scene names the folder, and its dims must agree", "[dicom]")
   CHECK(load_volume(scene_with("").volume).dims == glm::ivec3(kSize, kSize, 8));
   CHECK_THROWS_WITH(load_volume(scene_with(R"(, "dims": [16, 16, 9])").volume),
                     Catch::Contains("volume.dims: [16,16,9] disagrees with the file's [16,16,8]"));
+}
+
+// Found by fuzz_volume's DICOM mode (docs/reliability.md): an element whose length field
+// says 2.6 GB, in a file of 1 KB, made GDCM's parser allocate and zero the 2.6 GB before
+// it found the file too short. Every declared length is checked against the file first.
+TEST_CASE("dicom: an element longer than the file is refused before GDCM reads it", "[dicom][fuzz]") {
+  TempDir dir;
+  const std::string series = write_series(dir, "s");
+  const std::string f4 = dir.file("s/f4.dcm");
+  std::string bytes = dir.read("s/f4.dcm");
+  // The Series Instance UID element (implicit VR, as GDCM's writer leaves the data set:
+  // tag, then a 4-byte length, here 28) made to say 0x9d9d9d9d bytes.
+  const std::string header("\x20\x00\x0e\x00\x1c\x00\x00\x00", 8);
+  const size_t at = bytes.find(header);
+  REQUIRE(at != std::string::npos);
+  bytes.replace(at + 4, 4, "\x9d\x9d\x9d\x9d");
+  dir.write("s/f4.dcm", bytes);
+  CHECK_THAT(load_error(series),
+             Catch::StartsWith(f4 + ": element (0020,000e) declares 2644352413 bytes, but only ") &&
+                 Catch::EndsWith(" follow it in the file (corrupt?)"));
 }

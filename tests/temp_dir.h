@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -35,6 +36,11 @@ struct TempDir {
     std::filesystem::create_directories(p.parent_path());
     std::ofstream(p) << text;
     return p.string();
+  }
+  // The bytes of `name`.
+  std::string read(const std::string& name) const {
+    std::ifstream in(path / name, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
   // Names of everything in the folder, to check that no temporary is left.
   std::set<std::string> listing() const {
