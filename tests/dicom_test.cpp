@@ -120,8 +120,9 @@ TEST_CASE("dicom: a stray file, an empty folder, a truncated slice and a duplica
   std::filesystem::resize_file(f3, std::filesystem::file_size(f3) - 100);  // 100 bytes short of the pixels
   CHECK_THAT(load_error(series), Catch::StartsWith(f3 + ": expected 512 bytes of pixel data, found 4") &&
                                      Catch::EndsWith(" (truncated?)"));
-  std::filesystem::resize_file(f3, 500);  // cut inside the header: GDCM cannot parse it
-  CHECK(load_error(series) == f3 + ": not a DICOM file (a series folder holds DICOM slices only)");
+  std::filesystem::resize_file(f3, 500);  // cut inside the header, in the value of Study Date
+  CHECK(load_error(series) ==
+        f3 + ": element (0008,0020) declares 8 bytes, but only 2 follow it in the file (truncated or corrupt?)");
 }
 
 TEST_CASE("dicom: a scene names the folder, and its dims must agree", "[dicom]") {
@@ -152,5 +153,5 @@ TEST_CASE("dicom: an element longer than the file is refused before GDCM reads i
   dir.write("s/f4.dcm", bytes);
   CHECK_THAT(load_error(series),
              Catch::StartsWith(f4 + ": element (0020,000e) declares 2644352413 bytes, but only ") &&
-                 Catch::EndsWith(" follow it in the file (corrupt?)"));
+                 Catch::EndsWith(" follow it in the file (truncated or corrupt?)"));
 }

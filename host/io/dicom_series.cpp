@@ -15,6 +15,7 @@
 #include <gdcmTrace.h>
 
 #include "host/core/error.h"
+#include "host/io/dicom_lengths.h"
 #include "host/io/file_bytes.h"
 
 namespace dtvr {
@@ -201,12 +202,13 @@ std::vector<char> slice_pixels(const DicomSlice& s, size_t expected) {
 
 DicomSlice read_dicom_slice(const std::string& path) {
   quiet_gdcm();
-  file_size_or_fail(path);
+  // GDCM allocates each value by its declared length before it reads it.
+  const bool lengths_fit = check_dicom_element_lengths(path);
   gdcm::Reader reader;
   reader.SetFileName(path.c_str());
   const gdcm::Tag pixel_data(0x7fe0, 0x0010);
   // Skipping the pixel data leaves the stream where its value begins.
-  if (!reader.ReadUpToTag(pixel_data, {pixel_data}))
+  if (!lengths_fit || !reader.ReadUpToTag(pixel_data, {pixel_data}))
     fail_file(path, "not a DICOM file (a series folder holds DICOM slices only)");
   const gdcm::File& file = reader.GetFile();
   DicomSlice s;
