@@ -56,3 +56,7 @@ dtvr_fuzz_target(fuzz_http SOURCES ${DTVR_FUZZ_HTTP_SOURCES} LINKS Boost::header
 # The tool that made corpus/fuzz_wire (real messages of every format): not a test.
 add_executable(make_wire_seeds make_wire_seeds.cpp ${DTVR_FUZZ_WIRE_SOURCES})
 target_link_libraries(make_wire_seeds PRIVATE dtvr_io)
+# The tool that made corpus/fuzz_volume/dicom_* with GDCM's writer: not a test, and not
+# built by CI (cmake --build build-fuzz --target make_dicom_seeds).
+add_executable(make_dicom_seeds EXCLUDE_FROM_ALL make_dicom_seeds.cpp)
+target_link_libraries(make_dicom_seeds PRIVATE dtvr_io)

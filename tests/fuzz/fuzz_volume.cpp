@@ -7,6 +7,10 @@
 //   4: .nii   the rest is the file (NIfTI-1 or -2 header, extensions, voxels)
 //   5: .nii.gz the rest, gzip-compressed here, is the file: the header parser sees the
 //             fuzzer's bytes rather than a stream the fuzzer would rarely get right
+//   6: DICOM  the rest is the one slice of a series folder (GDCM's parser and pixel
+//             decoders, then dtvr's checks of the header)
+//   7: DICOM  two slices: bytes 1-2 the length n of the first (little-endian), the next n
+//             bytes that slice, the rest the second (the checks between slices)
 // A rejection must be a dtvr::Error. An accepted volume must hold exactly
 // dims.x * dims.y * dims.z voxels (computed without overflow): a reader that sizes or
 // checks the data by a wrapped product returns fewer bytes than the dims promise.
@@ -14,6 +18,7 @@
 // allocate, so a tiny input never asks for gigabytes.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -62,6 +67,23 @@ std::string write_gzip(const std::string& name, const uint8_t* data, size_t size
   return path;
 }
 
+// A series folder of one or two slice files, emptied of the previous input's.
+std::string write_series(const uint8_t* data, size_t size, bool two_slices) {
+  const fs::path dir = folder() / "series";
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir);
+  size_t first = size;
+  if (two_slices && size >= 2) {
+    first = std::min(size - 2, size_t(data[0]) | size_t(data[1]) << 8);
+    data += 2;
+    size -= 2;
+  }
+  write("series/a.dcm", data, first);
+  if (two_slices) write("series/b.dcm", data + first, size - first);
+  return dir.string();
+}
+
 glm::ivec3 read_dims(const uint8_t* p) {
   int32_t d[3];
   std::memcpy(d, p, sizeof d);
@@ -72,7 +94,8 @@ double exact_voxels(const glm::ivec3& d) { return double(d.x) * double(d.y) * do
 
 dtvr::VolumeDesc describe(const uint8_t* data, size_t size) {
   dtvr::VolumeDesc desc;
-  const uint8_t mode = data[0] % 6;
+  const uint8_t mode = data[0] % 8;
+  if (mode == 6 || mode == 7) desc.file = write_series(data + 1, size - 1, mode == 7);
   if (mode == 1) desc.file = write("v.nrrd", data + 1, size - 1);
   if (mode == 4) desc.file = write("v.nii", data + 1, size - 1);
   if (mode == 5) desc.file = write_gzip("v.nii.gz", data + 1, size - 1);
