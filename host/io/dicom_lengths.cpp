@@ -81,7 +81,9 @@ class Walk {
 };
 
 // The header at `pos`, false if the file ends inside it. A VR that is not two capitals
-// in an explicit data set is read as implicit, as GDCM does with such files.
+// in an explicit data set is read as implicit, as GDCM's reader of explicit data sets
+// does (ExplicitImplicitDataElement): that is also how the implicit-VR contents of an
+// undefined-length UN value are read.
 bool Walk::header_at(uint64_t pos, const Encoding& e, Header& h) {
   uint8_t b[12];
   if (!read_at(pos, b, 8)) return false;
@@ -145,8 +147,7 @@ Encoding Walk::data_set_encoding() {
 bool Walk::step(uint64_t& pos, const Encoding& e) {
   Header h;
   if (!header_at(pos, e, h)) return false;
-  if (h.length == kUndefined) {
-    if (std::strcmp(h.vr, "UN") == 0) return false;  // implicit VR inside: GDCM's to follow
+  if (h.length == kUndefined) {  // (an undefined-length UN holds implicit VR: header_at reads it)
     in_fragments_ = in_fragments_ || h.tag == kPixelData;
     pos += h.size;
     return true;

@@ -14,9 +14,8 @@ namespace dtvr {
 // naming the file and the element when a declared length runs past the end of the file.
 // A file without the preamble is walked as GDCM guesses its encoding; false if its
 // lengths do not fit, which makes it no DICOM file at all.
-// What it cannot follow (a deflated data set, an undefined-length UN value, whose
-// contents are implicit VR) it leaves to GDCM from there on; a header cut short ends the
-// walk too, since GDCM allocates nothing for it.
+// What it cannot follow (a deflated data set) it leaves to GDCM; a header cut short ends
+// the walk too, since GDCM allocates nothing for it.
 bool check_dicom_element_lengths(const std::string& path);
 
 }  // namespace dtvr
