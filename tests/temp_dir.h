@@ -13,6 +13,12 @@
 
 namespace dtvr::testing {
 
+// The bytes of a file ("" if it cannot be read).
+inline std::string file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 struct TempDir {
   std::filesystem::path path;
   TempDir() {
@@ -38,10 +44,7 @@ struct TempDir {
     return p.string();
   }
   // The bytes of `name`.
-  std::string read(const std::string& name) const {
-    std::ifstream in(path / name, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  }
+  std::string read(const std::string& name) const;
   // Names of everything in the folder, to check that no temporary is left.
   std::set<std::string> listing() const {
     std::set<std::string> names;
@@ -50,5 +53,7 @@ struct TempDir {
     return names;
   }
 };
+
+inline std::string TempDir::read(const std::string& name) const { return file_bytes(path / name); }
 
 }  // namespace dtvr::testing
