@@ -155,3 +155,16 @@ TEST_CASE("dicom: an element longer than the file is refused before GDCM reads i
              Catch::StartsWith(f4 + ": element (0020,000e) declares 2644352413 bytes, but only ") &&
                  Catch::EndsWith(" follow it in the file (truncated or corrupt?)"));
 }
+
+// Found by fuzz_volume's DICOM mode: a slice cut short before its Bits Allocated, so that
+// GDCM takes 0 bits allocated and 8 stored, made GDCM 3.0.21 abort the process
+// (gdcmAssertAlwaysMacro in PixelFormat::GetScalarType). The fuzzer's input (the corpus
+// file less its mode byte) must be one error line.
+TEST_CASE("dicom: more bits stored than allocated is refused before GDCM asserts on it", "[dicom][fuzz]") {
+  TempDir dir;
+  const std::string input =
+      dtvr::testing::file_bytes(std::string(DTVR_SOURCE_DIR) + "/tests/fuzz/corpus/fuzz_volume_dicom/regress-dicom-bits-stored");
+  REQUIRE(input.size() > 1);
+  dir.write("s/a.dcm", input.substr(1));
+  CHECK(load_error(dir.file("s")) == dir.file("s/a.dcm") + ": Bits Stored 8 exceeds Bits Allocated 0");
+}

@@ -62,6 +62,10 @@ void read_pixel_format(const gdcm::File& file, DicomSlice& s) {
   const gdcm::PixelFormat pf = gdcm::ImageHelper::GetPixelFormatValue(file);
   if (pf.GetSamplesPerPixel() != 1)
     fail_file(s.path, std::to_string(pf.GetSamplesPerPixel()) + " samples a pixel (colour): dtvr reads greyscale");
+  // GDCM 3.0.21 aborts the process on this (an assertion in GetScalarType).
+  if (pf.GetBitsStored() > pf.GetBitsAllocated())
+    fail_file(s.path, "Bits Stored " + std::to_string(pf.GetBitsStored()) + " exceeds Bits Allocated " +
+                          std::to_string(pf.GetBitsAllocated()));
   s.pixel_type = pf.GetScalarTypeAsString();
   s.pixel_bytes = pf.GetPixelSize();
   if (std::find(std::begin(kPixelTypes), std::end(kPixelTypes), s.pixel_type) == std::end(kPixelTypes))

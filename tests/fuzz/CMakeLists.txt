@@ -22,7 +22,7 @@ set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/vi
 set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
 
 function(dtvr_fuzz_target NAME)
-  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS" ${ARGN})
+  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV" ${ARGN})
   if(NOT F_RUNS)
     set(F_RUNS ${DTVR_FUZZ_RUNS})
   endif()
@@ -36,7 +36,7 @@ function(dtvr_fuzz_target NAME)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${NAME})
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
   add_test(NAME ${NAME}
-           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ${F_ENV}
                    $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
                    -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
                    ${work} ${seeds})
@@ -47,7 +47,15 @@ function(dtvr_fuzz_target NAME)
 endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
-dtvr_fuzz_target(fuzz_volume RUNS 20000)  # a file written and read per input
+dtvr_fuzz_target(fuzz_volume RUNS 20000 ENV DTVR_FUZZ_SKIP_DICOM=1)  # a file written and read per input
+# The DICOM modes of fuzz_volume: their seeds and every input that failed, each run once.
+# Not mutated in CI: Debian's GDCM aborts on its own assertions for inputs dtvr cannot
+# check first (docs/reliability.md), so a mutation run would fail on GDCM, not on dtvr.
+file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*)
+add_test(NAME fuzz_volume_dicom
+         COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+                 $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
+set_tests_properties(fuzz_volume_dicom PROPERTIES LABELS fuzz TIMEOUT 120)
 dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
 dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})
@@ -56,7 +64,7 @@ dtvr_fuzz_target(fuzz_http SOURCES ${DTVR_FUZZ_HTTP_SOURCES} LINKS Boost::header
 # The tool that made corpus/fuzz_wire (real messages of every format): not a test.
 add_executable(make_wire_seeds make_wire_seeds.cpp ${DTVR_FUZZ_WIRE_SOURCES})
 target_link_libraries(make_wire_seeds PRIVATE dtvr_io)
-# The tool that made corpus/fuzz_volume/dicom_* with GDCM's writer: not a test, and not
+# The tool that made corpus/fuzz_volume_dicom/dicom_* with GDCM's writer: not a test, and not
 # built by CI (cmake --build build-fuzz --target make_dicom_seeds).
 add_executable(make_dicom_seeds EXCLUDE_FROM_ALL make_dicom_seeds.cpp)
 target_link_libraries(make_dicom_seeds PRIVATE dtvr_io)

@@ -1,4 +1,4 @@
-// Writes the DICOM seeds of fuzz_volume (corpus/fuzz_volume/dicom_*): 4x4 slices made by
+// Writes the DICOM seeds of fuzz_volume (corpus/fuzz_volume_dicom/dicom_*): 4x4 slices made by
 // GDCM's writer (tests/dicom_slices.h), uncompressed and in the compressed transfer
 // syntaxes whose decoders GDCM runs on load (RLE, JPEG lossless, JPEG-LS, JPEG 2000),
 // each prefixed with fuzz_volume.cpp's mode byte ('6': one slice, '7': two slices).
