@@ -37,12 +37,15 @@ uint32_t get(const uint8_t* p, int bytes, bool big_endian) {
 
 bool is_vr(const uint8_t* p) { return p[0] >= 'A' && p[0] <= 'Z' && p[1] >= 'A' && p[1] <= 'Z'; }
 
-// The VRs whose explicit header has 2 reserved bytes and a 4-byte length.
+// Whether an explicit header has 2 reserved bytes and a 4-byte length: every VR but the
+// ones with a 2-byte length (PS3.5 table 7.1-2), including a VR GDCM does not know,
+// which it reads that way too (the fuzzer's "AA" for "AE" showed it).
 bool long_form(const char* vr) {
-  static const char* const kLong[] = {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV"};
-  for (const char* v : kLong)
-    if (std::strcmp(v, vr) == 0) return true;
-  return false;
+  static const char* const kShort[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO",
+                                       "LT", "PN", "SH", "SL", "SS", "ST", "TM", "UI", "UL", "US"};
+  for (const char* v : kShort)
+    if (std::strcmp(v, vr) == 0) return false;
+  return true;
 }
 
 std::string tag_text(uint32_t tag) {
@@ -50,10 +53,6 @@ std::string tag_text(uint32_t tag) {
   std::snprintf(text, sizeof text, "(%04x,%04x)", tag >> 16, tag & 0xffff);
   return text;
 }
-
-// Thrown inside the walk of a file without the preamble whose lengths do not fit: its
-// first bytes were never a data element.
-struct NotDicom {};
 
 class Walk {
  public:
@@ -76,7 +75,6 @@ class Walk {
   uint64_t size_;
   std::ifstream in_;
   std::string syntax_;  // the transfer syntax UID of the meta group
-  bool preamble_ = false;  // "DICM" at 128: a DICOM file, whatever its lengths say
   bool in_fragments_ = false;  // inside encapsulated pixel data: items hold bytes
 };
 
@@ -108,7 +106,6 @@ bool Walk::header_at(uint64_t pos, const Encoding& e, Header& h) {
 void Walk::check_fits(uint64_t pos, const Header& h) {
   const uint64_t left = size_ - pos - h.size;
   if (h.length <= left) return;
-  if (!preamble_) throw NotDicom();
   if (h.tag == kPixelData) fail_file(path_, byte_count_mismatch(h.length, left, "pixel data"));
   fail_file(path_, "element " + tag_text(h.tag) + " declares " + std::to_string(h.length) + " bytes, but only " +
                        std::to_string(left) + " follow it in the file (truncated or corrupt?)");
@@ -118,7 +115,6 @@ void Walk::check_fits(uint64_t pos, const Header& h) {
 uint64_t Walk::start() {
   uint8_t magic[4];
   if (!read_at(128, magic, 4) || std::memcmp(magic, "DICM", 4) != 0) return 0;
-  preamble_ = true;
   uint64_t pos = 132;
   Header h;
   const Encoding meta;  // always explicit VR little endian
@@ -155,7 +151,10 @@ bool Walk::step(uint64_t& pos, const Encoding& e) {
   check_fits(pos, h);
   if (h.tag == kSequenceEnd) in_fragments_ = false;
   uint8_t first[4];
-  const bool holds_items = !e.explicit_vr && h.length >= 8 && read_at(pos + h.size, first, 4) &&
+  // A defined length whose value starts with an item is a sequence to GDCM: in implicit
+  // VR, and as a UN value (CP-246: a sequence written as UN).
+  const bool maybe_sequence = !e.explicit_vr || std::strcmp(h.vr, "UN") == 0;
+  const bool holds_items = maybe_sequence && h.length >= 8 && read_at(pos + h.size, first, 4) &&
                            (get(first, 2, e.big_endian) << 16 | get(first + 2, 2, e.big_endian)) == kItem;
   const bool enter = (h.tag == kItem && !in_fragments_) || std::strcmp(h.vr, "SQ") == 0 || holds_items;
   pos += h.size + (enter ? 0 : h.length);
@@ -164,18 +163,12 @@ bool Walk::step(uint64_t& pos, const Encoding& e) {
 
 bool Walk::run() {
   if (!in_) return true;  // GDCM reports what it cannot open
-  uint64_t pos = start();
+  const uint64_t pos = start();
+  if (pos == 0) return false;  // no "DICM" at 128: not a DICOM file (PS3.10 section 7.1)
   if (syntax_ == "1.2.840.10008.1.2.1.99") return true;  // deflated: GDCM inflates it
-  Encoding e = data_set_encoding();
-  if (pos == 0) {  // no preamble: GDCM guesses implicit or explicit VR from the first header
-    uint8_t b[6];
-    e.explicit_vr = read_at(0, b, 6) && is_vr(b + 4);
-  }
-  try {
-    while (step(pos, e)) {
-    }
-  } catch (const NotDicom&) {
-    return false;
+  const Encoding e = data_set_encoding();
+  uint64_t at = pos;
+  while (step(at, e)) {
   }
   return true;
 }

@@ -12,8 +12,9 @@ namespace dtvr {
 // names: explicit or implicit VR, little or big endian; sequences and items entered,
 // the fragments of encapsulated pixel data skipped) and throws a one-line dtvr::Error
 // naming the file and the element when a declared length runs past the end of the file.
-// A file without the preamble is walked as GDCM guesses its encoding; false if its
-// lengths do not fit, which makes it no DICOM file at all.
+// False for a file without the preamble's "DICM" (not a DICOM file as PS3.10 defines
+// it; GDCM would guess its encoding, and the fuzzer found guesses that differ from
+// any this walk could make).
 // What it cannot follow (a deflated data set) it leaves to GDCM; a header cut short ends
 // the walk too, since GDCM allocates nothing for it.
 bool check_dicom_element_lengths(const std::string& path);
