@@ -319,7 +319,33 @@ def arguments():
     ap.add_argument("--max-growth-per-request", type=float, default=1024, help="bytes")
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "soak"), help="OUT.json, OUT.png")
     ap.add_argument("--check", action="store_true", help="exit 1 if a criterion fails")
+    ap.add_argument("--retry-steps", action="store_true",
+                    help="rerun an orbit once when it fails only by a one-off step (end over the baseline, "
+                         "second-half slope within its limit); a leak, being a slope, fails both runs")
     return ap.parse_args()
+
+
+def one_off_step(verdicts):
+    """Whether every failed verdict failed by its end-against-baseline figure alone, with
+    its second half flat: a step (a buffer or a library's arena that grew once), not a
+    leak. CI's short soak saw one once (+27 MiB on rank 0 of 2, slope 0, 2026-12-22; not
+    reproduced in 5 runs by hand): its cause is not known."""
+    failed = [v for v in verdicts if not v["passed"]]
+    return bool(failed) and all(v["checks"]["growth"] and v["checks"]["fds"] for v in failed)
+
+
+def soak_orbit(a, ranks, result):
+    """One orbit soak on `ranks` ranks (with --retry-steps, once more after a one-off step)."""
+    run = run_orbit(a, ranks)
+    verdicts = orbit_verdicts(run, a)
+    print(f"orbit on {ranks} rank(s): {a.frames} frames in {run['seconds']:.0f} s", flush=True)
+    if a.retry_steps and one_off_step(verdicts):
+        for v in verdicts:
+            if not v["passed"]:
+                print("RETRY (one-off step, not a slope) " + v["text"], flush=True)
+        result.setdefault("retried", []).append({"run": run, "verdicts": verdicts})
+        return soak_orbit(argparse.Namespace(**dict(vars(a), retry_steps=False)), ranks, result)
+    return run, verdicts
 
 
 def main():
@@ -328,10 +354,9 @@ def main():
               "settings": {k: v for k, v in vars(a).items() if k not in ("dtvr", "mpiexec", "out")},
               "orbit": [], "view": None, "verdicts": []}
     for ranks in [int(x) for x in a.ranks.split(",") if x]:
-        run = run_orbit(a, ranks)
+        run, verdicts = soak_orbit(a, ranks, result)
         result["orbit"].append(run)
-        result["verdicts"] += orbit_verdicts(run, a)
-        print(f"orbit on {ranks} rank(s): {a.frames} frames in {run['seconds']:.0f} s", flush=True)
+        result["verdicts"] += verdicts
     if a.requests:
         result["view"] = run_view(a)
         result["verdicts"].append(view_verdict(result["view"], a))

@@ -48,7 +48,7 @@ add_test(NAME fetch_data COMMAND ${CMAKE_SOURCE_DIR}/tests/fetch_data_test.sh ${
 # request), ends 5 % off frame 50 (request 500), or a descriptor is left open.
 find_program(DTVR_DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME soak_short
-         COMMAND ${DTVR_DEBIAN_PYTHON} -B ${CMAKE_SOURCE_DIR}/bench/soak_bench.py --check
+         COMMAND ${DTVR_DEBIAN_PYTHON} -B ${CMAKE_SOURCE_DIR}/bench/soak_bench.py --check --retry-steps
                  --dtvr $<TARGET_FILE:dtvr> --mpiexec ${MPIEXEC_EXECUTABLE}
                  --frames 200 --ranks 1,2 --size 64 --requests 500
                  --out ${CMAKE_CURRENT_BINARY_DIR}/soak_short)
