@@ -43,8 +43,7 @@ glm::ivec3 suggest_bricks(const glm::ivec3& dims, int n) {
 
 glm::ivec3 automatic_bricks(const Scene& scene, const glm::ivec3& dims, int workers, bool local_scattering) {
   if (scene.distribution.given) return scene.distribution.bricks;
-  const Scattering& s = scene.light.scattering;
-  if (workers <= 1 || (s.on() && s.spread > 0.0 && !local_scattering)) return glm::ivec3(1);
+  if (workers <= 1 || (scene.light.scattering.spreads() && !local_scattering)) return glm::ivec3(1);
   return suggest_bricks(dims, workers);
 }
 

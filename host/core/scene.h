@@ -49,6 +49,9 @@ struct Scattering {
   double spread = 0.0;  // world units; resolve_scene sets 2 x the smallest voxel spacing
   bool spread_given = false;
   bool on() const { return given && albedo > 0.0; }
+  // With a sideways spread: what turns the planes along the light and couples bricks
+  // beside each other slice by slice.
+  bool spreads() const { return on() && spread > 0.0; }
 };
 
 struct Light {

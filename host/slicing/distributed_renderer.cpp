@@ -241,8 +241,7 @@ void DistributedRenderer::place_local_bricks() {
 // Without spread the maps carry the scattered light exactly (Plane), and the local scheme
 // keeps only T across bricks.
 bool DistributedRenderer::light_from_volume_start(const Scene& scene) const {
-  const Scattering& s = scene.light.scattering;
-  return s.on() && s.spread > 0.0 && bricks_.size() > 1 && !options_.local_scattering;
+  return scene.light.scattering.spreads() && bricks_.size() > 1 && !options_.local_scattering;
 }
 
 Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {

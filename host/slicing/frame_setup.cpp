@@ -19,10 +19,8 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   f.camera = make_camera_basis(scene.camera, w, h);
   const glm::dvec3 half = volume.extent() * 0.5;
   f.volume_box = Box{-half, half};
-  const Scattering& scattering = scene.light.scattering;
-  const SliceOrientation orientation = scattering.on() && scattering.spread > 0.0
-                                           ? SliceOrientation::AlongLight
-                                           : SliceOrientation::HalfAngle;
+  const SliceOrientation orientation =
+      scene.light.scattering.spreads() ? SliceOrientation::AlongLight : SliceOrientation::HalfAngle;
   f.slices = make_slice_setup(f.camera.forward, scene.light.direction, f.volume_box,
                               scene.quality.slice_spacing, orientation);
   f.light = make_light_grid(f.slices.light_dir, f.volume_box, scene.quality.light_resolution);
