@@ -31,11 +31,12 @@ TEST_CASE("procedural volumes respect dims and type", "[procedural]") {
     const Volume v = make_procedural(name, dims);
     CHECK(v.dims == dims);
     CHECK(v.spacing == glm::dvec3(1.0));
-    CHECK(v.type == (name == "blobs" ? VoxelType::Float32 : VoxelType::UInt8));
+    const VoxelType expected = name == "blobs" ? VoxelType::Float32 : name == "ct_head" ? VoxelType::UInt16 : VoxelType::UInt8;
+    CHECK(v.type == expected);
     CHECK(v.bytes.size() == v.voxel_count() * voxel_type_size(v.type));
   }
   const auto names = procedural_names();
-  for (const char* expected : {"head_phantom", "sphere", "constant", "blobs"})
+  for (const char* expected : {"head_phantom", "sphere", "constant", "blobs", "ct_head"})
     CHECK(std::find(names.begin(), names.end(), expected) != names.end());
   // Even a single voxel is a valid volume.
   CHECK(make_procedural("head_phantom", glm::ivec3(1)).voxel_count() == 1);
@@ -102,6 +103,40 @@ TEST_CASE("sphere, constant and blobs", "[procedural]") {
   CHECK(b.range_hi == hi);
   // Deterministic: the same volume on every call.
   CHECK(make_procedural("blobs", glm::ivec3(32, 24, 16)).bytes == b.bytes);
+}
+
+TEST_CASE("CT head: Hounsfield values, sharp bone, cavities and noise", "[procedural]") {
+  // Stored as HU + 1024: air 24, soft tissue ~1064, brain ~1059, cortical bone ~2624,
+  // diploe ~1724, enamel ~3824; noise of 12 HU.
+  const Volume v = make_procedural("ct_head", glm::ivec3(96, 96, 48));
+  auto hu = [&](double x, double y, double z) { return at(v, x, y, z) - 1024.0; };
+  CHECK(hu(0.95, 0.95, 0.95) == Approx(-1000).margin(50));  // air in the corner
+  CHECK(hu(0, 0, 0.08) == Approx(35).margin(50));          // brain
+  CHECK(hu(0, -0.83, 0) == Approx(40).margin(50));         // skin in front of the skull
+  // The skull's side along x at the centre plane (its tables and diploe are one to two
+  // voxels each at this size: partial volume mixes them).
+  CHECK(hu(0.65, 0.02, 0.08) > 1000);
+  CHECK(hu(0.03, -0.74, 0.3) < -500);  // the frontal sinus: air inside the bone
+  CHECK(hu(0.0, -0.48, -0.6) > 2000);  // the front tooth
+  // Sharp: from skin to bone within two voxels along x (no smooth ramp as the phantom's).
+  const int j = index_of(0.02, 96), k = index_of(0.08, 48);
+  int ramp = 0;
+  for (int i = 48; i < 96; ++i) {
+    const double h = v.value(i, j, k) - 1024.0;
+    ramp += h > 300 && h < 1300;
+  }
+  CHECK(ramp <= 4);  // partial-volume voxels of both skull faces and the diploe's edges
+  // Noise: neighbouring brain voxels differ, by about 12 HU * sqrt(2).
+  double sum2 = 0;
+  int n = 0;
+  for (int i = 24; i < 36; ++i, ++n) {  // brain left of the ventricles
+    const double d = v.value(i, 48, 26) - v.value(i + 1, 48, 26);
+    sum2 += d * d;
+  }
+  CHECK(std::sqrt(sum2 / n) == Approx(12 * std::sqrt(2.0)).epsilon(0.5));
+  CHECK(v.range_lo < 100);
+  CHECK(v.range_hi > 3500);
+  CHECK(make_procedural("ct_head", glm::ivec3(96, 96, 48)).bytes == v.bytes);  // deterministic
 }
 
 TEST_CASE("procedural errors", "[procedural]") {

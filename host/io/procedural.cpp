@@ -183,9 +183,92 @@ Volume blobs(const glm::ivec3& dims) {
   return v;
 }
 
+// A CT head of the kind that defeats slicing (issue 15, item 3): tissues of constant
+// Hounsfield value with sharp boundaries, partial volume only from the voxel's own
+// extent (each voxel averages 3^3 point samples), bone that is nearly opaque under a
+// bone TF, air cavities inside the bone, enamel denser than bone, and CT-like noise.
+// Stored as uint16 HU + 1024 (the usual CT offset), so air is 24, soft tissue ~1064,
+// cortical bone 2624 and enamel 3824. Pair it with an anisotropic `spacing` and dims in
+// the inverse ratio (e.g. dims [128, 128, 48] at [1.5, 1.5, 4]) for thick CT slices.
+struct HuEllipsoid {
+  double cx, cy, cz, a, b, c;
+  double hu;  // the value inside it, over whatever earlier shapes gave
+};
+
+// Shapes in painting order (later ones overwrite), face towards -y, top towards +z.
+constexpr HuEllipsoid kCtHead[] = {
+    {0.0, 0.0, 0.0, 0.72, 0.86, 0.88, 40.0},       // skin and soft tissue
+    {0.0, 0.02, 0.08, 0.66, 0.79, 0.76, 1600.0},   // skull, outer table
+    {0.0, 0.02, 0.08, 0.635, 0.765, 0.735, 700.0}, // diploe (spongy bone)
+    {0.0, 0.02, 0.08, 0.615, 0.745, 0.715, 1500.0},// skull, inner table
+    {0.0, 0.02, 0.08, 0.595, 0.725, 0.695, 35.0},  // brain
+    {-0.12, 0.05, 0.2, 0.07, 0.26, 0.1, 8.0},      // ventricles (CSF)
+    {0.12, 0.05, 0.2, 0.07, 0.26, 0.1, 8.0},
+    {0.0, -0.74, 0.3, 0.16, 0.05, 0.08, -950.0},   // frontal sinus, in the bone
+    {0.0, -0.66, -0.42, 0.1, 0.14, 0.14, -980.0},  // nasal cavity
+    {-0.34, 0.3, -0.38, 0.08, 0.1, 0.08, -900.0},  // mastoid air cells
+    {0.34, 0.3, -0.38, 0.08, 0.1, 0.08, -900.0},
+};
+
+double ct_head_hu(const glm::dvec3& p) {
+  double hu = -1000.0;  // air
+  for (const HuEllipsoid& e : kCtHead) {
+    const glm::dvec3 q((p.x - e.cx) / e.a, (p.y - e.cy) / e.b, (p.z - e.cz) / e.c);
+    if (glm::dot(q, q) <= 1.0) hu = e.hu;
+  }
+  // Teeth: ten small ellipsoids of enamel on an arc at the jaw, inside the soft tissue.
+  for (int t = 0; t < 10; ++t) {
+    const double angle = (-0.7 + 1.4 * t / 9.0);
+    const glm::dvec3 c(0.36 * std::sin(angle), -0.12 - 0.36 * std::cos(angle), -0.6);
+    const glm::dvec3 q((p.x - c.x) / 0.045, (p.y - c.y) / 0.045, (p.z - c.z) / 0.08);
+    if (glm::dot(q, q) <= 1.0) hu = 2800.0;
+  }
+  return hu;
+}
+
+// Gaussian noise of standard deviation 1 for voxel n: Box-Muller on two numbers of a
+// per-voxel hash, so the value does not depend on the order voxels are visited in.
+double voxel_noise(uint64_t n) {
+  auto mix = [](uint64_t x) {  // splitmix64's finaliser
+    x += 0x9e3779b97f4a7c15ull;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+  };
+  const double u1 = (double(mix(2 * n) >> 11) + 1.0) * (1.0 / 9007199254740993.0);
+  const double u2 = double(mix(2 * n + 1) >> 11) * (1.0 / 9007199254740992.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+}
+
+Volume ct_head(const glm::ivec3& dims) {
+  constexpr int kSub = 3;           // point samples per voxel and axis (partial volume)
+  constexpr double kNoiseHu = 12.0; // a typical soft-tissue noise level
+  Volume v;
+  v.dims = dims;
+  v.type = VoxelType::UInt16;
+  v.bytes.resize(v.voxel_count() * sizeof(uint16_t));
+  uint16_t* out = reinterpret_cast<uint16_t*>(v.bytes.data());
+  size_t n = 0;
+  for (int k = 0; k < dims.z; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i, ++n) {
+        double sum = 0.0;
+        for (int c = 0; c < kSub * kSub * kSub; ++c) {
+          const glm::dvec3 sub((c % kSub + 0.5) / kSub, (c / kSub % kSub + 0.5) / kSub, (c / (kSub * kSub) + 0.5) / kSub);
+          sum += ct_head_hu(glm::dvec3(2.0 * (i + sub.x) / dims.x - 1.0, 2.0 * (j + sub.y) / dims.y - 1.0,
+                                       2.0 * (k + sub.z) / dims.z - 1.0));
+        }
+        const double hu = sum / (kSub * kSub * kSub) + kNoiseHu * voxel_noise(n);
+        out[n] = uint16_t(std::lround(std::clamp(hu + 1024.0, 0.0, 4095.0)));
+      }
+  v.min_max(v.range_lo, v.range_hi);  // SPEC §1: non-uint8 data map their min..max
+  return v;
+}
+
 using Generator = Volume (*)(const glm::ivec3&);
 const std::pair<const char*, Generator> kGenerators[] = {
-    {"head_phantom", head_phantom}, {"sphere", sphere}, {"constant", constant}, {"blobs", blobs}};
+    {"head_phantom", head_phantom}, {"sphere", sphere}, {"constant", constant}, {"blobs", blobs},
+    {"ct_head", ct_head}};
 
 }  // namespace
 
