@@ -5,8 +5,8 @@ against the reference and frame time of the default quality's settings as used (
 voxel (the numbers beside the points); crosses: early termination off at the default
 spacing; squares: a 2048 light buffer. The dotted line is the target 1e-3.
 
-Usage: /usr/bin/python3 bench/accuracy_defaults_chart.py bench/results/accuracy_defaults_*.json
-       (writes bench/results/accuracy_defaults.png)
+Usage: /usr/bin/python3 bench/accuracy_defaults_chart.py [--out CHART.png] bench/results/accuracy_defaults_*.json
+       (writes bench/results/accuracy_defaults.png unless --out names another file)
 """
 import json
 import os
@@ -44,15 +44,19 @@ def plot_scene(ax, d):
     ax.legend(fontsize=7)
 
 
-def main(paths):
+def main(paths, out=None):
     fig, axes = plt.subplots(1, len(paths), figsize=(5.5 * len(paths), 4.5), squeeze=False)
     for ax, path in zip(axes[0], paths):
         plot_scene(ax, json.load(open(path)))
     fig.tight_layout()
-    out = os.path.join(os.path.dirname(os.path.abspath(paths[0])), "accuracy_defaults.png")
+    out = out or os.path.join(os.path.dirname(os.path.abspath(paths[0])), "accuracy_defaults.png")
     fig.savefig(out, dpi=100)
     print("wrote", out)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    chart = None
+    if len(args) >= 2 and args[0] == "--out":
+        chart, args = args[1], args[2:]
+    main(args, chart)

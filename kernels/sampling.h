@@ -124,6 +124,13 @@ static inline FV tf_lookup(__global const float* table, IV i, FV w) {
   return mix(gather_float(table, i), gather_float(table, i + 1), w);
 }
 
+/* Whether continuous voxel coordinates u of one axis lie in the volume box. */
+static inline IV axis_in_volume(FV u, int n) { return (u >= -0.5f) & (u <= (float)n - 0.5f); }
+static inline IV in_volume(const FrameParams* P, FV x, FV y, FV z) {
+  return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &
+         axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &
+         axis_in_volume(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2]);
+}
 #if PREINTEGRATED
 /* Pre-integrated classification (quality.preintegrated): a sample classifies the ray
  * segment from the previous sample on the same ray (the previous slice plane) to itself,
@@ -178,17 +185,11 @@ static inline FV cumulative_diff(__global const float* integral, IV pb, FV wb, I
   return tf_lookup(integral, pb, wb) - tf_lookup(integral, pf, wf);
 }
 
-/* Whether continuous voxel coordinates u of one axis lie in the volume box, and whether
- * a trilinear sample there reads only voxels the brick buffer holds. */
-static inline IV axis_in_volume(FV u, int n) { return (u >= -0.5f) & (u <= (float)n - 0.5f); }
+/* Whether a trilinear sample at continuous voxel coordinate u of one axis reads only
+ * voxels the brick buffer holds. */
 static inline IV axis_in_buffer(FV u, int n, int origin, int dims) {
   const IV i = CONVERT_IV(floor(u));
   return (clamp(i, 0, n - 1) >= origin) & (clamp(i + 1, 0, n - 1) <= origin + dims - 1);
-}
-static inline IV in_volume(const FrameParams* P, FV x, FV y, FV z) {
-  return axis_in_volume(x * P->to_voxel_scale[0] + P->to_voxel_offset[0], P->vol_dims[0]) &
-         axis_in_volume(y * P->to_voxel_scale[1] + P->to_voxel_offset[1], P->vol_dims[1]) &
-         axis_in_volume(z * P->to_voxel_scale[2] + P->to_voxel_offset[2], P->vol_dims[2]);
 }
 /* For the lanes of `need`: the TF coordinate at the previous plane's point (x, y, z) of
  * the ray when the brick buffer can sample it there, else PREV_OUTSIDE or

@@ -46,6 +46,30 @@
 #define COUNT_SAMPLES 0
 #endif
 
+/* The extinction over the half slab that the midpoint rule carries the light through,
+ * from the light buffer's plane to the lookup point: sampled halfway along that path,
+ * back towards the light. The sample's own extinction stands for it only where the
+ * medium is the same along the light; at a sharp surface (CT bone) it is not, and using
+ * it drew rings where the planes cut the surface (the light buffer's plane on one side of
+ * it, the sample on the other): on a CT head at 0.5 voxel, 5.3e-3 RMS against 2.6e-3
+ * (docs/accuracy.md, "The light's last half slab"). Only lanes whose sample is opaque
+ * enough for its light to show (`need`) pay for the extra sample; outside the volume the
+ * light crosses nothing. */
+#ifndef CARRY_ALPHA
+#define CARRY_ALPHA 0.05f /* the opacity above which a sample's light takes the extra sample */
+#endif
+static inline FV carried_extinction(const FrameParams* P, __global const VOXEL_T* vol,
+                                    __global const float* tf_sigma, FV sigma, IV need, FV x, FV y, FV z) {
+  if (!(P->light_half_step > 0.0f) || !ANY(need)) return sigma;
+  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
+                   P->light_dir[2] * P->slice_normal[2];
+  const float back = 0.25f * P->slice_spacing / ln; /* half of the half slab, along the light */
+  const FV cx = x - back * P->light_dir[0], cy = y - back * P->light_dir[1], cz = z - back * P->light_dir[2];
+  TF_POSITION(P, sample_volume(P, vol, cx, cy, cz), ci, cw)
+  const FV carried = select((FV)(0.0f), tf_lookup(tf_sigma, ci, cw), in_volume(P, cx, cy, cz));
+  return select(sigma, carried, need);
+}
+
 __kernel void eye_slice(FrameParams params, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
                         __global const float* tf_g, __global const float* tf_b,
@@ -151,16 +175,17 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
 #else
 #define LIGHT_POINT x, y, z
 #endif
+  const FV carry_sigma = carried_extinction(P, vol, tf_sigma, sigma, active & (alpha > CARRY_ALPHA), LIGHT_POINT);
 #if SCATTERING
   /* T and each channel's scattered light at the slab's middle: half a slab of react(). */
   const FV entering = light_lookup(P, light, LIGHT_POINT);
-  const FV half_depth = sigma * P->light_half_step;
+  const FV half_depth = carry_sigma * P->light_half_step;
   const FV through = entering * exp(-half_depth);
   const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_r, LIGHT_POINT), half_depth, 0));
   const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_g, LIGHT_POINT), half_depth, 1));
   const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_b, LIGHT_POINT), half_depth, 2));
 #else
-  const FV through = light_lookup(P, light, LIGHT_POINT) * exp(-sigma * P->light_half_step);
+  const FV through = light_lookup(P, light, LIGHT_POINT) * exp(-carry_sigma * P->light_half_step);
   const FV lit = P->ambient + (1.0f - P->ambient) * through;
 #define lit_r lit
 #define lit_g lit

@@ -98,3 +98,22 @@ TEST_CASE("default quality: headsq with its bone TF within 1e-3 of the reference
   CHECK(e <= 1e-3);
 }
 #endif
+
+TEST_CASE("default quality: a thick-slice CT head's bone lit without rings", "[device][quality]") {
+  // scenes/ct_head.json (procedural, 1.5 x 1.5 x 4 mm, skull opaque under its bone TF) at
+  // 40x40 against the reference at a quarter of the smallest voxel. The light's last half
+  // slab carried with the sample's own extinction drew rings where the planes cut the
+  // bone's surface; sampled along the light (kernels/slice.cl carried_extinction) the error
+  // halves. Measured: 2.53e-3; with the sample's own extinction 5.10e-3.
+  Scene s = load_scene_file(std::string(DTVR_SOURCE_DIR) + "/scenes/ct_head.json");
+  const Volume v = load_volume(s.volume);
+  resolve_scene(s, v);
+  s.image.width = s.image.height = 40;
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.25 * 1.5;
+  ro.threads = 2;
+  const Image reference = render_reference(s, v, ro);
+  const double e = image_difference(render(s, v, {}).image, reference).rms;
+  WARN("thick-slice CT head at the default quality: RMS " << e << " against the reference");
+  CHECK(e <= 3.2e-3);
+}

@@ -65,8 +65,10 @@ TEST_CASE("stability: light almost parallel and antiparallel to the view", "[dev
 
 TEST_CASE("stability: grazing views of a thin slab", "[device][stability-cases]") {
   // A 3-voxel plate seen 70..89 deg from its normal (40 px, light 128). Measured: RMS
-  // error 4.3e-3..8.9e-3 at spacing 0.5, halving with the spacing (ratios 0.48-0.50:
-  // first order, the plate's faces are one-voxel ramps); the image's Laplacian energy is
+  // error 1.9e-3..8.7e-3 at spacing 0.5, halving with the spacing at 70..85 deg (ratios
+  // 0.50-0.56: first order, the plate's faces are one-voxel ramps); at 89 deg 1.9e-3 and
+  // 1.6e-3, near what is left at finer spacings (before the light's carried extinction was
+  // sampled along the light, kernels/slice.cl, 4.3e-3 and 2.0e-3); the image's Laplacian energy is
   // 1.0-1.5x the reference's at spacing 0.5, worst at 70 deg. Slice-aliasing stripes
   // (each ray crossing the plate in a number of samples that jumps between pixels) raise
   // it: 3.5x at spacing 1 and 6.8x at spacing 2 for 70 deg, so the bound 2 holds only
@@ -84,7 +86,7 @@ TEST_CASE("stability: grazing views of a thin slab", "[device][stability-cases]"
     WARN(deg << " deg from the normal: rms error " << e_coarse << " (spacing 0.5), " << e_fine
              << " (0.25); high-frequency energy / reference's " << hf);
     CHECK(e_coarse <= 0.018);
-    CHECK(e_fine <= 0.65 * e_coarse);
+    CHECK(e_fine <= (deg < 89.0 ? 0.65 : 0.9) * e_coarse);
     CHECK(hf <= 2.0);
     if (deg == 70.0) {
       // The measure sees stripes where they are: slices 2 voxels apart.
@@ -97,8 +99,10 @@ TEST_CASE("stability: grazing views of a thin slab", "[device][stability-cases]"
 
 TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]") {
   // Opacity 1 per voxel (sigma 13.8 / voxel, alpha 0.999 per 0.5-voxel sample), 40 px,
-  // light 128. Measured RMS error 1.01e-2 (spacing 0.5) and 4.3e-3 (0.25), first order
-  // (the visible surface is located to within a sample); bounds 2x. Early termination
+  // light 128. Measured RMS error 3.6e-3 (spacing 0.5) and 2.3e-3 (0.25); bounds 2x. It
+  // was 1.01e-2 and 4.3e-3, first order, while the light's last half slab took the
+  // sample's own extinction (kernels/slice.cl carried_extinction): at an opaque surface
+  // that put the surface within a sample of where it is. Early termination
   // (eye at A > 0.999, light below T 0.001; host/slicing/frame_setup.h) changes pixels by
   // at most the 0.0011 the thresholds allow (as in tests/distribution_test.cpp).
   const Volume volume = stability_blobs(24);
@@ -117,9 +121,9 @@ TEST_CASE("stability: near-opaque transfer function", "[device][stability-cases]
                                  << et << " at most");
     CHECK(et <= 0.0011);
   }
-  CHECK(e[0] <= 0.02);
-  CHECK(e[1] <= 0.0086);
-  CHECK(e[1] <= 0.6 * e[0]);
+  CHECK(e[0] <= 0.0072);
+  CHECK(e[1] <= 0.0047);
+  CHECK(e[1] <= 0.8 * e[0]);
   // sigma = 1.4e5 / voxel: exp(-sigma * step) underflows in float32. No NaN, no inf, and
   // early termination still agrees (measured 3.3e-6). (Against the reference this case
   // converges in neither: both would need steps below 1 / sigma; see docs/accuracy.md.)

@@ -106,8 +106,9 @@ void BrickRenderer::fit(const FrameSetup& f) {
   use_frame_modes(f);
   if (brick_.box == f.volume_box) return;
   // Pre-integration: a ray's first sample in the brick takes its previous plane's
-  // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out.
-  const double reach = kernels_.preintegrated() ? segment_reach(f) : 0.0;
+  // sample from the ghost voxels (kernels/sampling.h previous_sample), one segment out;
+  // the light's carried extinction is sampled a little back along the light.
+  const double reach = (kernels_.preintegrated() ? segment_reach(f) : 0.0) + light_carry_reach(f);
   Brick wanted = with_ghost(brick_, volume_, ghost_for_margin(volume_, f.light_margin + reach));
   if (f.light_from_volume_start) wanted = with_buffer_covering(wanted, volume_, light_box(brick_, f), 1);
   ensure_buffer(wanted);

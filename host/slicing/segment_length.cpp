@@ -32,6 +32,10 @@ double segment_reach(const FrameSetup& f) {
   return reach;
 }
 
+double light_carry_reach(const FrameSetup& f) {
+  return f.params.light_half_step > 0 ? 0.25 * std::abs(double(f.params.light_step)) : 0.0;
+}
+
 double longest_segment(const FrameSetup& f) {
   const FrameParams& P = f.params;
   const glm::dvec3 n = slice_normal(P);

@@ -11,6 +11,11 @@ namespace dtvr {
 // reaches past the ghost layer falls back to a point sample).
 double segment_reach(const FrameSetup& frame);
 
+// How far back along the light from its lookup point the eye kernel samples the medium
+// the midpoint rule carries the light through (kernels/slice.cl carried_extinction): a
+// quarter of the light step, with the midpoint rule on; nothing without it.
+double light_carry_reach(const FrameSetup& frame);
+
 // The longest segment of any ray of the frame, for skipping, which must be exact: along
 // the light, and along the eye rays, whose angle to the slice normal peaks at an image
 // corner when every ray crosses the planes the same way (p . n is linear over the image
