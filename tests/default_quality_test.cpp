@@ -54,6 +54,20 @@ double high_pass_rms(const Image& img, int x0, int y0, int n) {
   return std::sqrt(e / count);
 }
 
+// A scene file of scenes/ at the default quality, `size` pixels square, against the
+// reference at a quarter of 1.5 (the smallest voxel of both CT scenes here): RMS error.
+double default_quality_error(const std::string& name, int size, const std::string& volume_file = "") {
+  Scene s = load_scene_file(std::string(DTVR_SOURCE_DIR) + "/scenes/" + name);
+  if (!volume_file.empty()) s.volume.file = volume_file;
+  const Volume v = load_volume(s.volume);
+  resolve_scene(s, v);
+  s.image.width = s.image.height = size;
+  ReferenceOptions ro;
+  ro.eye_step = ro.light_step = 0.25 * 1.5;
+  ro.threads = 2;
+  return image_difference(render(s, v, {}).image, render_reference(s, v, ro)).rms;
+}
+
 }  // namespace
 
 TEST_CASE("default quality: the default scene's skin shows no slice wood grain", "[device][quality]") {
@@ -85,15 +99,7 @@ TEST_CASE("default quality: headsq with its bone TF within 1e-3 of the reference
   // scenes/headsq.json (bone 0.36-1.0 nearly opaque) at 32x32 against the reference at a
   // quarter of the smallest voxel. Measured: 8.0e-4; with the paper's thresholds
   // 0.99 / 0.01, 2.15e-3.
-  Scene s = load_scene_file(std::string(DTVR_SOURCE_DIR) + "/scenes/headsq.json");
-  s.volume.file = std::string(DTVR_SHARED_DATA_DIR) + "/headsq.nrrd";
-  const Volume v = load_volume(s.volume);
-  resolve_scene(s, v);
-  s.image.width = s.image.height = 32;
-  ReferenceOptions ro;
-  ro.eye_step = ro.light_step = 0.25 * 1.5;
-  ro.threads = 2;
-  const double e = image_difference(render(s, v, {}).image, render_reference(s, v, ro)).rms;
+  const double e = default_quality_error("headsq.json", 32, std::string(DTVR_SHARED_DATA_DIR) + "/headsq.nrrd");
   WARN("headsq at the default quality: RMS " << e << " against the reference");
   CHECK(e <= 1e-3);
 }
@@ -105,15 +111,7 @@ TEST_CASE("default quality: a thick-slice CT head's bone lit without rings", "[d
   // slab carried with the sample's own extinction drew rings where the planes cut the
   // bone's surface; sampled along the light (kernels/slice.cl carried_extinction) the error
   // halves. Measured: 2.53e-3; with the sample's own extinction 5.10e-3.
-  Scene s = load_scene_file(std::string(DTVR_SOURCE_DIR) + "/scenes/ct_head.json");
-  const Volume v = load_volume(s.volume);
-  resolve_scene(s, v);
-  s.image.width = s.image.height = 40;
-  ReferenceOptions ro;
-  ro.eye_step = ro.light_step = 0.25 * 1.5;
-  ro.threads = 2;
-  const Image reference = render_reference(s, v, ro);
-  const double e = image_difference(render(s, v, {}).image, reference).rms;
+  const double e = default_quality_error("ct_head.json", 40);
   WARN("thick-slice CT head at the default quality: RMS " << e << " against the reference");
   CHECK(e <= 3.2e-3);
 }

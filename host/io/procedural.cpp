@@ -94,13 +94,16 @@ void add_soft_ellipsoid(std::vector<float>& field, const glm::ivec3& dims, const
   }
 }
 
-Volume make_uint8(const glm::ivec3& dims) {
+// A volume of `dims` voxels of `type`, every byte 0.
+Volume make_zeros(const glm::ivec3& dims, VoxelType type) {
   Volume v;
   v.dims = dims;
-  v.type = VoxelType::UInt8;
-  v.bytes.assign(v.voxel_count(), 0);
+  v.type = type;
+  v.bytes.assign(v.voxel_count() * voxel_type_size(type), 0);
   return v;
 }
+
+Volume make_uint8(const glm::ivec3& dims) { return make_zeros(dims, VoxelType::UInt8); }
 
 Volume head_phantom(const glm::ivec3& dims) {
   std::vector<float> field(size_t(dims.x) * dims.y * dims.z, 0.0f);
@@ -164,10 +167,7 @@ Volume blobs(const glm::ivec3& dims) {
       }
     }
   }
-  Volume v;
-  v.dims = dims;
-  v.type = VoxelType::Float32;
-  v.bytes.resize(v.voxel_count() * sizeof(float));
+  Volume v = make_zeros(dims, VoxelType::Float32);
   float* out = reinterpret_cast<float*>(v.bytes.data());
   size_t n = 0;
   for (int k = 0; k < dims.z; ++k)
@@ -243,10 +243,7 @@ double voxel_noise(uint64_t n) {
 Volume ct_head(const glm::ivec3& dims) {
   constexpr int kSub = 3;           // point samples per voxel and axis (partial volume)
   constexpr double kNoiseHu = 12.0; // a typical soft-tissue noise level
-  Volume v;
-  v.dims = dims;
-  v.type = VoxelType::UInt16;
-  v.bytes.resize(v.voxel_count() * sizeof(uint16_t));
+  Volume v = make_zeros(dims, VoxelType::UInt16);
   uint16_t* out = reinterpret_cast<uint16_t*>(v.bytes.data());
   size_t n = 0;
   for (int k = 0; k < dims.z; ++k)
