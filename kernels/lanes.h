@@ -95,6 +95,32 @@
     return out;                                      \
   }
 
+/* Hardware gathers on x86 CPU devices with AVX2 (PoCL compiles for the host's CPU and
+ * defines its feature macros), at 8 and 16 lanes. Written lane by lane, a gather is, per
+ * lane, an index extracted from the vector, a scalar load and an insert back (LLVM does
+ * not form gather instructions for a "haswell" target); the AVX2 instruction gathers 8
+ * lanes at once. HW_WORDS(base, idx, scale) is, per lane, the 32-bit word at byte address
+ * base + scale * idx (scale 1, 2, 4 or 8), at any alignment, which is what lets one gather
+ * fetch two neighbouring narrow voxels (sampling.h; the host pads the voxel buffer by
+ * kVoxelPadding bytes for the last voxel's word). Every lane is gathered: the kernels clamp
+ * all lanes' indices into their buffers. Off with -DDTVR_NO_HW_GATHER. */
+#if VW >= 8 && defined(__AVX2__) && !defined(DTVR_NO_HW_GATHER)
+#define HW_GATHER 1
+typedef int dtvr_v8si __attribute__((vector_size(32)));
+#define HW_WORDS8(base, idx, scale)                                                            \
+  as_int8(__builtin_ia32_gatherd_d256((dtvr_v8si)((int8)(0)), (const int*)(ulong)(base),      \
+                                      (dtvr_v8si)(idx), (dtvr_v8si)((int8)(-1)), (scale)))
+#if VW == 8
+#define HW_WORDS(base, idx, scale) HW_WORDS8(base, idx, scale)
+#else
+#define HW_WORDS(base, idx, scale) ((int16)(HW_WORDS8(base, (idx).lo, scale), HW_WORDS8(base, (idx).hi, scale)))
+#endif
+/* ptr[idx] per lane for 32-bit elements, as float. */
+#define HW_GATHER_FLOAT(ptr, idx) CAT(as_float, VW)(HW_WORDS(ptr, idx, 4))
+#else
+#define HW_GATHER 0
+#endif
+
 /* Counters of a row that may end after `count` lanes: p[n] = (+=) lane n of v, n < count. */
 #define STORE_INT_LANE(c, n) if (n < count) p[n] = LANE(v, c);
 static inline void store_ints(__global int* p, int count, IV v) { LANES(STORE_INT_LANE) }
