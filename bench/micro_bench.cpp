@@ -221,6 +221,26 @@ json summarize(const std::vector<std::shared_ptr<MicroCase>>& cases, const Devic
   return rows;
 }
 
+// Per voxel type of the quick set, the per-slice eye-plus-light throughput: the samples
+// of the middle slice's eye_slice and light_slice launches over their summed median time
+// (issue #15's figure), in M samples/s; {type, rate} pairs.
+std::vector<std::pair<std::string, double>> eye_plus_light(const json& rows) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const char* type : {"uint8", "uint16", "float32"}) {
+    const std::string tail = std::string("/img512/vol128/") + type + "/";
+    const json *eye = nullptr, *light = nullptr;
+    for (const json& r : rows) {
+      const std::string name = r["name"];
+      if (name.rfind("eye_slice" + tail, 0) == 0) eye = &r;
+      if (name.rfind("light_slice" + tail, 0) == 0) light = &r;
+    }
+    if (!eye || !light) continue;
+    const double ms = (*eye)["median_ms"].get<double>() + (*light)["median_ms"].get<double>();
+    out.push_back({type, ((*eye)["items"].get<double>() + (*light)["items"].get<double>()) / ms * 1e-3});
+  }
+  return out;
+}
+
 // The issue's targets, from this run's rows and overhead measurement.
 json check_targets(const json& rows, const json& overhead) {
   json t = json::array();
@@ -238,6 +258,8 @@ json check_targets(const json& rows, const json& overhead) {
     if (r["group"] == "composite" || r["group"] == "shadow")
       add(name + " of peak GB/s", r["fraction_of_peak"].get<double>(), 0.5, false);
   }
+  for (const auto& [type, rate] : eye_plus_light(rows))
+    add("eye + light slice, " + type + ", M samples/s", rate, 200, false);
   if (!overhead.is_null()) {
     add("launch overhead: (frame - kernels) / frame", overhead["host_fraction"].get<double>(), 0.1, true);
     add("launch overhead: empty launches / frame", overhead["empty_launch_fraction"].get<double>(), 0.1, true);

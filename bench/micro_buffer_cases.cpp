@@ -79,6 +79,30 @@ void kernel_case(ClDevice& d, std::shared_ptr<MicroCase> c, const std::string& f
 
 const char* type_name(int lanes) { return lanes == 1 ? "float" : lanes == 4 ? "float4" : "float16"; }
 
+// The gather probe (bench/kernels/gather.cl) at the slice kernels' vector width: 256
+// lookups per lane at random positions of a 64 KiB table (the four TF tables' size) and
+// of a 2 MiB one (a 128^3 uint8 volume). Lookups/s over the lookups per sample (eye 16,
+// light 6) is the ceiling the slice kernels' gathers set, for random, not coherent,
+// positions.
+void add_gather_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
+  const int vw = o.tuning.vector_width, lookups = 256;
+  const size_t items = size_t(1) << 15;  // work-items, each vw lanes
+  for (size_t bytes : {size_t(64) << 10, size_t(2) << 20}) {
+    auto c = make_case("peak_gather/vw" + std::to_string(vw) + "/KiB" + std::to_string(bytes >> 10), "gather",
+                       "lookups", 10);
+    c->items = double(items) * vw * lookups;
+    c->bytes = 4.0 * c->items;
+    kernel_case(d, c, "gather.cl", "-DVW=" + std::to_string(vw) + " -DLOOKUPS=" + std::to_string(lookups),
+                "gather", {bytes, items * vw * 4},
+                [bytes](Buffers& s) {
+                  s.k.setArg(0, s.b[0]);
+                  s.k.setArg(1, int(bytes / 4 - 1));
+                  s.k.setArg(2, s.b[1]);
+                },
+                cl::NDRange(items), cl::NDRange(std::min<size_t>(kGroup, 4096 / vw)), out);
+  }
+}
+
 }  // namespace
 
 void add_peak_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_ptr<MicroCase>>& out) {
@@ -128,6 +152,7 @@ void add_peak_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared_
                 },
                 cl::NDRange(round_up(items, kGroup)), cl::NDRange(kGroup), out);
   }
+  add_gather_cases(d, o, out);
 }
 
 namespace {

@@ -15,6 +15,7 @@
 #include "host/core/transfer_function.h"
 #include "host/cl/tuning.h"
 #include "host/core/volume.h"
+#include "host/slicing/brick.h"
 
 namespace dtvr {
 
@@ -59,7 +60,7 @@ class SliceFixture {
   size_t voxel_bytes() const { return voxels_.size() - kPadding; }
 
  private:
-  static constexpr size_t kPadding = 4;  // native_baseline.h: narrow voxels read as words
+  static constexpr size_t kPadding = kVoxelPadding;  // narrow voxels read as words (kernels, native_baseline.h)
   cl::Kernel kernel(const char* name, const KernelTuning& t, bool count);
   double launch(cl::Kernel& k, const Rect& r, const KernelTuning& t);
   void restore();

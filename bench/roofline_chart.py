@@ -21,7 +21,7 @@ with open(src) as f:
     run = json.load(f)
 
 bw, fl = run["peak"]["gb_per_s"], run["peak"]["gflop_per_s"]
-rows = [r for r in run["rows"] if r["group"] not in ("peak", "transfer") and not r["name"].startswith("native1_")]
+rows = [r for r in run["rows"] if r["group"] not in ("peak", "transfer", "gather") and not r["name"].startswith("native1_")]
 # The roof of the largest arrays probed (beyond the caches): the DRAM bandwidth.
 probes = [r for r in run["rows"] if r["group"] == "peak" and r["unit"] == "bytes"]
 largest = max((int(r["name"].split("MiB")[1]) for r in probes), default=0)

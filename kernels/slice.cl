@@ -116,6 +116,14 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV sigma = tf_lookup(tf_sigma, ti, tw);
 #define SAMPLE_COLOUR(tf_c, cum_c) tf_lookup(tf_c, ti, tw)
 #endif
+#if COUNT_SAMPLES
+  add_ints(counts + idx, count, COUNT_OF(active));
+#endif
+  /* A sample without extinction adds nothing: its opacity is 0 and its colour 0, and every
+   * store below would write back what was loaded, bit for bit. A group none of whose
+   * samples has any stops here, before the opacity, light and colour work (empty space
+   * skipped per group of lanes, not only per brick). */
+  if (!ANY(active & (sigma > 0.0f))) return;
   /* The sample stands for the ray length between neighbouring planes (SPEC §2's opacity
    * correction, written with the extinction coefficient). -expm1, not 1 - exp: for
    * sigma h near 1e-5 float exp lands within ulps of 1 and fine slicing of a thin medium
@@ -128,9 +136,6 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV alpha = select((FV)(0.0f), -expm1(-sigma * share * P->slice_spacing / adn), active);
 #else
   const FV alpha = select((FV)(0.0f), -expm1(-sigma * P->slice_spacing / adn), active);
-#endif
-#if COUNT_SAMPLES
-  add_ints(counts + idx, count, COUNT_OF(active));
 #endif
   /* The light buffer holds the transmittance up to the near face of this slice's slab;
    * the sample sits at the slab's middle, so the light also crosses half of the slab's
@@ -328,7 +333,10 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
 #endif
   const FV depth = light_depth(P, position, vol, tf_sigma, counts LIGHT_PREV_ARGS, idx, count, active, qx, qy,
                                qz, qn, ln, x, y, z);
-#if SCATTERING
+#if !SCATTERING
+  /* No extinction at any lane: the light passes unchanged (trans * exp(-0) is trans). */
+  if (!ANY(depth > 0.0f)) return;
+#else
   store_row(scat_r + idx, count, react(P, trans, s_r, depth, 0));
   store_row(scat_g + idx, count, react(P, trans, s_g, depth, 1));
   store_row(scat_b + idx, count, react(P, trans, s_b, depth, 2));

@@ -160,6 +160,7 @@ void LightVolumeRenderer::Impl::build_kernels() {
 void LightVolumeRenderer::Impl::upload_voxels() {
   const Brick whole = make_bricks(volume, {1, 1, 1}).front();
   std::vector<uint8_t> bytes = brick_voxels(volume, whole);
+  bytes.resize(bytes.size() + kVoxelPadding, 0);  // brick.h: the last voxel's word
   voxel_bytes = bytes.size();
   const DeviceInfo& info = device.info();
   if (voxel_bytes > info.max_alloc)

@@ -59,6 +59,10 @@ void read_brick_voxels(const Volume& volume, const Brick& brick, uint8_t* out);
 // The voxels of `box` converted to the device's voxel type into `out`.
 void device_voxels(const VoxelBox& box, uint8_t* out);
 size_t brick_voxel_bytes(const Volume& volume, const Brick& brick);
+// Zero bytes a device voxel buffer carries after its last voxel: kernels/sampling.h reads
+// narrow voxels as the 32-bit word at a voxel's address (a row's two neighbours in one
+// gather), and the last voxel's word reaches up to 3 bytes further.
+constexpr size_t kVoxelPadding = 4;
 // Device type of a volume: "uchar", "ushort" or "float", and its size in bytes.
 const char* device_voxel_type(VoxelType type);
 size_t device_voxel_size(VoxelType type);

@@ -27,7 +27,7 @@ BrickBuffers::BrickBuffers(ClDevice& device, bool half_planes) : device_(device)
 
 void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick) {
   if (resident_) return;
-  const size_t bytes = brick_voxel_bytes(volume, brick);
+  const size_t voxel_bytes = brick_voxel_bytes(volume, brick), bytes = voxel_bytes + kVoxelPadding;
   check_brick_allocation(device_.info(), brick.id, bytes);
   try {
     // Read straight into the mapped buffer: on a CPU device the map is the buffer itself,
@@ -37,6 +37,7 @@ void BrickBuffers::upload_voxels(const Volume& volume, const Brick& brick) {
     void* mapped = queue.enqueueMapBuffer(voxels_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes);
     try {
       read_brick_voxels(volume, brick, static_cast<uint8_t*>(mapped));
+      std::fill_n(static_cast<uint8_t*>(mapped) + voxel_bytes, kVoxelPadding, uint8_t(0));
     } catch (...) {
       queue.enqueueUnmapMemObject(voxels_, mapped);
       voxels_ = cl::Buffer();
