@@ -38,16 +38,12 @@
 #define VSTORE_BUF VSTORE
 #endif
 
-#if HW_GATHER && !BUFFER_HALF
-static inline FV gather_buf(__global const BUF_T* ptr, IV idx) { return HW_GATHER_FLOAT(ptr, idx); }
-#else
 #define GATHER_BUF_LANE(c, n) LANE(out, c) = BUF_LOAD(ptr, LANE(idx, c));
 static inline FV gather_buf(__global const BUF_T* ptr, IV idx) {
   FV out;
   LANES(GATHER_BUF_LANE)
   return out;
 }
-#endif
 
 #define LOAD_LANE(c, n) if (n < count) LANE(out, c) = BUF_LOAD(p, n);
 static inline FV load_row(__global const BUF_T* p, int count) {

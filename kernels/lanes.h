@@ -95,30 +95,20 @@
     return out;                                      \
   }
 
-/* Hardware gathers on x86 CPU devices with AVX2 (PoCL compiles for the host's CPU and
- * defines its feature macros), at 8 and 16 lanes. Written lane by lane, a gather is, per
- * lane, an index extracted from the vector, a scalar load and an insert back (LLVM does
- * not form gather instructions for a "haswell" target); the AVX2 instruction gathers 8
- * lanes at once. HW_WORDS(base, idx, scale) is, per lane, the 32-bit word at byte address
- * base + scale * idx (scale 1, 2, 4 or 8), at any alignment, which is what lets one gather
- * fetch two neighbouring narrow voxels (sampling.h; the host pads the voxel buffer by
- * kVoxelPadding bytes for the last voxel's word). Every lane is gathered: the kernels clamp
- * all lanes' indices into their buffers. Off with -DDTVR_NO_HW_GATHER. */
-#if VW >= 8 && defined(__AVX2__) && !defined(DTVR_NO_HW_GATHER)
-#define HW_GATHER 1
-typedef int dtvr_v8si __attribute__((vector_size(32)));
-#define HW_WORDS8(base, idx, scale)                                                            \
-  as_int8(__builtin_ia32_gatherd_d256((dtvr_v8si)((int8)(0)), (const int*)(ulong)(base),      \
-                                      (dtvr_v8si)(idx), (dtvr_v8si)((int8)(-1)), (scale)))
-#if VW == 8
-#define HW_WORDS(base, idx, scale) HW_WORDS8(base, idx, scale)
-#else
-#define HW_WORDS(base, idx, scale) ((int16)(HW_WORDS8(base, (idx).lo, scale), HW_WORDS8(base, (idx).hi, scale)))
-#endif
-/* ptr[idx] per lane for 32-bit elements, as float. */
-#define HW_GATHER_FLOAT(ptr, idx) CAT(as_float, VW)(HW_WORDS(ptr, idx, 4))
-#else
-#define HW_GATHER 0
+/* WORDS(base, idx, scale): per lane the 4 bytes at byte address base + scale * idx, at any
+ * alignment (one vload4 of bytes), as an int; what lets one load fetch two neighbouring
+ * narrow voxels (sampling.h; the host pads voxel buffers by kVoxelPadding bytes for the
+ * last voxel's word). Vector widths only: VW = 1 (GPUs) keeps its loads of single voxels.
+ * (Tried: AVX2's gather instruction through __builtin_ia32_gatherd_d256 where PoCL defines
+ * __AVX2__; on this session's Zen 2 it was no faster than lane by lane, docs/performance.md.) */
+#if VW > 1
+#define WORD_LANE(c, n) LANE(w, c) = as_int(vload4(0, (__global const uchar*)base + scale * LANE(idx, c)));
+static inline IV words_by_lane(__global const void* base, IV idx, int scale) {
+  IV w;
+  LANES(WORD_LANE)
+  return w;
+}
+#define WORDS(base, idx, scale) words_by_lane(base, idx, scale)
 #endif
 
 /* Counters of a row that may end after `count` lanes: p[n] = (+=) lane n of v, n < count. */

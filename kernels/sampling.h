@@ -20,21 +20,8 @@
 #include "dtvr_shared.h"
 #include "lanes.h"
 
-#if HW_GATHER
-static inline FV gather_float(__global const float* ptr, IV idx) { return HW_GATHER_FLOAT(ptr, idx); }
-#else
 DEFINE_GATHER(gather_float, float)
-#endif
-#if HW_GATHER
-DEFINE_GATHER(gather_voxel_lanes, VOXEL_T)
-/* Float voxels by one hardware gather, narrow ones lane by lane (see row_pair_mix). */
-static inline FV gather_voxel(__global const VOXEL_T* ptr, IV idx) {
-  if (sizeof(VOXEL_T) == 4) return HW_GATHER_FLOAT(ptr, idx);
-  return gather_voxel_lanes(ptr, idx);
-}
-#else
 DEFINE_GATHER(gather_voxel, VOXEL_T)
-#endif
 
 /* The eye rays of SPEC §3 through the pixel centres at normalized device coordinates
  * (px per lane, py). Perspective: origin `eye`, unit direction normalize(fwd + px tan_x
@@ -109,14 +96,15 @@ static inline void clip_slab(FV o, FV d, float lo, float hi, FV* tmin, FV* tmax)
           mix(gather(p, (r11) + (i0)), gather(p, (r11) + (i1)), au), av),                  \
       aw)
 
-/* Narrow voxels by pairs (HW_GATHER): the 32-bit word at voxel r + i0 holds voxels i0 and
- * i0 + 1 of a row in its low bytes (little endian), so one gather serves both of a row's
- * lookups, where TRILINEAR gathers each. i1 is i0 + 1 except at the buffer's last column,
- * where the coordinate was clamped onto the voxel and the weight of i1 is exactly 0: the
- * neighbour's value (of the next row, or padding) then changes nothing, bit for bit. */
-#if HW_GATHER
+/* Narrow voxels by pairs (vector widths): the 32-bit word at voxel r + i0 holds voxels i0
+ * and i0 + 1 of a row in its low bytes (little endian), so one load serves both of a row's
+ * lookups, where TRILINEAR loads each (4 loads per sample instead of 8). i1 is i0 + 1
+ * except at the buffer's last column, where the coordinate was clamped onto the voxel and
+ * the weight of i1 is exactly 0: the neighbour's value (of the next row, or padding) then
+ * changes nothing, bit for bit. */
+#if VW > 1
 static inline FV row_pair_mix(__global const VOXEL_T* vol, IV idx, FV a) {
-  const IV w = HW_WORDS(vol, idx, (int)sizeof(VOXEL_T));
+  const IV w = WORDS(vol, idx, (int)sizeof(VOXEL_T));
   const IV m = (IV)(sizeof(VOXEL_T) == 1 ? 0xff : 0xffff);
   return mix(CONVERT_FV(w & m), CONVERT_FV((w >> (8 * (int)sizeof(VOXEL_T))) & m), a);
 }
@@ -138,7 +126,7 @@ static inline FV sample_volume(const FrameParams* P, __global const VOXEL_T* vol
   const int sx = P->buf_dims[0], sxy = P->buf_dims[0] * P->buf_dims[1];
   const IV r00 = v0 * sx + w0 * sxy, r10 = v1 * sx + w0 * sxy;
   const IV r01 = v0 * sx + w1 * sxy, r11 = v1 * sx + w1 * sxy;
-#if HW_GATHER
+#if VW > 1
   if (sizeof(VOXEL_T) < 4) return TRILINEAR_PAIRS(vol, r00, r10, r01, r11, u0, au, av, aw);
 #endif
   return TRILINEAR(gather_voxel, vol, r00, r10, r01, r11, u0, u1, au, av, aw);

@@ -2,9 +2,8 @@
  * positions that differ per lane, the operation that bounds the slice kernels (per eye
  * sample 4 voxel words, 8 TF entries and 4 light texels; per light sample 4 + 2). Each
  * work-item takes VW lanes (kernels/lanes.h) and gathers LOOKUPS entries per lane from a
- * table of mask + 1 floats (a power of two) at pseudo-random positions, through the same
- * gather the kernels use (the hardware one where lanes.h has it, else lane by lane), and
- * writes their sum so that nothing is optimized away. The positions come from a linear
+ * table of mask + 1 floats (a power of two) at pseudo-random positions, lane by lane as
+ * the kernels gather (lanes.h DEFINE_GATHER), and writes their sum so that nothing is optimized away. The positions come from a linear
  * congruential step per lookup, a few integer operations beside each gather.
  *
  * Defines: VW (lanes.h), LOOKUPS (default 256).
@@ -14,11 +13,7 @@
 #define LOOKUPS 256
 #endif
 
-#if HW_GATHER
-static inline FV probe_gather(__global const float* t, IV i) { return HW_GATHER_FLOAT(t, i); }
-#else
 DEFINE_GATHER(probe_gather, float)
-#endif
 
 __kernel void gather(__global const float* table, int mask, __global float* out) {
   const int g = get_global_id(0);
