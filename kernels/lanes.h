@@ -95,6 +95,22 @@
     return out;                                      \
   }
 
+/* WORDS(base, idx, scale): per lane the 4 bytes at byte address base + scale * idx, at any
+ * alignment (one vload4 of bytes), as an int; what lets one load fetch two neighbouring
+ * narrow voxels (sampling.h; the host pads voxel buffers by kVoxelPadding bytes for the
+ * last voxel's word). Vector widths only: VW = 1 (GPUs) keeps its loads of single voxels.
+ * (Tried: AVX2's gather instruction through __builtin_ia32_gatherd_d256 where PoCL defines
+ * __AVX2__; on this session's Zen 2 it was no faster than lane by lane, docs/performance.md.) */
+#if VW > 1
+#define WORD_LANE(c, n) LANE(w, c) = as_int(vload4(0, (__global const uchar*)base + scale * LANE(idx, c)));
+static inline IV words_by_lane(__global const void* base, IV idx, int scale) {
+  IV w;
+  LANES(WORD_LANE)
+  return w;
+}
+#define WORDS(base, idx, scale) words_by_lane(base, idx, scale)
+#endif
+
 /* Counters of a row that may end after `count` lanes: p[n] = (+=) lane n of v, n < count. */
 #define STORE_INT_LANE(c, n) if (n < count) p[n] = LANE(v, c);
 static inline void store_ints(__global int* p, int count, IV v) { LANES(STORE_INT_LANE) }
