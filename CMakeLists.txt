@@ -62,9 +62,17 @@ set(DTVR_WARNINGS -Wall -Wextra -Wno-ignored-attributes)
 #   host/view     the viewer (dtvr view): HTTP/WebSocket server, view state, frame loop,
 #                 progressive quality, the embedded page (host/view/page)
 #   host/cli      the command line (dtvr's main, options, orbit, view)
+# PIC: position-independent objects, for the layers dtvr-sim (bench/sim) links into the
+# shared object smpirun loads, so that it reuses them instead of compiling them again (in
+# CI that second compile cost minutes). -fno-semantic-interposition keeps the inlining a
+# PIE build does: nothing interposes these functions.
 function(dtvr_layer NAME)
-  cmake_parse_arguments(L "" "" "SOURCES;LINKS" ${ARGN})
+  cmake_parse_arguments(L "PIC" "" "SOURCES;LINKS" ${ARGN})
   add_library(${NAME} STATIC ${L_SOURCES})
+  if(L_PIC)
+    set_target_properties(${NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_options(${NAME} PRIVATE -fno-semantic-interposition)
+  endif()
   target_include_directories(${NAME} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${NAME} PUBLIC ${DTVR_DEFINES})
   target_compile_options(${NAME} PRIVATE ${DTVR_WARNINGS})
@@ -80,9 +88,9 @@ function(dtvr_sources VAR)
 endfunction()
 
 dtvr_sources(CORE_SOURCES host/core)
-dtvr_layer(dtvr_core SOURCES ${CORE_SOURCES} LINKS glm::glm nlohmann_json::nlohmann_json)
+dtvr_layer(dtvr_core PIC SOURCES ${CORE_SOURCES} LINKS glm::glm nlohmann_json::nlohmann_json)
 dtvr_sources(IO_SOURCES host/io)
-dtvr_layer(dtvr_io SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG
+dtvr_layer(dtvr_io PIC SOURCES ${IO_SOURCES} LINKS dtvr_core OpenEXR::OpenEXR ZLIB::ZLIB PNG::PNG
            JPEG::JPEG dtvr_nifti gdcmMSFF HDF5::HDF5)
 # Where "$DTVR_DATA/..." volume paths point when the environment has no DTVR_DATA
 # (host/io/data_root.h): the development machines keep the sample volumes beside the tree.
@@ -111,9 +119,9 @@ dtvr_layer(dtvr_cl SOURCES ${CL_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_ke
            LINKS dtvr_io OpenCL::OpenCL)
 
 dtvr_sources(COMM_SOURCES comm)
-dtvr_layer(dtvr_comm SOURCES ${COMM_SOURCES} LINKS dtvr_cl MPI::MPI_CXX Threads::Threads)
+dtvr_layer(dtvr_comm PIC SOURCES ${COMM_SOURCES} LINKS dtvr_cl MPI::MPI_CXX Threads::Threads)
 dtvr_sources(SLICING_SOURCES host/slicing)
-dtvr_layer(dtvr_slicing SOURCES ${SLICING_SOURCES} LINKS dtvr_comm)
+dtvr_layer(dtvr_slicing PIC SOURCES ${SLICING_SOURCES} LINKS dtvr_comm)
 dtvr_sources(METHODS_SOURCES host/methods)
 dtvr_layer(dtvr_methods SOURCES ${METHODS_SOURCES} LINKS dtvr_slicing)
 file(GLOB DTVR_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/host/view/page/*)

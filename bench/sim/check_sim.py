@@ -2,13 +2,21 @@
 """CTest check of dtvr-sim (label sim): runs it under smpirun on a small platform and
 asserts what must hold whatever the timings (docs/simulation.md#test).
 
-    check_sim.py SMPIRUN DTVR_SIM PLATFORM RANKS
+    check_sim.py SMPIRUN DTVR_SIM MPIEXEC DTVR PLATFORM RANKS STRATEGY
 
-- pass 3's bytes over the group equal comm/partition.h's formulas with dense messages:
-  pipeline_bytes and direct_send_bytes (header, ring or direct exchange, gather), and
-  binary swap's header + one layer per fold + (m - 1) S + the gather of the m pieces but
-  the root's (all m when the root was folded away);
-- binary swap takes log2(n) rounds plus the gather (the steps dtvr counts);
+- the bytes are what dtvr itself sends for the same split and frame: `MPIEXEC -np RANKS
+  dtvr render --bricks RANKS,1,1 --wire dense --compositing STRATEGY --stats` (the same
+  scene, image, light resolution and placement, one brick a rank) reports each rank's
+  bytes sent and shadow-map bytes, which must equal the simulator's for that strategy,
+  rank by rank (dense messages: the stand-in content does not change their size, only
+  their rectangles do, and those come from the same frame plan); pass 1's bytes are the
+  same for every strategy;
+- pass 3's bytes are at most comm/partition.h's whole-image totals (the messages carry
+  only what some framelet reaches): pipeline_bytes and direct_send_bytes (header, ring or
+  direct exchange, gather), binary swap's header + one layer per fold + (m - 1) S + the
+  gather of the m pieces;
+- each strategy takes its rounds plus the gather: N - 1 (pipeline), 1 (direct send),
+  log2(m) (+1 with a fold; binary swap);
 - the frame time is positive and is the sum of the pass times; the gather is part of
   pass 3; pass 1 sends maps when there are several bricks.
 """
@@ -27,20 +35,31 @@ def strips(n):
     return [((k + 1) * H // n - k * H // n) * W * PIXEL for k in range(n)]
 
 
-def expected_bytes(strategy, n):
-    """The totals a strategy may send; binary swap's gather depends on whether the root
-    kept a piece or was folded away (n not a power of two), so it has two."""
+def whole_image_bytes(strategy, n):
+    """What a strategy sends over the group when every layer covers the whole image: the
+    most it can send (binary swap's gather: all m pieces when the root was folded away)."""
     header = 28 * n * (n - 1)  # 7 int32 a peer (comm/compositing.cpp Header); direct send carries it in its pieces
     s = strips(n)
     if strategy == "pipeline":
         ring = sum((n - 1 if k == 0 else n + k - 2) * s[k] for k in range(n))
-        return {header + ring + sum(s) - s[0]}
+        return header + ring + sum(s) - s[0]
     if strategy == "direct":
-        return {header + (n - 1) * sum(s) + sum(s) - s[0]}
+        return header + (n - 1) * sum(s) + sum(s) - s[0]
     m = 1 << int(math.log2(n))
     whole = W * H * PIXEL
-    rounds = header + (n - m) * whole + (m - 1) * whole
-    return {rounds + (m - 1) * whole // m} | ({rounds + whole} if n > m else set())
+    return header + (n - m) * whole + (m - 1) * whole + whole
+
+
+def dtvr_bytes(mpiexec, dtvr, ranks, strategy, tmp):
+    """Per rank, (bytes sent, shadow-map bytes sent) in one frame of dtvr render under MPI."""
+    stats = os.path.join(tmp, "stats.json")
+    cmd = [mpiexec, "-np", str(ranks), dtvr, "render", "--bricks", "%d,1,1" % ranks, "--skip-empty", "off",
+           "--calibrate", "off", "--wire", "dense", "--compositing", strategy, "--size", "%dx%d" % (W, H),
+           "--light-resolution", "64", "--out", os.path.join(tmp, "x.exr"), "--stats", stats]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if run.returncode != 0:
+        fail("%s exited %d: %s" % (" ".join(cmd), run.returncode, run.stderr[-2000:]))
+    return [(r["bytes_sent"], r["shadow_bytes_sent"]) for r in json.load(open(stats))["bytes_sent_per_rank"]]
 
 
 def fail(msg):
@@ -49,34 +68,46 @@ def fail(msg):
 
 
 def main():
-    smpirun, sim, platform, ranks = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+    smpirun, sim, mpiexec, dtvr, platform = sys.argv[1:6]
+    ranks, strategy = int(sys.argv[6]), sys.argv[7]
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "sim.json")
         cmd = [smpirun, "-np", str(ranks), "-platform", platform, sim, "--compositing", "all", "--wire", "dense",
                "--size", "%dx%d" % (W, H), "--light-resolution", "64", "--bricks", "%d,1,1" % ranks,
-               "--frames", "2", "--json", out]
+               "--frames", "1", "--json", out]
         run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         if run.returncode != 0:
             fail("smpirun exited %d: %s" % (run.returncode, run.stderr[-2000:]))
         report = json.load(open(out))
+        real = dtvr_bytes(mpiexec, dtvr, ranks, strategy, tmp)
+    first = report["results"][0]
     for r in report["results"]:
         name = r["strategy"]
         got = sum(r["pass3_bytes_per_rank"])
-        want = expected_bytes(name, ranks)
-        if got not in want:
-            fail("%s: pass 3 sent %d bytes over the group, partition.h says %s" % (name, got, sorted(want)))
+        maps = sum(r["pass1_bytes_per_rank"])
+        if r["pass1_bytes_per_rank"] != first["pass1_bytes_per_rank"]:
+            fail("%s: pass 1 sent %s bytes per rank, %s: %s" % (name, r["pass1_bytes_per_rank"], first["strategy"],
+                                                               first["pass1_bytes_per_rank"]))
+        if name == strategy:
+            sim_bytes = list(zip(r["bytes_per_rank"], r["pass1_bytes_per_rank"]))
+            if sim_bytes != real:
+                fail("%s: (bytes, shadow-map bytes) per rank %s, dtvr render sends %s" % (name, sim_bytes, real))
+            print("check_sim: %s: bytes per rank as dtvr render sends them: %s" % (name, sim_bytes))
+        if not 0 < got <= whole_image_bytes(name, ranks):
+            fail("%s: pass 3 sent %d bytes, more than whole layers would (%d)" % (name, got, whole_image_bytes(name, ranks)))
         parts = r["pass1_ms"] + r["pass2_ms"] + r["pass3_ms"]
         if not r["frame_ms"] > 0 or abs(parts - r["frame_ms"]) > 1e-6 * r["frame_ms"]:
             fail("%s: frame %.6f ms but passes sum to %.6f" % (name, r["frame_ms"], parts))
         if not 0 < r["gather_ms"] <= r["pass3_ms"]:
             fail("%s: gather %.6f ms outside pass 3's %.6f" % (name, r["gather_ms"], r["pass3_ms"]))
-        if ranks > 1 and sum(r["pass1_messages_per_rank"]) < 1:
+        if ranks > 1 and (sum(r["pass1_messages_per_rank"]) < 1 or maps < 1):
             fail("%s: no shadow map sent between %d bricks" % (name, ranks))
-        print("check_sim: %s: %d bytes as predicted, frame %.3f ms" % (name, got, r["frame_ms"]))
         m = 1 << int(math.log2(ranks))
         rounds = {"pipeline": ranks - 1, "direct": 1, "binary-swap": int(math.log2(m)) + (ranks > m)}[name]
         if max(r["composite_steps_per_rank"]) != rounds + 1:
             fail("%s: %g steps, expected %d rounds and the gather" % (name, max(r["composite_steps_per_rank"]), rounds))
+        print("check_sim: %s: %d + %d bytes, frame %.3f ms (pass 1 %.3f, 2 %.3f, 3 %.3f)" % (
+            name, maps, got, r["frame_ms"], r["pass1_ms"], r["pass2_ms"], r["pass3_ms"]))
     print("check_sim: ok")
 
 

@@ -29,7 +29,7 @@ def run_one(net, nodes, volume, a, tmp):
            "-hostfile", "bench/platforms/gpu.hosts"]
     if a.no_host_time:
         cmd.append("--cfg=smpi/simulate-computation:no")
-    cmd += ["build/bench/dtvr-sim", "--compositing", "all",
+    cmd += [a.sim, "--compositing", "all",
            "--size", a.size, "--volume-dims", "%d,%d,%d" % (volume, volume, volume), "--wire", a.wire,
            "--frames", str(a.frames), "--json", out]
     start = time.time()
@@ -46,6 +46,7 @@ def run_one(net, nodes, volume, a, tmp):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--nodes", default="16,64,256,1024")
+    ap.add_argument("--sim", default="build/bench/dtvr-sim")
     ap.add_argument("--volumes", default="512,1024,2048,4096")
     ap.add_argument("--networks", default="gpu_ib100,gpu_25gbe")
     ap.add_argument("--size", default="512x512")

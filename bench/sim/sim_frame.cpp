@@ -141,15 +141,24 @@ Image composite_pass(Frame& f, const std::vector<Framelet>& framelets, Composite
   if (mine.empty()) return Image();
   const int b = mine[0];
   const int width = f.setup.scene->image.width, height = f.setup.scene->image.height;
-  Image layer(width, height);
-  composite_under(layer, framelets[0]);
-  if (f.plan.group.size() == 1) return layer;
+  const Framelet& framelet = framelets[0];
+  if (f.plan.group.size() == 1) {
+    Image layer(width, height);
+    composite_under(layer, framelet);
+    return layer;
+  }
+  // As the renderer: only the framelet's rectangle goes in, and the messages carry only
+  // the parts of their pieces some framelet reaches (comm/compositing.h).
+  const std::vector<float> rows = interleave_rgba(framelet);
+  const PixelRect valid{framelet.rect.x0, framelet.rect.y0, framelet.rect.x0 + framelet.rect.w,
+                        framelet.rect.y0 + framelet.rect.h};
   SubgroupCommunicator group(f.network.endpoint(b), f.plan.group);
   CpuComposeBackend backend;
   CompositeStats stats;
   stats.clock_ms = simulated_ms;
-  Image image = composite(group, layer, f.plan.bricks[size_t(b)].eye_position, strategy, f.plan.root_in_group,
-                          backend, &stats, f.job.options.wire);
+  Image image = composite_rect(group, width, height, valid, rows.data(), size_t(std::max(0, valid.w())) * 4,
+                               f.plan.bricks[size_t(b)].eye_position, strategy, f.plan.root_in_group, backend,
+                               &stats, f.job.options.wire);
   f.times.pass3_bytes = stats.bytes_sent;
   f.times.composite_steps = stats.steps;
   if (b == f.plan.root) f.times.gather_ms = stats.gather_ms;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """dtvr-sim against dtvr orbit on this machine (docs/simulation.md#validation).
 
-    python3 bench/sim/validate.py [--ranks 2,4] [--frames 8] [--out bench/results/sim/validation.json]
+    python3 bench/sim/validate.py [--ranks 2,4] [--frames 8] [--repeat R] [--out bench/results/sim/validation.json]
 
 For each rank count N: calibrates the device model and the loopback (calibrate.py) into a
 copy of bench/platforms/this_machine.xml just before and just after the measurement (the
@@ -10,6 +10,8 @@ measures `mpirun -np N dtvr orbit` on the default scene (N bricks
 N,1,1, empty-space skipping off, one PoCL thread a rank, no calibration frame) and
 simulates the same frames with each calibration with `smpirun -np N -platform bench/platforms/this_machine.xml
 dtvr-sim`; writes both, per pass, with the ratios and the machine's load (uptime).
+--repeat R goes through the rank counts R times in turn (2, 4, 2, 4, ...), one row each,
+so that the load's drift shows in the spread of the ratios.
 """
 import argparse
 import json
@@ -40,6 +42,7 @@ def measured(n, frames, strategy, tmp):
     rows = o["per_frame"]
     got = {key: sum(r[src] for r in rows) / len(rows) for key, src in PASSES}
     got["bytes_per_rank"] = o.get("bytes_sent_per_rank_per_frame", o.get("bytes_per_rank_per_frame"))
+    got["frame_ms_per_frame"] = [r["frame_ms"] for r in rows]
     return got, o
 
 
@@ -53,6 +56,7 @@ def simulated(n, frames, strategy, tmp, platform):
     got["gather_ms"] = r["gather_ms"]
     got["bytes_per_rank"] = r["bytes_per_rank"]
     got["device_ms_per_rank"] = r["device_ms_per_rank"]
+    got["frame_ms_per_frame"] = r["frame_ms_per_frame"]
     return got
 
 
@@ -84,11 +88,12 @@ def main():
     ap.add_argument("--platform", default="bench/platforms/this_machine.xml")
     ap.add_argument("--out", default="bench/results/sim/validation.json")
     ap.add_argument("--calibration-runs", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=1, help="measure every rank count this many times, in turn")
     ap.add_argument("--write-platform", action="store_true", help="write the calibration into --platform")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for n in [int(x) for x in a.ranks.split(",")]:
+        for n in [int(x) for x in a.ranks.split(",")] * a.repeat:
             # The load of this shared machine drifts within minutes: calibrate just before
             # and just after the measurement and simulate with both.
             paths = [os.path.join(tmp, "before.xml"), os.path.join(tmp, "after.xml")]
