@@ -15,6 +15,7 @@ PKGS=(
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser
   clang libclang-rt-14-dev  # tests/fuzz: libFuzzer, ASan and UBSan (cmake/run_fuzz.sh)
+  libsimgrid-dev  # SimGrid 3.32 SMPI: dtvr-sim and its sim_ranks_* tests (docs/simulation.md; ~1 min of CI)
 )
 # --peer: ParaView 5.11 and an X server for bench/peer_bench.py (about 400 MB; not in CI).
 if [ "${1:-}" = "--peer" ]; then

@@ -16,12 +16,12 @@
   <zone id="this_machine" routing="Full">
     <host id="vm" speed="1Gf" core="2">
       <!-- PoCL, one thread a rank (POCL_MAX_PTHREAD_COUNT=1): bench/sim/calibrate.py -->
-      <prop id="dtvr/eye-items-per-s" value="7.464e+06"/>
-      <prop id="dtvr/light-items-per-s" value="2.097e+07"/>
-      <prop id="dtvr/launch-us" value="171.2"/>
+      <prop id="dtvr/eye-items-per-s" value="6.506e+06"/>
+      <prop id="dtvr/light-items-per-s" value="1.514e+07"/>
+      <prop id="dtvr/launch-us" value="112.2"/>
     </host>
     <!-- dtvr-pingpong: one-way latency of a small message, bandwidth of large ones -->
-    <link id="loopback" bandwidth="0.679GBps" latency="1.363us" sharing_policy="SHARED"/>
+    <link id="loopback" bandwidth="0.823GBps" latency="1.603us" sharing_policy="SHARED"/>
     <route src="vm" dst="vm"><link_ctn id="loopback"/></route>
   </zone>
 </platform>

@@ -12,7 +12,9 @@ bench/sim/sim_job.h) and with each run bounded by --timeout seconds; a run that 
 times out is recorded as such. Results are appended as they come, so a cut sweep keeps
 what it has. --no-host-time leaves out the CPU time of dtvr's host code (which SMPI
 otherwise measures as it runs here, on a loaded VM: noisy by tens of ms a pass at 64
-ranks), so that the frame is the device model and the network alone.
+ranks), so that the frame is the device model and the network alone. --maps-per-sweep K
+models pass-1 sweeps that make K maps each instead of the kernel's 8 (a what-if; write
+those runs to their own --out).
 """
 import argparse
 import json
@@ -32,6 +34,8 @@ def run_one(net, nodes, volume, a, tmp):
     cmd += [a.sim, "--compositing", "all",
            "--size", a.size, "--volume-dims", "%d,%d,%d" % (volume, volume, volume), "--wire", a.wire,
            "--frames", str(a.frames), "--json", out]
+    if a.maps_per_sweep:
+        cmd += ["--maps-per-sweep", str(a.maps_per_sweep)]
     start = time.time()
     try:
         subprocess.run(cmd, check=True, capture_output=True, timeout=a.timeout)
@@ -54,6 +58,8 @@ def main():
     ap.add_argument("--frames", type=int, default=1)
     ap.add_argument("--timeout", type=int, default=900)
     ap.add_argument("--out", default="bench/results/sim/predictions.json")
+    ap.add_argument("--maps-per-sweep", type=int, default=0,
+                    help="what-if: pass-1 maps one sweep makes (default: the kernel's DTVR_MAX_RECEIVERS)")
     ap.add_argument("--no-host-time", action="store_true",
                     help="charge no host code to the frame (smpi/simulate-computation:no): device model and network only")
     a = ap.parse_args()

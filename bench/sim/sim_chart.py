@@ -2,10 +2,13 @@
 """Charts of the dtvr-sim predictions (docs/simulation.md#predictions).
 
     python3 bench/sim/sim_chart.py [--in bench/results/sim/predictions.json] [--out docs/images/simulation.png]
+        [--before bench/results/sim/predictions_sweep_per_receiver.json]
 
 Left: frames per second against nodes, for each compositing strategy and network, at one
-volume (--volume), beside the published anchors. Right: the winning strategy's frame time
-split into its passes against nodes, for each volume, on InfiniBand.
+volume (--volume), beside the published anchors. Middle: the winning strategy's frame time
+split into its passes against nodes, for each volume, on InfiniBand. Right (with --before):
+pass 1's time and share of the frame at --volume on InfiniBand, before (one pass-1 sweep
+per receiver) and now (one sweep per group of up to 8 receivers).
 """
 import argparse
 import json
@@ -88,17 +91,41 @@ def passes_panel(ax, data, net):
     ax.legend(fontsize=7)
 
 
+def best_by_nodes(data, net, volume):
+    rows = sorted((r for r in data if r["network"] == net and r["volume"] == volume), key=lambda r: r["nodes"])
+    return [(r["nodes"], min(r["report"]["results"], key=lambda x: x["frame_ms"])) for r in rows]
+
+
+def before_after_panel(ax, before, now, volume, net):
+    for data, label, color in ((before, "one sweep per receiver", "tab:gray"), (now, "one sweep per 8 receivers", "tab:blue")):
+        pts = best_by_nodes(data, net, volume)
+        nodes = [p[0] for p in pts]
+        ax.plot(nodes, [p[1]["pass1_ms"] for p in pts], "o-", color=color, label="pass 1 ms, " + label)
+        ax.plot(nodes, [p[1]["frame_ms"] for p in pts], "s--", color=color, alpha=0.6, label="frame ms, " + label)
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("nodes")
+    ax.set_ylabel("ms (best strategy per point)")
+    ax.set_title("pass 1 before and after the shared sweep, %d$^3$, %s" % (volume, NET[net]))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--in", dest="inp", default="bench/results/sim/predictions.json")
     ap.add_argument("--out", default="docs/images/simulation.png")
     ap.add_argument("--volume", type=int, default=2048)
     ap.add_argument("--size", default=None)
+    ap.add_argument("--before", default=None, help="predictions of the per-receiver pass 1, for the third panel")
     a = ap.parse_args()
     data = runs(a.inp, a.size)
-    fig, (left, right) = plt.subplots(1, 2, figsize=(13, 5.2))
-    fps_panel(left, data, a.volume)
-    passes_panel(right, data, "gpu_ib100")
+    panels = 3 if a.before else 2
+    fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 5.2))
+    fps_panel(axes[0], data, a.volume)
+    passes_panel(axes[1], data, "gpu_ib100")
+    if a.before:
+        before_after_panel(axes[2], runs(a.before, a.size), data, a.volume, "gpu_ib100")
     fig.tight_layout()
     fig.savefig(a.out, dpi=110)
 

@@ -48,8 +48,9 @@ void count_work(const SimJob& job, PlannedFrame& p) {
   for (size_t b = 0; b < n; ++b) {
     if (!p.plan.bricks[b].visible) continue;
     const std::vector<ShadowMapSend>& sends = p.plan.bricks[b].sends;
-    for (size_t first = 0; first < sends.size(); first += DTVR_MAX_RECEIVERS) {
-      const size_t end = std::min(sends.size(), first + DTVR_MAX_RECEIVERS);
+    const size_t per_sweep = job.options.maps_per_sweep > 0 ? size_t(job.options.maps_per_sweep) : DTVR_MAX_RECEIVERS;
+    for (size_t first = 0; first < sends.size(); first += per_sweep) {
+      const size_t end = std::min(sends.size(), first + per_sweep);
       const std::vector<ShadowMapSend> group(sends.begin() + long(first), sends.begin() + long(end));
       p.shadow_work[b].push_back(shadow_maps_work(p.setup, job.bricks[b], group));
       p.shadow_work[b].resize(end);  // the group's other maps cost no sweep of their own

@@ -56,6 +56,7 @@ void apply_option(SimOptions& o, const std::string& name, const std::string& val
   else if (name == "--light-resolution") o.light_resolution = parse_positive(value, "--light-resolution");
   else if (name == "--compositing") o.strategies = parse_strategies(value);
   else if (name == "--wire") o.wire = parse_wire_format(value);
+  else if (name == "--maps-per-sweep") o.maps_per_sweep = parse_positive(value, "--maps-per-sweep");
   else throw Error("unknown option " + name + " (see bench/README.md#dtvr-sim)");
 }
 

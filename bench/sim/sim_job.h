@@ -22,6 +22,9 @@ struct SimOptions {
   glm::ivec3 volume_dims{0};    // 0: the scene's volume; else a stand-in of these dims
   int width = 0, height = 0;    // 0: the scene's image size
   int light_resolution = 0;     // 0: the scene's
+  // Pass-1 maps one sweep makes: the kernel's DTVR_MAX_RECEIVERS (what dtvr does), or
+  // more as a what-if (docs/simulation.md#what-the-predictions-change).
+  int maps_per_sweep = 0;       // 0: DTVR_MAX_RECEIVERS
   std::vector<CompositeStrategy> strategies{CompositeStrategy::ParallelPipeline};
   WireFormat wire = WireFormat::Sparse;
 };

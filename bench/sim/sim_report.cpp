@@ -5,6 +5,8 @@
 #include <mpi.h>
 #include <simgrid/s4u/Host.hpp>
 
+#include "kernels/dtvr_shared.h"
+
 namespace dtvr {
 
 namespace {
@@ -106,6 +108,7 @@ nlohmann::json sim_report(const SimJob& job, int ranks, const DeviceModel& devic
           {"stand_in_volume", !job.volume.resident()},
           {"bricks", {counts.x, counts.y, counts.z}},
           {"light_resolution", job.scene.quality.light_resolution},
+          {"maps_per_sweep", o.maps_per_sweep > 0 ? o.maps_per_sweep : DTVR_MAX_RECEIVERS},
           {"wire", wire_format_name(o.wire)},
           {"frames", o.frames},
           {"device_model", {{"eye_items_per_s", device.eye_items_per_s},

@@ -2,20 +2,44 @@
 """Markdown tables of the dtvr-sim predictions (docs/simulation.md#predictions).
 
     python3 bench/sim/sim_table.py [--in bench/results/sim/predictions.json]
+        [--before bench/results/sim/predictions_sweep_per_receiver.json]
 
 Per network and volume: nodes; each strategy's pass 3 (the only pass the strategy changes;
 passes 1 and 2 differ between the strategies' runs only by the noise of the measured host
 code) and the winner by it; the winner's frame and passes, pass 1's share, the slowest
-rank's modelled device time in pass 1 and bytes per node (mean over nodes).
+rank's modelled device time in pass 1 and bytes per node (mean over nodes). With --before,
+a second table: per network, volume and nodes present in both files, the best strategy's
+pass 1 and frame before and now, and pass 1's share of the frame in each.
 """
 import argparse
 import json
 import statistics
 
 
+def best_runs(path):
+    out = {}
+    for r in json.load(open(path))["runs"]:
+        if "report" in r:
+            out[(r["network"], r["volume"], r["nodes"])] = min(r["report"]["results"], key=lambda x: x["frame_ms"])
+    return out
+
+
+def before_after(before_path, now_path):
+    before, now = best_runs(before_path), best_runs(now_path)
+    print()
+    print("| network | volume | nodes | pass 1 ms before / now | frame ms before / now | pass 1 share before / now |")
+    print("|---|---|---|---|---|---|")
+    for key in sorted(set(before) & set(now)):
+        b, n = before[key], now[key]
+        print("| %s | %d³ | %d | %.0f / %.0f | %.0f / %.0f | %.0f%% / %.0f%% |" % (
+            key[0], key[1], key[2], b["pass1_ms"], n["pass1_ms"], b["frame_ms"], n["frame_ms"],
+            100 * b["pass1_ms"] / b["frame_ms"], 100 * n["pass1_ms"] / n["frame_ms"]))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--in", dest="inp", default="bench/results/sim/predictions.json")
+    ap.add_argument("--before", default=None)
     a = ap.parse_args()
     runs = [r for r in json.load(open(a.inp))["runs"] if "report" in r]
     print("| network | volume | nodes | pass 3 ms: pipeline / direct / binary swap | best | frame ms (fps) | pass 1 / 2 / 3 (gather) ms | pass 1 share | pass 1 device ms (slowest rank) | MB sent / node (pass 1, pass 3) |")
@@ -31,6 +55,8 @@ def main():
             r["network"], r["volume"], r["nodes"], res["pipeline"]["pass3_ms"], res["direct"]["pass3_ms"],
             res["binary-swap"]["pass3_ms"], best["strategy"], best["frame_ms"], 1000 / best["frame_ms"], best["pass1_ms"],
             best["pass2_ms"], best["pass3_ms"], best["gather_ms"], 100 * best["pass1_ms"] / best["frame_ms"], dev1, mb, p1, p3))
+    if a.before:
+        before_after(a.before, a.inp)
 
 
 if __name__ == "__main__":
