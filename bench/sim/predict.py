@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import resource
+import signal
 import subprocess
 import tempfile
 import time
@@ -31,16 +32,24 @@ def run_one(net, nodes, volume, a, tmp):
            "-hostfile", "bench/platforms/gpu.hosts"]
     if a.no_host_time:
         cmd.append("--cfg=smpi/simulate-computation:no")
-    cmd += [a.sim, "--compositing", "all",
+    cmd += [a.sim, "--compositing", a.compositing,
            "--size", a.size, "--volume-dims", "%d,%d,%d" % (volume, volume, volume), "--wire", a.wire,
            "--frames", str(a.frames), "--json", out]
     if a.maps_per_sweep:
         cmd += ["--maps-per-sweep", str(a.maps_per_sweep)]
     start = time.time()
+    # A session of its own, so that a time-out ends smpirun's simulator (smpimain) too, not
+    # only the smpirun script (which left the simulator running on).
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     try:
-        subprocess.run(cmd, check=True, capture_output=True, timeout=a.timeout)
-    except (subprocess.CalledProcessError, subprocess.TimeoutExpired) as e:
-        return {"network": net, "nodes": nodes, "volume": volume, "failed": str(e)[-300:]}
+        _, err = proc.communicate(timeout=a.timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        return {"network": net, "nodes": nodes, "volume": volume, "failed": "timed out after %d s" % a.timeout}
+    if proc.returncode != 0:
+        return {"network": net, "nodes": nodes, "volume": volume,
+                "failed": "exit %d: %s" % (proc.returncode, err.decode(errors="replace")[-300:])}
     report = json.load(open(out))
     peak_mib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     return {"network": net, "nodes": nodes, "volume": volume, "wall_s": time.time() - start,
@@ -58,6 +67,7 @@ def main():
     ap.add_argument("--frames", type=int, default=1)
     ap.add_argument("--timeout", type=int, default=900)
     ap.add_argument("--out", default="bench/results/sim/predictions.json")
+    ap.add_argument("--compositing", default="all", help="the strategies to run (dtvr-sim --compositing)")
     ap.add_argument("--maps-per-sweep", type=int, default=0,
                     help="what-if: pass-1 maps one sweep makes (default: the kernel's DTVR_MAX_RECEIVERS)")
     ap.add_argument("--no-host-time", action="store_true",

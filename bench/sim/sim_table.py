@@ -51,9 +51,9 @@ def main():
         p1 = statistics.mean(best["pass1_bytes_per_rank"]) / 1e6
         p3 = statistics.mean(best["pass3_bytes_per_rank"]) / 1e6
         dev1 = max(d - d2 for d, d2 in zip(best["device_ms_per_rank"], best["pass2_device_ms_per_rank"]))
-        print("| %s | %d³ | %d | %.1f / %.1f / %.1f | %s | %.0f (%.1f) | %.0f / %.0f / %.1f (%.1f) | %.0f%% | %.0f | %.2f (%.2f, %.2f) |" % (
-            r["network"], r["volume"], r["nodes"], res["pipeline"]["pass3_ms"], res["direct"]["pass3_ms"],
-            res["binary-swap"]["pass3_ms"], best["strategy"], best["frame_ms"], 1000 / best["frame_ms"], best["pass1_ms"],
+        by_strategy = " / ".join("%.1f" % res[k]["pass3_ms"] if k in res else "–" for k in ("pipeline", "direct", "binary-swap"))
+        print("| %s | %d³ | %d | %s | %s | %.0f (%.1f) | %.0f / %.0f / %.1f (%.1f) | %.0f%% | %.0f | %.2f (%.2f, %.2f) |" % (
+            r["network"], r["volume"], r["nodes"], by_strategy, best["strategy"], best["frame_ms"], 1000 / best["frame_ms"], best["pass1_ms"],
             best["pass2_ms"], best["pass3_ms"], best["gather_ms"], 100 * best["pass1_ms"] / best["frame_ms"], dev1, mb, p1, p3))
     if a.before:
         before_after(a.before, a.inp)
