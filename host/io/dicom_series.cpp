@@ -1,5 +1,7 @@
-// The DICOM series reader (host/io/dicom_series.h). GDCM parses each file; dtvr checks
-// that the files make one regular grid, and places and converts the slices.
+// The DICOM series reader (host/io/dicom_series.h). dtvr parses each file itself
+// (dicom_parse.h) and hands GDCM a clean copy of the elements it needs (dicom_canonical.h):
+// GDCM's ImageHelper and decoders give the geometry, pixel format and pixels, and dtvr
+// checks that the files make one regular grid, and places and converts the slices.
 #include "host/io/dicom_series.h"
 
 #include <algorithm>
@@ -15,7 +17,8 @@
 #include <gdcmTrace.h>
 
 #include "host/core/error.h"
-#include "host/io/dicom_lengths.h"
+#include "host/io/dicom_canonical.h"
+#include "host/io/dicom_parse.h"
 #include "host/io/file_bytes.h"
 
 namespace dtvr {
@@ -62,26 +65,10 @@ void read_pixel_format(const gdcm::File& file, DicomSlice& s) {
   const gdcm::PixelFormat pf = gdcm::ImageHelper::GetPixelFormatValue(file);
   if (pf.GetSamplesPerPixel() != 1)
     fail_file(s.path, std::to_string(pf.GetSamplesPerPixel()) + " samples a pixel (colour): dtvr reads greyscale");
-  // GDCM 3.0.21 aborts the process on this (an assertion in GetScalarType).
-  if (pf.GetBitsStored() > pf.GetBitsAllocated())
-    fail_file(s.path, "Bits Stored " + std::to_string(pf.GetBitsStored()) + " exceeds Bits Allocated " +
-                          std::to_string(pf.GetBitsAllocated()));
   s.pixel_type = pf.GetScalarTypeAsString();
   s.pixel_bytes = pf.GetPixelSize();
   if (std::find(std::begin(kPixelTypes), std::end(kPixelTypes), s.pixel_type) == std::end(kPixelTypes))
     fail_file(s.path, "pixel type " + s.pixel_type + " is not supported (8-, 16- or 32-bit integers, float32 or float64 are)");
-}
-
-// Uncompressed pixel data must be whole: from `data_start`, where the pixel data's value
-// begins, the file holds every pixel. Checked
-// before a volume is sized from the header's rows and columns, and needed because GDCM
-// reads a file cut inside its pixels without complaint. Compressed data decode on load.
-void check_pixel_bytes(const gdcm::File& file, const DicomSlice& s, uint64_t data_start) {
-  if (file.GetHeader().GetDataSetTransferSyntax().IsEncapsulated()) return;
-  const uint64_t expected = uint64_t(s.dims.x) * uint64_t(s.dims.y) * uint64_t(s.pixel_bytes);
-  const uint64_t size = file_size_or_fail(s.path);
-  const uint64_t found = size > data_start ? size - data_start : 0;
-  if (found < expected) fail_file(s.path, byte_count_mismatch(expected, found, "pixel data"));
 }
 
 // A unit vector along one axis, either sign: which axis (0..2), or -1.
@@ -189,10 +176,11 @@ void convert_slice(const std::vector<char>& in, const DicomSlice& s, float* out)
   return rescale_into<double>(in, s, out);
 }
 
-// One slice's stored values (host byte order, GDCM decodes any transfer syntax).
+// One slice's stored values (host byte order): GDCM decodes the clean copy of the file.
 std::vector<char> slice_pixels(const DicomSlice& s, size_t expected) {
+  std::istringstream clean(canonical_dicom(parse_dicom_file(s.path), s.path, true));
   gdcm::ImageReader reader;
-  reader.SetFileName(s.path.c_str());
+  reader.SetStream(clean);
   if (!reader.Read()) fail_file(s.path, "cannot read the pixel data (truncated or corrupt?)");
   const gdcm::Image& image = reader.GetImage();
   if (image.GetBufferLength() != expected)
@@ -206,24 +194,17 @@ std::vector<char> slice_pixels(const DicomSlice& s, size_t expected) {
 
 DicomSlice read_dicom_slice(const std::string& path) {
   quiet_gdcm();
-  // GDCM allocates each value by its declared length before it reads it.
-  const bool lengths_fit = check_dicom_element_lengths(path);
+  const DicomFile parsed = parse_dicom_file(path);
+  std::istringstream clean(canonical_dicom(parsed, path, false));
   gdcm::Reader reader;
-  reader.SetFileName(path.c_str());
-  const gdcm::Tag pixel_data(0x7fe0, 0x0010);
-  // Skipping the pixel data leaves the stream where its value begins.
-  if (!lengths_fit || !reader.ReadUpToTag(pixel_data, {pixel_data}))
-    fail_file(path, "not a DICOM file (a series folder holds DICOM slices only)");
+  reader.SetStream(clean);
+  if (!reader.Read()) fail_file(path, "not a DICOM file (a series folder holds DICOM slices only)");
   const gdcm::File& file = reader.GetFile();
   DicomSlice s;
   s.path = path;
-  gdcm::Attribute<0x0020, 0x000e> series;
-  series.SetFromDataSet(file.GetDataSet());
-  s.series_uid = series.GetValue().Trim();
-  while (!s.series_uid.empty() && s.series_uid.back() == '\0') s.series_uid.pop_back();  // UI padding
+  if (const DicomElement* series = parsed.data_set.find(0x0020000eu)) s.series_uid = dicom_text(*series);
   read_pixel_format(file, s);
   read_image_values(file, s);
-  check_pixel_bytes(file, s, reader.GetStreamCurrentPosition());
   return s;
 }
 
