@@ -11,6 +11,7 @@ PKGS=(
   libnifti2-dev libgdcm-dev  # NIfTI and DICOM readers (host/io)
   libhdf5-dev  # HDF5 reader (host/io/hdf5_reader.h): serial; each rank reads its own hyperslabs
   mricron-data  # tests/nifti_test.cpp: the Colin27 MRI, a real NIfTI file
+  python3-pydicom  # tests/dicom_test.cpp: its test files, real DICOM slices in every transfer syntax
   curl  # cmake/fetch_data.sh and its test
   libbenchmark-dev python3 python3-matplotlib python3-numpy
   chromium chromium-driver python3-selenium python3-pil  # tests/view: the page in a browser

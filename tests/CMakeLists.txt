@@ -53,3 +53,11 @@ add_test(NAME soak_short
                  --frames 200 --ranks 1,2 --size 64 --requests 500
                  --out ${CMAKE_CURRENT_BINARY_DIR}/soak_short)
 set_tests_properties(soak_short PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 300 LABELS mpi)
+
+# Every fuzz input that once made GDCM abort dtvr on its own assertions (docs/reliability.md),
+# through `dtvr info`: each must end with exit status 1 and one `dtvr: error:` line, no
+# signal. About 3 s for the 98 inputs (one process each).
+add_test(NAME dicom_gdcm_aborts_replay
+         COMMAND ${DTVR_DEBIAN_PYTHON} -B ${CMAKE_SOURCE_DIR}/tests/fuzz/replay_dicom.py $<TARGET_FILE:dtvr>
+                 ${CMAKE_SOURCE_DIR}/tests/fuzz/gdcm_aborts)
+set_tests_properties(dicom_gdcm_aborts_replay PROPERTIES TIMEOUT 120)

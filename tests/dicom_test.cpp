@@ -157,14 +157,135 @@ TEST_CASE("dicom: an element longer than the file is refused before GDCM reads i
 }
 
 // Found by fuzz_volume's DICOM mode: a slice cut short before its Bits Allocated, so that
-// GDCM takes 0 bits allocated and 8 stored, made GDCM 3.0.21 abort the process
-// (gdcmAssertAlwaysMacro in PixelFormat::GetScalarType). The fuzzer's input (the corpus
-// file less its mode byte) must be one error line.
+// GDCM took 0 bits allocated and 8 stored, made GDCM 3.0.21 abort the process
+// (gdcmAssertAlwaysMacro in PixelFormat::GetScalarType). dtvr now reads the pixel module
+// itself: the fuzzer's input (the corpus file less its mode byte), cut before Rows too,
+// is no image, and a slice whose Bits Stored exceeds its Bits Allocated is refused.
 TEST_CASE("dicom: more bits stored than allocated is refused before GDCM asserts on it", "[dicom][fuzz]") {
   TempDir dir;
   const std::string input =
       dtvr::testing::file_bytes(std::string(DTVR_SOURCE_DIR) + "/tests/fuzz/corpus/fuzz_volume_dicom/regress-dicom-bits-stored");
   REQUIRE(input.size() > 1);
   dir.write("s/a.dcm", input.substr(1));
-  CHECK(load_error(dir.file("s")) == dir.file("s/a.dcm") + ": Bits Stored 8 exceeds Bits Allocated 0");
+  CHECK(load_error(dir.file("s")) == dir.file("s/a.dcm") + ": no Rows or Columns: not an image");
+
+  write_series(dir, "t");
+  std::string bytes = dir.read("t/f4.dcm");
+  // Bits Stored (implicit VR, as GDCM's writer leaves the data set): 16 made 17.
+  const std::string stored("\x28\x00\x01\x01\x02\x00\x00\x00\x10\x00", 10);
+  const size_t at = bytes.find(stored);
+  REQUIRE(at != std::string::npos);
+  bytes[at + 8] = '\x11';
+  dir.write("t/f4.dcm", bytes);
+  CHECK(load_error(dir.file("t")) == dir.file("t/f4.dcm") + ": Bits Stored 17 exceeds Bits Allocated 16");
+}
+
+// What GDCM 3.0.21 asserted on, each now refused by dtvr's own checks before GDCM sees the
+// slice (the fuzz inputs of tests/fuzz/gdcm_aborts are replayed by dicom_gdcm_aborts_replay).
+TEST_CASE("dicom: a malformed sequence, High Bit and Image Position are one error line each", "[dicom][fuzz]") {
+  TempDir dir;
+  write_series(dir, "s");
+  const std::string f4 = dir.file("s/f4.dcm");
+  const std::string original = dir.read("s/f4.dcm");
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string bytes = original;
+    const size_t at = bytes.find(from);
+    REQUIRE(at != std::string::npos);
+    bytes.replace(at, from.size(), to);
+    dir.write("s/f4.dcm", bytes);
+    return load_error(dir.file("s"));
+  };
+  // High Bit 15 made 14 (implicit VR).
+  CHECK(with(std::string("\x28\x00\x02\x01\x02\x00\x00\x00\x0f\x00", 10),
+             std::string("\x28\x00\x02\x01\x02\x00\x00\x00\x0e\x00", 10)) ==
+        f4 + ": Bits Stored 16 and High Bit 14 disagree (PS3.5 8.1.1: High Bit is Bits Stored - 1)");
+  // The first item of the shared functional groups (FFFE,E000) made another tag.
+  const std::string groups("\x00\x52\x29\x92", 4);
+  const size_t g = original.find(groups);
+  REQUIRE(g != std::string::npos);
+  CHECK_THAT(with(original.substr(g, 12), original.substr(g, 8) + std::string("\x08\x00\x16\x00", 4)),
+             Catch::StartsWith(f4 + ": sequence (5200,9229) holds (0008,0016) where an item must be"));
+  // Image Position (Patient) "-4\-6\18" with one value cut: 2 values.
+  const size_t p = original.find("-4\\-6\\");
+  REQUIRE(p != std::string::npos);
+  CHECK_THAT(with("-4\\-6\\", "-4 -6\\"), Catch::Contains("Image Position (Patient) (0020,0032) has 2 values, not 3"));
+}
+
+namespace {
+
+// Real slices from scanners and other toolkits, shipped by Debian's python3-pydicom
+// (cmake/install_deps.sh installs it, so CI has them; a missing file fails). The values
+// were recorded with GDCM's own reader (gdcm::Reader and ImageHelper on the file, before
+// dtvr parsed files itself): dims, pixel spacing, the voxel type and an FNV-1a hash of the
+// voxels must stay exactly as they were, in every transfer syntax. (The three rtdose_*
+// copies made GDCM abort before; they hold badVR.dcm's dose grid and load as it did.)
+const char* const kPydicomFiles = "/usr/lib/python3/dist-packages/pydicom/data/test_files/";
+
+struct RealSlice {
+  const char* name;
+  glm::ivec3 dims;
+  double spacing_x, spacing_y;
+  VoxelType type;
+  uint64_t fnv;
+};
+
+const RealSlice kRealSlices[] = {
+    {"693_J2KI.dcm", {512, 512, 1}, 0.478516, 0.478516, VoxelType(3), 0xcb3602332e4bbcebull},
+    {"CT_small.dcm", {128, 128, 1}, 0.661468, 0.661468, VoxelType(3), 0x1258b4ea0f838a17ull},
+    {"JPEG-lossy.dcm", {256, 1024, 1}, 1, 1, VoxelType(2), 0xe72403008dc7d3b2ull},
+    {"JPEG2000.dcm", {256, 1024, 1}, 1, 1, VoxelType(1), 0x170b1afcc5912aecull},
+    {"JPGExtended.dcm", {256, 1024, 1}, 1, 1, VoxelType(2), 0xe72403008dc7d3b2ull},
+    {"MR_small.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_RLE.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_bigendian.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_expb.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_implicit.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_jp2klossless.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_jpeg_ls_lossless.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"MR_small_padded.dcm", {64, 64, 1}, 0.3125, 0.3125, VoxelType(1), 0xe8f7e24d60a56108ull},
+    {"badVR.dcm", {10, 10, 1}, 10, 10, VoxelType(3), 0x079b105c1805b934ull},
+    {"rtdose_1frame.dcm", {10, 10, 1}, 10, 10, VoxelType(3), 0x079b105c1805b934ull},
+    {"rtdose_expb_1frame.dcm", {10, 10, 1}, 10, 10, VoxelType(3), 0x079b105c1805b934ull},
+    {"rtdose_rle_1frame.dcm", {10, 10, 1}, 10, 10, VoxelType(3), 0x079b105c1805b934ull},
+};
+
+uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("dicom: real slices load exactly as GDCM's own reader loaded them", "[dicom]") {
+  for (const RealSlice& r : kRealSlices) {
+    INFO(r.name);
+    TempDir dir;
+    std::filesystem::create_directories(dir.path / "s");
+    std::filesystem::copy_file(std::string(kPydicomFiles) + r.name, dir.path / "s" / "a.dcm");
+    const Volume v = load_file(dir.file("s"));
+    CHECK(v.dims == r.dims);
+    CHECK(v.spacing.x == Approx(r.spacing_x));
+    CHECK(v.spacing.y == Approx(r.spacing_y));
+    CHECK(v.type == r.type);
+    CHECK(fnv1a(v.bytes) == r.fnv);
+  }
+}
+
+// Real files that are not a greyscale slice dtvr reads: each one error line naming why.
+TEST_CASE("dicom: real files that are no slice dtvr reads are refused with the reason", "[dicom]") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"rtplan.dcm", "no Rows or Columns: not an image"},
+      {"SC_rgb_rle.dcm", "3 samples a pixel (colour): dtvr reads greyscale"},
+      {"rtdose.dcm", "15 frames in one file: dtvr reads a series of single-frame slices"},
+      {"liver_1frame.dcm", "Bits Allocated 1 is not supported (8, 16 or 32 are)"},
+      {"MR_truncated.dcm", "expected 8192 bytes of pixel data, found 8130 (truncated?)"},
+      {"no_meta.dcm", "not a DICOM file (a series folder holds DICOM slices only)"},
+  };
+  for (const auto& [name, why] : cases) {
+    TempDir dir;
+    std::filesystem::create_directories(dir.path / "s");
+    std::filesystem::copy_file(std::string(kPydicomFiles) + name, dir.path / "s" / "a.dcm");
+    CHECK(load_error(dir.file("s")) == dir.file("s/a.dcm") + ": " + why);
+  }
 }

@@ -54,6 +54,30 @@ constexpr Kept kKept[] = {
     {0x3004000eu, "DS", Kind::DS, 1, 1, "Dose Grid Scaling"},
 };
 
+// In the functional groups (PS3.3 C.7.6.16), the macros GDCM reads, and their elements.
+constexpr Kept kGrouped[] = {
+    {0x00180088u, "DS", Kind::DS, 1, 1, "Spacing Between Slices"},
+    {0x00200032u, "DS", Kind::DS, 3, 3, "Image Position (Patient)"},
+    {0x00200037u, "DS", Kind::DS, 6, 6, "Image Orientation (Patient)"},
+    {0x00280030u, "DS", Kind::DS, 1, 2, "Pixel Spacing"},
+    {0x00281052u, "DS", Kind::DS, 1, 1, "Rescale Intercept"},
+    {0x00281053u, "DS", Kind::DS, 1, 1, "Rescale Slope"},
+};
+constexpr uint32_t kMacros[] = {0x00209113u, 0x00209116u, 0x00289110u, 0x00289145u};
+
+// The SOP classes whose geometry GDCM reads from the functional groups (ImageHelper's
+// lists): enhanced CT, MR and PET, their legacy-converted forms, multi-frame secondary
+// capture, 3D X-ray, breast tomosynthesis, segmentation, ophthalmic tomography, IVOCT.
+const char* const kFunctionalGroupClasses[] = {
+    "1.2.840.10008.5.1.4.1.1.2.1",    "1.2.840.10008.5.1.4.1.1.2.2",     "1.2.840.10008.5.1.4.1.1.4.1",
+    "1.2.840.10008.5.1.4.1.1.4.3",    "1.2.840.10008.5.1.4.1.1.4.4",     "1.2.840.10008.5.1.4.1.1.130",
+    "1.2.840.10008.5.1.4.1.1.128.1",  "1.2.840.10008.5.1.4.1.1.77.1.5.4", "1.2.840.10008.5.1.4.1.1.7.1",
+    "1.2.840.10008.5.1.4.1.1.7.2",    "1.2.840.10008.5.1.4.1.1.7.3",     "1.2.840.10008.5.1.4.1.1.7.4",
+    "1.2.840.10008.5.1.4.1.1.13.1.1", "1.2.840.10008.5.1.4.1.1.13.1.2",  "1.2.840.10008.5.1.4.1.1.13.1.3",
+    "1.2.840.10008.5.1.4.1.1.13.1.4", "1.2.840.10008.5.1.4.1.1.13.1.5",  "1.2.840.10008.5.1.4.1.1.66.4",
+    "1.2.840.10008.5.1.4.1.1.14.1",   "1.2.840.10008.5.1.4.1.1.14.2",
+};
+
 const char* const kNative[] = {"1.2.840.10008.1.2", "1.2.840.10008.1.2.1", "1.2.840.10008.1.2.2"};
 constexpr const char* kExplicitLittle = "1.2.840.10008.1.2.1";
 
@@ -128,6 +152,7 @@ std::string kept_value(const DicomElement& e, const Kept& k, bool big_endian, co
 
 struct Slice {
   int samples = 1, rows = 0, columns = 0, allocated = 0, stored = 0, high = -1, representation = 0, frames = 1;
+  bool orientation = false;  // a top-level Image Orientation GDCM takes
 };
 
 int us_of(const std::string& v) { return v.size() == 2 ? uint8_t(v[0]) | uint8_t(v[1]) << 8 : -1; }
@@ -203,12 +228,55 @@ bool is_native(const std::string& syntax) {
   return std::find(std::begin(kNative), std::end(kNative), syntax) != std::end(kNative);
 }
 
+// Whether GDCM's DirectionCosines takes these six values once normalized (IsValid: unit
+// vectors, dot product under 1e-3), with half its tolerance so that rounding cannot
+// differ: ImageHelper asserts when an enhanced image's only orientation is not valid.
+bool valid_cosines(const std::string& text) {
+  double v[6] = {0, 0, 0, 0, 0, 0};
+  std::istringstream in(text);
+  for (double& x : v) {
+    in >> x;
+    in.ignore(1);
+  }
+  for (int a = 0; a < 6; a += 3) {
+    const double n = std::sqrt(v[a] * v[a] + v[a + 1] * v[a + 1] + v[a + 2] * v[a + 2]);
+    if (!(n > 0)) return false;
+    for (int i = a; i < a + 3; ++i) v[i] /= n;
+  }
+  const double dot = v[0] * v[3] + v[1] * v[4] + v[2] * v[5];
+  return std::fabs(dot) < 0.5e-3;
+}
+
+std::string item_of(const std::string& elements) { return le(0xfffe, 2) + le(0xe000, 2) + le(uint32_t(elements.size()), 4) + elements; }
+
+// A functional groups sequence as GDCM should see it: its first item (dtvr reads single
+// frames), in it the four macros GDCM reads, each its first item with the kept elements.
+// A sequence or macro without items is left out, as GDCM asserts on an empty one.
+std::string functional_groups(const DicomElement& groups, bool big_endian, const std::string& path, bool& orientation) {
+  if (!groups.is_sequence || groups.items.empty()) return "";
+  std::string macros;
+  for (uint32_t tag : kMacros) {
+    const DicomElement* macro = groups.items[0].find(tag);
+    if (!macro || !macro->is_sequence || macro->items.empty()) continue;
+    std::string elements;
+    for (const Kept& k : kGrouped) {
+      const DicomElement* e = macro->items[0].find(k.tag);
+      const std::string v = e ? kept_value(*e, k, big_endian, path) : "";
+      if (v.empty()) continue;
+      orientation = orientation || (tag == 0x00209116u && k.tag == 0x00200037u);
+      put(elements, k.tag, k.vr, v);
+    }
+    put(macros, tag, "SQ", item_of(elements));
+  }
+  std::string out;
+  put(out, groups.tag, "SQ", item_of(macros));
+  return out;
+}
+
 }  // namespace
 
 std::string canonical_dicom(const DicomFile& f, const std::string& path, bool with_pixels) {
   const DicomItem& ds = f.data_set;
-  if (ds.find(0x52009229u) || ds.find(0x52009230u))
-    fail_file(path, "functional groups (5200,9229/9230): an enhanced image; dtvr reads classic single-frame slices");
   std::string body;
   Slice s;
   std::string sop_class = f.meta_sop_class;
@@ -217,10 +285,22 @@ std::string canonical_dicom(const DicomFile& f, const std::string& path, bool wi
     const std::string v = e ? kept_value(*e, k, f.big_endian, path) : "";
     if (v.empty()) continue;
     note(s, k.tag, v);
+    if (k.tag == 0x00200037u) s.orientation = valid_cosines(v);
     if (k.tag == 0x00080016u) sop_class = dicom_text(*e);
     put(body, k.tag, k.vr, v);
   }
   check_pixel_module(s, path);
+  // GDCM asserts on functional groups it finds incomplete; in other classes it ignores them.
+  const bool grouped = std::find(std::begin(kFunctionalGroupClasses), std::end(kFunctionalGroupClasses), sop_class) !=
+                       std::end(kFunctionalGroupClasses);
+  if (grouped) {
+    // ImageHelper asserts (ComputeZSpacingFromIPP) when such a class has no orientation.
+    bool orientation = s.orientation;
+    for (uint32_t tag : {0x52009229u, 0x52009230u})
+      if (const DicomElement* g = ds.find(tag)) body += functional_groups(*g, f.big_endian, path, orientation);
+    if (!orientation)
+      fail_file(path, "no Image Orientation (Patient) (0020,0037) in an enhanced image (SOP class " + sop_class + ")");
+  }
   const DicomElement* pixels = ds.find(kDicomPixelData);
   if (!pixels) fail_file(path, "no Pixel Data (7fe0,0010): not an image");
   const std::string pixel_element = pixel_data(f, *pixels, s, path);  // checked in both passes

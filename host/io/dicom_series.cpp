@@ -4,6 +4,9 @@
 // checks that the files make one regular grid, and places and converts the slices.
 #include "host/io/dicom_series.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -32,6 +35,29 @@ void quiet_gdcm() {
   gdcm::Trace::SetError(false);
   gdcm::Trace::SetDebug(false);
 }
+
+// Standard error closed (to /dev/null) while GDCM decodes: its JPEG 2000 codec prints
+// OpenJPEG's errors with a bare fprintf(stderr) and libjpeg prints its own, whatever
+// gdcm::Trace says, and a bad slice must end with dtvr's one error line only. Loading
+// runs before the renderer starts any thread that writes there.
+class StderrSilenced {
+ public:
+  StderrSilenced() : saved_(::dup(2)) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~StderrSilenced() {
+    if (saved_ < 0) return;
+    ::dup2(saved_, 2);
+    ::close(saved_);
+  }
+  StderrSilenced(const StderrSilenced&) = delete;
+  StderrSilenced& operator=(const StderrSilenced&) = delete;
+
+ private:
+  int saved_;
+};
 
 std::string vec_text(const glm::dvec3& v) {
   std::ostringstream s;
@@ -181,12 +207,18 @@ std::vector<char> slice_pixels(const DicomSlice& s, size_t expected) {
   std::istringstream clean(canonical_dicom(parse_dicom_file(s.path), s.path, true));
   gdcm::ImageReader reader;
   reader.SetStream(clean);
-  if (!reader.Read()) fail_file(s.path, "cannot read the pixel data (truncated or corrupt?)");
+  std::vector<char> pixels(expected);
+  bool read = false, decoded = false;
+  {
+    const StderrSilenced quiet;
+    read = reader.Read();
+    decoded = read && reader.GetImage().GetBufferLength() == expected && reader.GetImage().GetBuffer(pixels.data());
+  }
+  if (!read) fail_file(s.path, "cannot read the pixel data (truncated or corrupt?)");
   const gdcm::Image& image = reader.GetImage();
   if (image.GetBufferLength() != expected)
     fail_file(s.path, byte_count_mismatch(expected, image.GetBufferLength(), "pixel data"));
-  std::vector<char> pixels(expected);
-  if (!image.GetBuffer(pixels.data())) fail_file(s.path, "cannot decode the pixel data");
+  if (!decoded) fail_file(s.path, "cannot decode the pixel data");
   return pixels;
 }
 

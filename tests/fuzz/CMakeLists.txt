@@ -48,10 +48,13 @@ endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
 dtvr_fuzz_target(fuzz_volume RUNS 20000 ENV DTVR_FUZZ_SKIP_DICOM=1)  # a file written and read per input
-# The DICOM modes of fuzz_volume: their seeds and every input that failed, each run once.
+# The DICOM modes of fuzz_volume: their seeds, every input that failed, and the inputs that
+# made GDCM abort (gdcm_aborts/, also replayed through dtvr by dicom_gdcm_aborts_replay),
+# each run once under the sanitizers.
 # Not mutated in CI: Debian's GDCM aborts on its own assertions for inputs dtvr cannot
 # check first (docs/reliability.md), so a mutation run would fail on GDCM, not on dtvr.
-file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*)
+file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*
+     ${CMAKE_CURRENT_SOURCE_DIR}/gdcm_aborts/*)
 add_test(NAME fuzz_volume_dicom
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
                  $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})

@@ -128,6 +128,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // fuzzed by hand and their corpus only replayed in CI (the fuzz_volume_dicom entry).
   static const bool skip_dicom = std::getenv("DTVR_FUZZ_SKIP_DICOM") != nullptr;
   if (skip_dicom && data[0] % 8 >= 6) return 0;
+  // A DICOM campaign sets DTVR_FUZZ_ONLY_DICOM: inputs whose mode byte mutated away from
+  // 6 or 7 then cost nothing (docs/reliability.md).
+  static const bool only_dicom = std::getenv("DTVR_FUZZ_ONLY_DICOM") != nullptr;
+  if (only_dicom && data[0] % 8 < 6) return 0;
   const dtvr::VolumeDesc desc = describe(data, size);
   if (desc.file.empty() && desc.procedural.empty()) return 0;
   // Generating a valid procedural volume of up to 2^30 voxels is legal but slow; only
