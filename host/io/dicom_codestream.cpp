@@ -34,29 +34,41 @@ void check_shape(uint32_t rows, uint32_t columns, uint32_t components, const Fra
                       std::to_string(shape.rows) + " greyscale");
 }
 
+[[noreturn]] void corrupt_jpeg(const std::string& path, const std::string& why) {
+  fail_file(path, "corrupt JPEG header in the pixel data: " + why);
+}
+
+// A marker that cannot start a segment of the header: fill, stuffing, RST, SOI, EOI.
+bool stray_marker(int m) { return m == 0xff || m == 0x00 || m == 0x01 || (m >= 0xd0 && m <= 0xd9); }
+
+// The frame header (SOF): precision, then the shape (lines, samples a line, components).
+void check_frame_header(const std::string& f, size_t pos, size_t length, const FrameShape& shape, const std::string& path) {
+  if (length < 8) corrupt_jpeg(path, "a short frame header");
+  const uint32_t precision = uint8_t(f[pos + 4]);
+  if (precision < 2 || precision > 16) corrupt_jpeg(path, "sample precision " + std::to_string(precision));
+  check_shape(be(f, pos + 5, 2), be(f, pos + 7, 2), uint8_t(f[pos + 9]), shape, "the JPEG", path);
+}
+
 // JPEG and JPEG-LS: marker segments from SOI up to SOS, each FF xx then a length, with
 // nothing between them; one SOF before the SOS. Returns the stream without APPn and COM
 // segments when `strip` (the entropy-coded data after SOS is kept as it is).
 std::string jpeg(const std::string& f, bool ls, bool strip, const FrameShape& shape, const std::string& path) {
-  const auto corrupt = [&](const std::string& why) { fail_file(path, "corrupt JPEG header in the pixel data: " + why); };
-  if (f.size() < 4 || uint8_t(f[0]) != 0xff || uint8_t(f[1]) != 0xd8) corrupt("no start-of-image marker");
+  if (f.size() < 4 || uint8_t(f[0]) != 0xff || uint8_t(f[1]) != 0xd8) corrupt_jpeg(path, "no start-of-image marker");
   std::string out = f.substr(0, 2);
   bool sof = false;
   for (size_t pos = 2;;) {
-    if (pos + 4 > f.size() || uint8_t(f[pos]) != 0xff) corrupt("a segment is not followed by a marker");
+    if (pos + 4 > f.size() || uint8_t(f[pos]) != 0xff) corrupt_jpeg(path, "a segment is not followed by a marker");
     const int m = uint8_t(f[pos + 1]);
     const size_t length = be(f, pos + 2, 2);
-    if (m == 0xff || m == 0x00 || m == 0x01 || (m >= 0xd0 && m <= 0xd9) || length < 2 || pos + 2 + length > f.size())
-      corrupt("marker segment " + std::to_string(m) + " of length " + std::to_string(length));
+    if (stray_marker(m) || length < 2 || pos + 2 + length > f.size())
+      corrupt_jpeg(path, "marker segment " + std::to_string(m) + " of length " + std::to_string(length));
     if (is_sof(m, ls)) {
-      if (sof || length < 8) corrupt("a second or short frame header");
+      if (sof) corrupt_jpeg(path, "a second frame header");
       sof = true;
-      const uint32_t precision = uint8_t(f[pos + 4]);
-      if (precision < 2 || precision > 16) corrupt("sample precision " + std::to_string(precision));
-      check_shape(be(f, pos + 5, 2), be(f, pos + 7, 2), uint8_t(f[pos + 9]), shape, "the JPEG", path);
+      check_frame_header(f, pos, length, shape, path);
     }
     if (m == 0xda) {
-      if (!sof) corrupt("no frame header before the scan");
+      if (!sof) corrupt_jpeg(path, "no frame header before the scan");
       return out + f.substr(pos);
     }
     const bool dropped = strip && ((m >= 0xe0 && m <= 0xef) || m == 0xfe);
