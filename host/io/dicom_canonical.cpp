@@ -54,9 +54,9 @@ constexpr Kept kKept[] = {
     {0x3004000eu, "DS", Kind::DS, 1, 1, "Dose Grid Scaling"},
 };
 
-// In the functional groups (PS3.3 C.7.6.16), the macros GDCM reads, and their elements.
+// In the functional groups (PS3.3 C.7.6.16), the macros GDCM reads, and their elements
+// (not Spacing Between Slices: dtvr takes the z spacing from the positions).
 constexpr Kept kGrouped[] = {
-    {0x00180088u, "DS", Kind::DS, 1, 1, "Spacing Between Slices"},
     {0x00200032u, "DS", Kind::DS, 3, 3, "Image Position (Patient)"},
     {0x00200037u, "DS", Kind::DS, 6, 6, "Image Orientation (Patient)"},
     {0x00280030u, "DS", Kind::DS, 1, 2, "Pixel Spacing"},
@@ -252,7 +252,8 @@ std::string item_of(const std::string& elements) { return le(0xfffe, 2) + le(0xe
 // A functional groups sequence as GDCM should see it: its first item (dtvr reads single
 // frames), in it the four macros GDCM reads, each its first item with the kept elements.
 // A sequence or macro without items is left out, as GDCM asserts on an empty one.
-std::string functional_groups(const DicomElement& groups, bool big_endian, const std::string& path, bool& orientation) {
+std::string functional_groups(const DicomElement& groups, bool big_endian, const std::string& path, bool& orientation,
+                              bool& spacing) {
   if (!groups.is_sequence || groups.items.empty()) return "";
   std::string macros;
   for (uint32_t tag : kMacros) {
@@ -264,6 +265,7 @@ std::string functional_groups(const DicomElement& groups, bool big_endian, const
       const std::string v = e ? kept_value(*e, k, big_endian, path) : "";
       if (v.empty()) continue;
       orientation = orientation || (tag == 0x00209116u && k.tag == 0x00200037u);
+      spacing = spacing || (tag == 0x00289110u && k.tag == 0x00280030u);
       put(elements, k.tag, k.vr, v);
     }
     put(macros, tag, "SQ", item_of(elements));
@@ -294,18 +296,21 @@ std::string canonical_dicom(const DicomFile& f, const std::string& path, bool wi
   const bool grouped = std::find(std::begin(kFunctionalGroupClasses), std::end(kFunctionalGroupClasses), sop_class) !=
                        std::end(kFunctionalGroupClasses);
   if (grouped) {
-    // ImageHelper asserts (ComputeZSpacingFromIPP) when such a class has no orientation.
-    bool orientation = s.orientation;
+    // ImageHelper asserts (ComputeZSpacingFromIPP) when such a class has a Pixel Spacing in
+    // its functional groups but no orientation it takes.
+    bool orientation = s.orientation, spacing = false;
     for (uint32_t tag : {0x52009229u, 0x52009230u})
-      if (const DicomElement* g = ds.find(tag)) body += functional_groups(*g, f.big_endian, path, orientation);
-    if (!orientation)
+      if (const DicomElement* g = ds.find(tag)) body += functional_groups(*g, f.big_endian, path, orientation, spacing);
+    if (spacing && !orientation)
       fail_file(path, "no Image Orientation (Patient) (0020,0037) in an enhanced image (SOP class " + sop_class + ")");
   }
   const DicomElement* pixels = ds.find(kDicomPixelData);
   if (!pixels) fail_file(path, "no Pixel Data (7fe0,0010): not an image");
   const std::string pixel_element = pixel_data(f, *pixels, s, path);  // checked in both passes
   if (with_pixels) body += pixel_element;
-  return meta_group(sop_class, is_native(f.transfer_syntax) ? kExplicitLittle : f.transfer_syntax) + body;
+  // The meta group keeps the file's own Media Storage SOP Class: GDCM weighs it against
+  // the data set's SOP Class (MediaStorage::SetFromFile) as it did for the file.
+  return meta_group(f.meta_sop_class, is_native(f.transfer_syntax) ? kExplicitLittle : f.transfer_syntax) + body;
 }
 
 }  // namespace dtvr

@@ -21,6 +21,10 @@ set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/vi
 # All six take about 35 s on 2 cores (docs/reliability.md).
 set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
 
+# GDCM's codecs leak on their own error paths (lsan_gdcm.supp says where); dtvr's code is
+# not named there, so a leak of ours still fails.
+set(DTVR_FUZZ_LSAN ${CMAKE_CURRENT_SOURCE_DIR}/lsan_gdcm.supp)
+
 function(dtvr_fuzz_target NAME)
   cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV" ${ARGN})
   if(NOT F_RUNS)
@@ -36,7 +40,8 @@ function(dtvr_fuzz_target NAME)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${NAME})
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
   add_test(NAME ${NAME}
-           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ${F_ENV}
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+                   LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} ${F_ENV}
                    $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
                    -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
                    ${work} ${seeds})
@@ -57,7 +62,7 @@ file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/c
      ${CMAKE_CURRENT_SOURCE_DIR}/gdcm_aborts/*)
 add_test(NAME fuzz_volume_dicom
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
-                 $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
+                 LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
 set_tests_properties(fuzz_volume_dicom PROPERTIES LABELS fuzz TIMEOUT 120)
 dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
