@@ -26,7 +26,7 @@ set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's C
 set(DTVR_FUZZ_LSAN ${CMAKE_CURRENT_SOURCE_DIR}/lsan_gdcm.supp)
 
 function(dtvr_fuzz_target NAME)
-  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV" ${ARGN})
+  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV;SEEDS" ${ARGN})
   if(NOT F_RUNS)
     set(F_RUNS ${DTVR_FUZZ_RUNS})
   endif()
@@ -36,7 +36,7 @@ function(dtvr_fuzz_target NAME)
   target_link_options(${NAME} PRIVATE -fsanitize=fuzzer)
   # The corpus is copied to the build folder: libFuzzer adds what it finds to its first
   # corpus folder, and the repository's seeds must stay as they are.
-  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME})
+  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME} ${F_SEEDS})
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${NAME})
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
   add_test(NAME ${NAME}
@@ -52,12 +52,13 @@ function(dtvr_fuzz_target NAME)
 endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
-dtvr_fuzz_target(fuzz_volume RUNS 20000 ENV DTVR_FUZZ_SKIP_DICOM=1)  # a file written and read per input
+# A file written and read per input. The DICOM modes are mutated too, from their own seeds,
+# since GDCM only reads what dtvr has checked (docs/reliability.md): 20000 runs took 66.8 s
+# with them and 65.1 s without (load 8-11).
+dtvr_fuzz_target(fuzz_volume RUNS 20000 SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom)
 # The DICOM modes of fuzz_volume: their seeds, every input that failed, and the inputs that
 # made GDCM abort (gdcm_aborts/, also replayed through dtvr by dicom_gdcm_aborts_replay),
 # each run once under the sanitizers.
-# Not mutated in CI: Debian's GDCM aborts on its own assertions for inputs dtvr cannot
-# check first (docs/reliability.md), so a mutation run would fail on GDCM, not on dtvr.
 file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*
      ${CMAKE_CURRENT_SOURCE_DIR}/gdcm_aborts/*)
 add_test(NAME fuzz_volume_dicom

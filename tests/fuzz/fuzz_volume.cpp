@@ -123,9 +123,7 @@ dtvr::VolumeDesc describe(const uint8_t* data, size_t size) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  // CTest's mutation run sets DTVR_FUZZ_SKIP_DICOM: GDCM aborts on assertions of its own
-  // for inputs no check of dtvr's foresees (docs/reliability.md), so the DICOM modes are
-  // fuzzed by hand and their corpus only replayed in CI (the fuzz_volume_dicom entry).
+  // DTVR_FUZZ_SKIP_DICOM leaves the DICOM modes out (a campaign on the other readers).
   static const bool skip_dicom = std::getenv("DTVR_FUZZ_SKIP_DICOM") != nullptr;
   if (skip_dicom && data[0] % 8 >= 6) return 0;
   // A DICOM campaign sets DTVR_FUZZ_ONLY_DICOM: inputs whose mode byte mutated away from
