@@ -55,14 +55,8 @@ constexpr Kept kKept[] = {
 };
 
 // In the functional groups (PS3.3 C.7.6.16), the macros GDCM reads, and their elements
-// (not Spacing Between Slices: dtvr takes the z spacing from the positions).
-constexpr Kept kGrouped[] = {
-    {0x00200032u, "DS", Kind::DS, 3, 3, "Image Position (Patient)"},
-    {0x00200037u, "DS", Kind::DS, 6, 6, "Image Orientation (Patient)"},
-    {0x00280030u, "DS", Kind::DS, 1, 2, "Pixel Spacing"},
-    {0x00281052u, "DS", Kind::DS, 1, 1, "Rescale Intercept"},
-    {0x00281053u, "DS", Kind::DS, 1, 1, "Rescale Slope"},
-};
+// (kKept's; not Spacing Between Slices: dtvr takes the z spacing from the positions).
+constexpr uint32_t kGrouped[] = {0x00200032u, 0x00200037u, 0x00280030u, 0x00281052u, 0x00281053u};
 constexpr uint32_t kMacros[] = {0x00209113u, 0x00209116u, 0x00289110u, 0x00289145u};
 
 // The SOP classes whose geometry GDCM reads from the functional groups (ImageHelper's
@@ -260,7 +254,8 @@ std::string functional_groups(const DicomElement& groups, bool big_endian, const
     const DicomElement* macro = groups.items[0].find(tag);
     if (!macro || !macro->is_sequence || macro->items.empty()) continue;
     std::string elements;
-    for (const Kept& k : kGrouped) {
+    for (uint32_t grouped : kGrouped) {
+      const Kept& k = *std::find_if(std::begin(kKept), std::end(kKept), [&](const Kept& x) { return x.tag == grouped; });
       const DicomElement* e = macro->items[0].find(k.tag);
       const std::string v = e ? kept_value(*e, k, big_endian, path) : "";
       if (v.empty()) continue;
