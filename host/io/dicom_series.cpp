@@ -265,6 +265,8 @@ Volume load_dicom_series(const std::string& folder) {
   v.type = series.type;
   const size_t slice_voxels = size_t(v.dims.x) * size_t(v.dims.y);
   const size_t stored_bytes = slice_voxels * size_t(series.slices[0].pixel_bytes);
+  // A compressed slice's header can promise far more pixels than its file holds.
+  check_fits_memory(folder, v.voxel_count() * voxel_type_size(v.type));
   v.bytes.resize(v.voxel_count() * voxel_type_size(v.type));
   for (size_t k = 0; k < series.slices.size(); ++k) {
     const std::vector<char> pixels = slice_pixels(series.slices[k], stored_bytes);
