@@ -289,3 +289,30 @@ TEST_CASE("dicom: real files that are no slice dtvr reads are refused with the r
     CHECK(load_error(dir.file("s")) == dir.file("s/a.dcm") + ": " + why);
   }
 }
+
+// A compressed frame's own header is read before GDCM's decoders see it
+// (host/io/dicom_codestream.h): GDCM's JPEG codec asserted on a header libjpeg warned
+// about. The fuzz seeds (GDCM's writer, 4x4 uint16) with one header field changed.
+TEST_CASE("dicom: a compressed frame whose header disagrees with the slice is refused", "[dicom][fuzz]") {
+  TempDir dir;
+  const auto edited = [&](const std::string& seed, const std::string& from, size_t at, const std::string& to) {
+    std::string bytes =
+        dtvr::testing::file_bytes(std::string(DTVR_SOURCE_DIR) + "/tests/fuzz/corpus/fuzz_volume_dicom/" + seed).substr(1);
+    const size_t found = bytes.find(from);
+    REQUIRE(found != std::string::npos);
+    bytes.replace(found + at, to.size(), to);
+    std::filesystem::remove_all(dir.path / "s");
+    dir.write("s/a.dcm", bytes);
+    return load_error(dir.file("s"));
+  };
+  const std::string a = dir.file("s/a.dcm") + ": ";
+  // JPEG lossless: SOF3 (FF C3, length 11, precision 16, 4 lines, 4 samples a line) made 5 wide.
+  CHECK(edited("dicom_jpeg_lossless", "\xff\xc3\x00\x0b\x10\x00\x04\x00\x04", 7, std::string("\x00\x05", 2)) ==
+        a + "the JPEG header says 5x4, 1 components; the slice is 4x4 greyscale");
+  // The same frame with bytes between two of its marker segments.
+  CHECK(edited("dicom_jpeg_lossless", "\xff\xc3", 0, std::string("\x00\xc3", 2)) ==
+        a + "corrupt JPEG header in the pixel data: a segment is not followed by a marker");
+  // RLE: the segment table (2 segments, the first at 64) made to say 3.
+  CHECK(edited("dicom_rle", std::string("\x02\x00\x00\x00\x40\x00\x00\x00", 8), 0, std::string("\x03", 1)) ==
+        a + "corrupt RLE pixel data: 3 segments, the slice needs 2");
+}
