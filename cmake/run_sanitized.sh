@@ -24,10 +24,7 @@ echo "run_sanitized.sh: build done after ${SECONDS} s"
 
 supp=$root/tests/sanitizers
 asan="suppressions=$supp/asan.supp:halt_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1"
-# LSan takes one suppressions file: Open MPI's and others' (lsan.supp), and the error paths
-# of GDCM's codecs that leak, which dicom_gdcm_aborts_replay reaches (tests/fuzz/lsan_gdcm.supp).
-cat "$supp/lsan.supp" "$root/tests/fuzz/lsan_gdcm.supp" > build-asan/lsan_all.supp
-export LSAN_OPTIONS="suppressions=$root/build-asan/lsan_all.supp:print_suppressions=0"
+export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="suppressions=$supp/ubsan.supp:print_stacktrace=1:halt_on_error=1"
 # The tests left out: ctest -E takes one regular expression (skipped.txt says why).
 # slow.txt lists, by exact name, the tests that take over 10 s each under ASan: left out

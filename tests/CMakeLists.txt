@@ -56,7 +56,8 @@ set_tests_properties(soak_short PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TI
 
 # Every fuzz input that once made GDCM abort dtvr on its own assertions (docs/reliability.md),
 # through `dtvr info`: each must end with exit status 1 and one `dtvr: error:` line, no
-# signal. About 3 s for the 98 inputs (one process each).
+# signal. 5.6-14 s for the 98 inputs (one process each; load 5-11). Not in the sanitized
+# stage (tests/sanitizers/skipped.txt): fuzz_volume_dicom runs them under ASan and UBSan.
 add_test(NAME dicom_gdcm_aborts_replay
          COMMAND ${DTVR_DEBIAN_PYTHON} -B ${CMAKE_SOURCE_DIR}/tests/fuzz/replay_dicom.py $<TARGET_FILE:dtvr>
                  ${CMAKE_SOURCE_DIR}/tests/fuzz/gdcm_aborts)
