@@ -38,8 +38,10 @@ void quiet_gdcm() {
 
 // Standard error closed (to /dev/null) while GDCM decodes: its JPEG 2000 codec prints
 // OpenJPEG's errors with a bare fprintf(stderr) and libjpeg prints its own, whatever
-// gdcm::Trace says, and a bad slice must end with dtvr's one error line only. Loading
-// runs before the renderer starts any thread that writes there.
+// gdcm::Trace says, and a bad slice must end with dtvr's one error line only. The render
+// commands load before any other thread writes there; in `dtvr view` a patch that names a
+// new series loads it while the server's threads run, and a line one of them wrote during
+// a slice's decode (milliseconds) would be lost.
 class StderrSilenced {
  public:
   StderrSilenced() : saved_(::dup(2)) {
