@@ -21,8 +21,12 @@ set(DTVR_FUZZ_HTTP_SOURCES ${DTVR_FUZZ_VIEW_SOURCES} ${CMAKE_SOURCE_DIR}/host/vi
 # All six take about 35 s on 2 cores (docs/reliability.md).
 set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's CTest entry")
 
+# GDCM's codecs leak on their own error paths (lsan_gdcm.supp says where); dtvr's code is
+# not named there, so a leak of ours still fails.
+set(DTVR_FUZZ_LSAN ${CMAKE_CURRENT_SOURCE_DIR}/lsan_gdcm.supp)
+
 function(dtvr_fuzz_target NAME)
-  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV" ${ARGN})
+  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV;SEEDS" ${ARGN})
   if(NOT F_RUNS)
     set(F_RUNS ${DTVR_FUZZ_RUNS})
   endif()
@@ -32,11 +36,12 @@ function(dtvr_fuzz_target NAME)
   target_link_options(${NAME} PRIVATE -fsanitize=fuzzer)
   # The corpus is copied to the build folder: libFuzzer adds what it finds to its first
   # corpus folder, and the repository's seeds must stay as they are.
-  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME})
+  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${NAME} ${F_SEEDS})
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${NAME})
   set(artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)  # a crashing input, to replay
   add_test(NAME ${NAME}
-           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ${F_ENV}
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
+                   LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} ${F_ENV}
                    $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
                    -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
                    ${work} ${seeds})
@@ -47,14 +52,18 @@ function(dtvr_fuzz_target NAME)
 endfunction()
 
 dtvr_fuzz_target(fuzz_scene)
-dtvr_fuzz_target(fuzz_volume RUNS 20000 ENV DTVR_FUZZ_SKIP_DICOM=1)  # a file written and read per input
-# The DICOM modes of fuzz_volume: their seeds and every input that failed, each run once.
-# Not mutated in CI: Debian's GDCM aborts on its own assertions for inputs dtvr cannot
-# check first (docs/reliability.md), so a mutation run would fail on GDCM, not on dtvr.
-file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*)
+# A file written and read per input. The DICOM modes are mutated too, from their own seeds,
+# since GDCM only reads what dtvr has checked (docs/reliability.md): 20000 runs took 66.8 s
+# with them and 65.1 s without (load 8-11).
+dtvr_fuzz_target(fuzz_volume RUNS 20000 SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom)
+# The DICOM modes of fuzz_volume: their seeds, every input that failed, and the inputs that
+# made GDCM abort (gdcm_aborts/, also replayed through dtvr by dicom_gdcm_aborts_replay),
+# each run once under the sanitizers.
+file(GLOB DTVR_FUZZ_DICOM_INPUTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_volume_dicom/*
+     ${CMAKE_CURRENT_SOURCE_DIR}/gdcm_aborts/*)
 add_test(NAME fuzz_volume_dicom
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
-                 $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
+                 LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
 set_tests_properties(fuzz_volume_dicom PROPERTIES LABELS fuzz TIMEOUT 120)
 dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
