@@ -7,7 +7,7 @@ load on a shared machine; reports each run's median frame time (frame 0 left out
 builds the programs), the per-round ratio new / old, and the median ratio. Writes
 kernel_ab.json, kernel_ab.csv and kernel_ab.png in --out.
 
-Usage: /usr/bin/python3 bench/kernel_ab_bench.py --old-commit C [--scenes a.json,b.json]
+Usage: /usr/bin/python3 bench/kernel_ab_bench.py --old-commit C [--scenes a.json,default,...]
            [--rounds 5] [--frames 5] [--size 512] [--out bench/results] [--name kernel_ab]
 """
 import argparse
@@ -29,7 +29,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def parse_args():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--old-commit", required=True, help="the commit whose kernels/ is the baseline")
-    ap.add_argument("--scenes", default="scenes/ct_head.json,scenes/headsq.json")
+    ap.add_argument("--scenes", default="scenes/ct_head.json,scenes/headsq.json,default",
+                    help="scene files, or default for the embedded scene")
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--frames", type=int, default=5)
     ap.add_argument("--size", type=int, default=512)
@@ -52,7 +53,8 @@ def median_frame_ms(dtvr, scene, frames, size, kernel_dir):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "orbit.json")
         env = dict(os.environ, DTVR_KERNEL_DIR=kernel_dir)
-        subprocess.run([dtvr, "orbit", "--scene", os.path.join(ROOT, scene), "--frames", str(frames),
+        chosen = [] if scene == "default" else ["--scene", os.path.join(ROOT, scene)]
+        subprocess.run([dtvr, "orbit", *chosen, "--frames", str(frames),
                         "--size", f"{size}x{size}", "--json", out], check=True, env=env,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         rows = json.load(open(out))["per_frame"][1:]
