@@ -105,7 +105,7 @@ TEST_CASE("default quality: headsq with its bone TF within 1e-3 of the reference
 }
 #endif
 
-TEST_CASE("default quality: a thick-slice CT head's bone lit without rings", "[device][quality]") {
+TEST_CASE("default quality: a thick-slice CT head's bone lit through the medium along the light", "[device][quality]") {
   // scenes/ct_head.json (procedural, 1.5 x 1.5 x 4 mm, skull opaque under its bone TF) at
   // 40x40 against the reference at a quarter of the smallest voxel. The light's last half
   // slab carried with the sample's own extinction drew rings where the planes cut the
