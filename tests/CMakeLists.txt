@@ -53,6 +53,12 @@ add_test(NAME soak_short
                  --frames 200 --ranks 1,2 --size 64 --requests 500
                  --out ${CMAKE_CURRENT_BINARY_DIR}/soak_short)
 set_tests_properties(soak_short PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 300 LABELS mpi)
+# Both of PoCL's launch variants of the slice kernels compiled before the first frame
+# ends (SliceKernels::warm_launch_variants): the cause of soak_short's one-off step.
+add_test(NAME pocl_launch_variants
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/launch_variants.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>)
+set_tests_properties(pocl_launch_variants PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 120 LABELS mpi
+                     SKIP_RETURN_CODE 77)
 
 # Every fuzz input that once made GDCM abort dtvr on its own assertions (docs/reliability.md),
 # through `dtvr info`: each must end with exit status 1 and one `dtvr: error:` line, no

@@ -188,6 +188,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
   cl::CommandQueue& q = device_.queue();
+  kernels_.warm_launch_variants(q, P, eye_pass, lx, ly);
   std::vector<cl::Event> eye_events, light_events, spread_events;
   for (const SliceLaunch& l : plan_sweep(f, s)) {
     ++stats.slices;

@@ -1,5 +1,7 @@
 #include "host/slicing/slice_kernels.h"
 
+#include <vector>
+
 #include "host/core/error.h"
 #include "host/slicing/brick.h"
 
@@ -22,6 +24,7 @@ SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width,
 void SliceKernels::build() {
   const std::string mode = std::string(preintegrated_ ? " -DPREINTEGRATED=1" : "") +
                            (scattering_ ? " -DSCATTERING=1" : "");
+  eye_warm_ = light_warm_ = false;
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
   if (!scattering_) return;
@@ -47,6 +50,31 @@ void SliceKernels::bind_params(const FrameParams& P) {
   light_.set_bytes("params", sizeof(FrameParams), &P);
   if (!scattering_) return;
   for (KernelArgs& k : spread_) k.set_bytes("params", sizeof(FrameParams), &P);
+}
+
+void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FrameParams& P, bool eye, int lx, int ly) {
+  if (light_warm_ && (eye_warm_ || !eye)) return;
+  FrameParams empty = P;
+  empty.frame_w = empty.frame_h = empty.lrect_w = empty.lrect_h = 0;
+  bind_params(empty);
+  std::vector<cl::Kernel*> kernels{&light_.kernel()};
+  light_.set("position", 0.0f);
+  if (eye) {
+    eye_.set("position", 0.0f);
+    kernels.push_back(&eye_.kernel());
+  }
+  if (scattering_) {
+    set_spread_region(empty, Rect{});
+    for (KernelArgs& k : spread_) kernels.push_back(&k.kernel());
+  }
+  for (cl::Kernel* k : kernels)
+    for (int offset : {0, lx})
+      queue.enqueueNDRangeKernel(*k, cl::NDRange(size_t(offset), 0), cl::NDRange(size_t(lx), size_t(ly)),
+                                 cl::NDRange(size_t(lx), size_t(ly)));
+  queue.finish();
+  bind_params(P);
+  light_warm_ = true;
+  eye_warm_ = eye_warm_ || eye;
 }
 
 void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {

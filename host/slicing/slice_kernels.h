@@ -41,6 +41,18 @@ class SliceKernels {
   // The texels `swept` (light-buffer coordinates) this slice's spread steps update.
   void set_spread_region(const FrameParams& P, const Rect& swept);
 
+  // PoCL compiles a work-group function per kernel and launch shape, and another for
+  // launches whose global offset is zero (its cache's "goffs0" variants). The sweeps
+  // launch at their rectangles' offsets, so the first zero offset can come many frames
+  // in, and its compile (1-3 s, and +27 MiB of LLVM in the process) stalled that frame:
+  // soak_short's one-off step (docs/reliability.md). Before the first sweep of a build,
+  // one empty launch of each kernel the pass has bound (the eye kernel: `eye`; the spread
+  // steps: with translucency) at offset 0 and one at another offset, in the work-group
+  // shape lx x ly the sweeps use, compiles both variants up front. Empty: with no frame
+  // or light rectangle every slice kernel returns at its bounds check. Other devices run
+  // a few empty launches once. Restores `P` as the kernels' parameters.
+  void warm_launch_variants(cl::CommandQueue& queue, const FrameParams& P, bool eye, int lx, int ly);
+
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
@@ -56,6 +68,7 @@ class SliceKernels {
   int vector_width_;
   bool preintegrated_ = false, scattering_ = false;
   KernelArgs eye_, light_, multiply_, spread_[2];
+  bool eye_warm_ = false, light_warm_ = false;  // since the last build
 };
 
 }  // namespace dtvr
