@@ -61,9 +61,8 @@
 static inline FV carried_extinction(const FrameParams* P, __global const VOXEL_T* vol,
                                     __global const float* tf_sigma, FV sigma, IV need, FV x, FV y, FV z) {
   if (!(P->light_half_step > 0.0f) || !ANY(need)) return sigma;
-  const float ln = P->light_dir[0] * P->slice_normal[0] + P->light_dir[1] * P->slice_normal[1] +
-                   P->light_dir[2] * P->slice_normal[2];
-  const float back = 0.25f * P->slice_spacing / ln; /* half of the half slab, along the light */
+  /* Half of the half slab, along the light (the host's light_carry_reach, for the ghost). */
+  const float back = 0.25f * P->light_step;
   const FV cx = x - back * P->light_dir[0], cy = y - back * P->light_dir[1], cz = z - back * P->light_dir[2];
   TF_POSITION(P, sample_volume(P, vol, cx, cy, cz), ci, cw)
   const FV carried = select((FV)(0.0f), tf_lookup(tf_sigma, ci, cw), in_volume(P, cx, cy, cz));

@@ -53,19 +53,23 @@ void SliceKernels::bind_params(const FrameParams& P) {
 }
 
 void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FrameParams& P, bool eye, int lx, int ly) {
-  if (light_warm_ && (eye_warm_ || !eye)) return;
+  const bool warm_eye = eye && !eye_warm_;
+  if (light_warm_ && !warm_eye) return;
   FrameParams empty = P;
   empty.frame_w = empty.frame_h = empty.lrect_w = empty.lrect_h = 0;
   bind_params(empty);
-  std::vector<cl::Kernel*> kernels{&light_.kernel()};
-  light_.set("position", 0.0f);
-  if (eye) {
+  std::vector<cl::Kernel*> kernels;
+  if (!light_warm_) {  // the light kernel and the spread steps: bound in every pass
+    light_.set("position", 0.0f);
+    kernels.push_back(&light_.kernel());
+    if (scattering_) {
+      set_spread_region(empty, Rect{});
+      for (KernelArgs& k : spread_) kernels.push_back(&k.kernel());
+    }
+  }
+  if (warm_eye) {
     eye_.set("position", 0.0f);
     kernels.push_back(&eye_.kernel());
-  }
-  if (scattering_) {
-    set_spread_region(empty, Rect{});
-    for (KernelArgs& k : spread_) kernels.push_back(&k.kernel());
   }
   for (cl::Kernel* k : kernels)
     for (int offset : {0, lx})
@@ -74,7 +78,7 @@ void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FramePara
   queue.finish();
   bind_params(P);
   light_warm_ = true;
-  eye_warm_ = eye_warm_ || eye;
+  eye_warm_ = eye_warm_ || warm_eye;
 }
 
 void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
