@@ -9,6 +9,9 @@ kernel_ab.json, kernel_ab.csv and kernel_ab.png in --out.
 
 Usage: /usr/bin/python3 bench/kernel_ab_bench.py --old-commit C [--scenes a.json,default,...]
            [--rounds 5] [--frames 5] [--size 512] [--out bench/results] [--name kernel_ab]
+           [--old-args "--preintegrated off"] [--new-args "--preintegrated on"]
+(--old-args and --new-args: extra `dtvr orbit` options for one side, to time a change of
+defaults together with the kernels that come with it.)
 """
 import argparse
 import csv
@@ -37,6 +40,8 @@ def parse_args():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--name", default="kernel_ab")
+    ap.add_argument("--old-args", default="", help="extra dtvr orbit options with the old kernels")
+    ap.add_argument("--new-args", default="", help="extra dtvr orbit options with the new kernels")
     return ap.parse_args()
 
 
@@ -48,14 +53,14 @@ def extract_kernels(commit, into):
     return os.path.join(into, "kernels")
 
 
-def median_frame_ms(dtvr, scene, frames, size, kernel_dir):
+def median_frame_ms(dtvr, scene, frames, size, kernel_dir, extra):
     """One `dtvr orbit` run: the median of its frames after the first."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "orbit.json")
         env = dict(os.environ, DTVR_KERNEL_DIR=kernel_dir)
         chosen = [] if scene == "default" else ["--scene", os.path.join(ROOT, scene)]
         subprocess.run([dtvr, "orbit", *chosen, "--frames", str(frames),
-                        "--size", f"{size}x{size}", "--json", out], check=True, env=env,
+                        "--size", f"{size}x{size}", "--json", out, *extra.split()], check=True, env=env,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         rows = json.load(open(out))["per_frame"][1:]
         return statistics.median(r["frame_ms"] for r in rows)
@@ -73,8 +78,8 @@ def measure(args, old_dir):
         old, new, loads = [], [], []
         for r in range(args.rounds):
             loads.append(load_average())
-            old.append(median_frame_ms(dtvr, scene, args.frames, args.size, old_dir))
-            new.append(median_frame_ms(dtvr, scene, args.frames, args.size, new_dir))
+            old.append(median_frame_ms(dtvr, scene, args.frames, args.size, old_dir, args.old_args))
+            new.append(median_frame_ms(dtvr, scene, args.frames, args.size, new_dir, args.new_args))
             print(f"{scene} round {r + 1}: old {old[-1]:.0f} ms, new {new[-1]:.0f} ms", flush=True)
         ratios = [n / o for n, o in zip(new, old)]
         results.append({"scene": scene, "old_ms": old, "new_ms": new, "ratios": ratios,
@@ -86,7 +91,7 @@ def write(args, results):
     os.makedirs(args.out, exist_ok=True)
     stem = os.path.join(args.out, args.name)
     meta = {"old_commit": args.old_commit, "frames": args.frames, "size": args.size, "rounds": args.rounds,
-            "command": " ".join(sys.argv)}
+            "old_args": args.old_args, "new_args": args.new_args, "command": " ".join(sys.argv)}
     json.dump({"run": meta, "scenes": results}, open(stem + ".json", "w"), indent=1)
     with open(stem + ".csv", "w", newline="") as f:
         w = csv.writer(f)

@@ -34,7 +34,9 @@
  * TF coordinate and the running-integral tables as extra arguments after `counts`;
  * SCATTERING (0/1) adds translucency (scattering.h): three planes of scattered light
  * beside the light buffer's transmittance, the light kernel's extinction plane, and
- * spread_slice, which spreads the scattered light sideways after each light slice.
+ * spread_slice, which spreads the scattered light sideways after each light slice;
+ * SUB_SAMPLES (1 to 16, with PREINTEGRATED and without SCATTERING) integrates opaque
+ * segments by that many point samples (sub_sampled_segment; 1: off).
  */
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
@@ -68,6 +70,70 @@ static inline FV carried_extinction(const FrameParams* P, __global const VOXEL_T
   const FV carried = select((FV)(0.0f), tf_lookup(tf_sigma, ci, cw), in_volume(P, cx, cy, cz));
   return select(sigma, carried, need);
 }
+
+#ifndef SUB_SAMPLES
+#define SUB_SAMPLES 1
+#endif
+#if PREINTEGRATED && !SCATTERING && SUB_SAMPLES > 1
+/* Opaque segments, integrated by sub-samples (quality.sub_samples). Where a pre-integrated segment is opaque
+ * (alpha above SUB_ALPHA: bone, or a sharp surface crossing it), the light falls off
+ * within it, and where in the segment the medium sits decides how much light its
+ * emission gets; one segment-wide colour lit at the middle was the largest error left on
+ * CT bone (docs/accuracy.md, "Opaque segments"). SUB_SAMPLES point samples along the
+ * segment, each lit through its own stretch of light path, are composited in ray order;
+ * the light kernel likewise takes LIGHT_SUB_SAMPLES along an opaque light segment.
+ * Segments below the threshold keep the pre-integrated tables, so a scene without opaque
+ * segments renders as before, bit for bit. */
+#ifndef LIGHT_SUB_SAMPLES
+#define LIGHT_SUB_SAMPLES 2
+#endif
+#ifndef SUB_ALPHA
+#define SUB_ALPHA 0.01f
+#endif
+
+/* The extinction at (x, y, z) by point classification; 0 outside the volume. */
+static inline FV point_extinction(const FrameParams* P, __global const VOXEL_T* vol,
+                                  __global const float* tf_sigma, FV x, FV y, FV z) {
+  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+  return select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), in_volume(P, x, y, z));
+}
+
+/* The segment's opacity and lit colour (per unit light colour) from SUB_SAMPLES point
+ * samples, at the lanes `need`; t_start is where the ray enters the segment, `length` its
+ * length along the ray (world units per unit t) and `forward` whether the ray runs from
+ * the light-side plane (whose light the buffer holds) to the other. */
+static inline void sub_sampled_segment(const FrameParams* P, __global const VOXEL_T* vol,
+                                       __global const float* tf_sigma, __global const float* tf_r,
+                                       __global const float* tf_g, __global const float* tf_b,
+                                       __global const BUF_T* light, IV need, FV ox, FV oy, FV oz, FV dx,
+                                       FV dy, FV dz, FV t_start, FV t_span, FV length, IV forward, FV* alpha,
+                                       FV* cr, FV* cg, FV* cb) {
+  FV trans = 1.0f, sr = 0.0f, sg = 0.0f, sb = 0.0f;
+  for (int j = 0; j < SUB_SAMPLES; ++j) {
+    const float u = (j + 0.5f) / SUB_SAMPLES; /* along the ray, from where it enters */
+    const FV from_light_plane = select(1.0f - (FV)(u), (FV)(u), forward);
+    const FV t = t_start + u * t_span;
+    const FV x = ox + t * dx, y = oy + t * dy, z = oz + t * dz;
+    TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+    const FV sigma = select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), in_volume(P, x, y, z));
+    const FV a = -expm1(-sigma * (length / SUB_SAMPLES));
+    /* From the light buffer's plane to the sub-sample, through the medium at its middle. */
+    const FV path = from_light_plane * P->light_step, back = 0.5f * path;
+    const FV crossed = point_extinction(P, vol, tf_sigma, x - back * P->light_dir[0], y - back * P->light_dir[1],
+                                        z - back * P->light_dir[2]);
+    const FV lit = P->ambient + (1.0f - P->ambient) * light_lookup(P, light, x, y, z) * exp(-crossed * path);
+    const FV w = trans * a * lit;
+    sr += w * tf_lookup(tf_r, ti, tw);
+    sg += w * tf_lookup(tf_g, ti, tw);
+    sb += w * tf_lookup(tf_b, ti, tw);
+    trans *= 1.0f - a;
+  }
+  *alpha = select(*alpha, 1.0f - trans, need);
+  *cr = select(*cr, sr * P->light_color[0], need);
+  *cg = select(*cg, sg * P->light_color[1], need);
+  *cb = select(*cb, sb * P->light_color[2], need);
+}
+#endif
 
 __kernel void eye_slice(FrameParams params, float position, __global const VOXEL_T* vol,
                         __global const float* tf_sigma, __global const float* tf_r,
@@ -156,7 +222,7 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV t_next = t + P->slice_spacing / select(adn, -adn, dn < 0.0f);
   const FV share = entry_share(xf) + select((FV)(0.5f), (FV)(0.0f),
                                             in_volume(P, ox + t_next * dx, oy + t_next * dy, oz + t_next * dz));
-  const FV alpha = select((FV)(0.0f), -expm1(-sigma * share * P->slice_spacing / adn), active);
+  FV alpha = select((FV)(0.0f), -expm1(-sigma * share * P->slice_spacing / adn), active);
 #else
   const FV alpha = select((FV)(0.0f), -expm1(-sigma * P->slice_spacing / adn), active);
 #endif
@@ -195,9 +261,18 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
 #define lit_g lit
 #define lit_b lit
 #endif
-  const FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit_r;
-  const FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit_g;
-  const FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit_b;
+  FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit_r;
+  FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit_g;
+  FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit_b;
+#if PREINTEGRATED && !SCATTERING && SUB_SAMPLES > 1
+  /* A whole segment (not one the ray enters or leaves the volume in) whose two ends lie
+   * where this brick's light buffer is right. */
+  const IV opaque = mid & (alpha > SUB_ALPHA) & (share == 1.0f) &
+                    in_closed_box(P->light_lo, P->light_hi, ox + t_prev * dx, oy + t_prev * dy, oz + t_prev * dz);
+  if (P->light_half_step > 0.0f && ANY(opaque))
+    sub_sampled_segment(P, vol, tf_sigma, tf_r, tf_g, tf_b, light, opaque, ox, oy, oz, dx, dy, dz, fmin(t, t_prev),
+                        fabs(t - t_prev), P->slice_spacing / adn, front_to_back, &alpha, &cr, &cg, &cb);
+#endif
   const FV rest = 1.0f - acc_a, keep = 1.0f - alpha;
   store_row(eye_r + idx, count, select(cr + keep * acc_r, acc_r + rest * cr, front_to_back));
   store_row(eye_g + idx, count, select(cg + keep * acc_g, acc_g + rest * cg, front_to_back));
@@ -240,7 +315,21 @@ static inline FV light_depth(const FrameParams* P, float position, __global cons
   SEGMENT(P, xf, xb)
   const FV mean = select(fmax(cumulative_diff(cum_sigma, pb, wb, pf, wf) / run, 0.0f),
                          tf_lookup(tf_sigma, pm, wm), point);
-  const FV sigma = select((FV)(0.0f), mean, active);
+  FV sigma = select((FV)(0.0f), mean, active);
+#if !SCATTERING && SUB_SAMPLES > 1
+  /* A whole segment of optical depth above SUB_ALPHA: LIGHT_SUB_SAMPLES point samples
+   * along it (see sub_sampled_segment). */
+  const IV opaque = active & (xf >= 0.0f) & (sigma * P->light_step > SUB_ALPHA);
+  if (ANY(opaque)) {
+    FV sum = 0.0f;
+    for (int j = 0; j < LIGHT_SUB_SAMPLES; ++j) {
+      const float back = ((j + 0.5f) / LIGHT_SUB_SAMPLES) * P->light_step;
+      sum += point_extinction(P, vol, tf_sigma, x - back * P->light_dir[0], y - back * P->light_dir[1],
+                              z - back * P->light_dir[2]);
+    }
+    sigma = select(sigma, sum * (1.0f / LIGHT_SUB_SAMPLES), opaque);
+  }
+#endif
 #else
   TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
   const FV sigma = select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), active);

@@ -56,9 +56,14 @@ double high_pass_rms(const Image& img, int x0, int y0, int n) {
 
 // A scene file of scenes/ at the default quality, `size` pixels square, against the
 // reference at a quarter of 1.5 (the smallest voxel of both CT scenes here): RMS error.
-double default_quality_error(const std::string& name, int size, const std::string& volume_file = "") {
+double default_quality_error(const std::string& name, int size, const std::string& volume_file = "",
+                             int sub_samples = 0) {
   Scene s = load_scene_file(std::string(DTVR_SOURCE_DIR) + "/scenes/" + name);
   if (!volume_file.empty()) s.volume.file = volume_file;
+  if (sub_samples > 0) {  // pre-integrated, with that many sub-samples of opaque segments
+    s.quality.preintegrated = true;
+    s.quality.sub_samples = sub_samples;
+  }
   const Volume v = load_volume(s.volume);
   resolve_scene(s, v);
   s.image.width = s.image.height = size;
@@ -114,4 +119,16 @@ TEST_CASE("default quality: a thick-slice CT head's bone lit through the medium 
   const double e = default_quality_error("ct_head.json", 40);
   WARN("thick-slice CT head at the default quality: RMS " << e << " against the reference");
   CHECK(e <= 3.2e-3);
+}
+
+TEST_CASE("quality.sub_samples: a thick-slice CT head's opaque segments integrated by sub-samples", "[device][quality]") {
+  // The same head pre-integrated. An opaque segment (bone, or the bone's surface crossing
+  // it) lit once at its middle with one segment-wide colour put the emission at the wrong
+  // depth of a light that falls off within the segment; sub-samples along it, each lit
+  // through its own stretch of light path (kernels/slice.cl sub_sampled_segment), halve
+  // the error.
+  const double plain = default_quality_error("ct_head.json", 40, "", 1);
+  const double sub = default_quality_error("ct_head.json", 40, "", 4);
+  WARN("thick-slice CT head pre-integrated: RMS " << plain << ", with 4 sub-samples " << sub);
+  CHECK(sub <= 0.65 * plain);
 }

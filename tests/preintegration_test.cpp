@@ -228,3 +228,35 @@ TEST_CASE("preintegration: empty-space skipping gives the same image with fewer 
     }
   }
 }
+
+TEST_CASE("preintegration: opaque segments' sub-samples are seam-free, off when 1, closer to the integral", "[device][preintegration]") {
+  // quality.sub_samples (kernels/slice.cl sub_sampled_segment): the near-opaque TF of the
+  // stability cases, where most visible segments are above the 0.01 threshold. A split
+  // samples and lights every sub-sample as the single brick does (the ghost reaches half
+  // a light step further back along the light: light_carry_reach), 1 is the plain
+  // pre-integrated image bit for bit, and 4 sub-samples come closer to the reference at
+  // a coarse spacing (measured at one voxel, plain against 4 sub-samples: 9.6e-3 / 4.6e-3,
+  // 1.50e-2 / 3.7e-3 and 1.52e-2 / 3.1e-3 in the three cases).
+  const Volume v = stability_blobs(24);
+  for (const ViewLight& vl : view_light_cases()) {
+    if (vl.name != "side light 60deg" && vl.name != "light at 91deg" && vl.name != "perspective close") continue;
+    INFO(vl.name);
+    Scene s = make_case_scene(v, vl, 36, 32);
+    set_near_opaque_tf(s, 1.0);
+    const Image plain = render_with(s, v, true, 1.0);
+    Scene one = s;
+    one.quality.sub_samples = 1;
+    CHECK(identical(render_with(one, v, true, 1.0), plain));
+    Scene sub = s;
+    sub.quality.sub_samples = 4;
+    const Image single = render_with(sub, v, true, 1.0);
+    for (const glm::ivec3& split : {glm::ivec3(2, 1, 1), glm::ivec3(2, 2, 2)}) {
+      INFO("split " << split.x << "x" << split.y << "x" << split.z);
+      CHECK(image_difference(render_with(sub, v, true, 1.0, 0, split), single).max_abs <= 1e-4);
+    }
+    const Image ref = reference(s, v, 0.125);
+    const double e_plain = image_difference(plain, ref).rms, e_sub = image_difference(single, ref).rms;
+    WARN(vl.name << ": RMS plain " << e_plain << ", 4 sub-samples " << e_sub);
+    CHECK(e_sub < 0.8 * e_plain);
+  }
+}

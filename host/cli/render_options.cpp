@@ -37,6 +37,8 @@ std::vector<OptionSpec> scene_overrides() {
        [](const V& v, Scene& s) { s.quality.tf_table_size = std::get<int>(v); }},
       {"--preintegrated", "on|off", read::on_off(), "quality.preintegrated", "",
        [](const V& v, Scene& s) { s.quality.preintegrated = std::get<bool>(v); }},
+      {"--sub-samples", "N", read::integer(1, 16), "quality.sub_samples", "",
+       [](const V& v, Scene& s) { s.quality.sub_samples = std::get<int>(v); }},
       {"--size", "WxH", read::integers(2, 'x', 1, 16384), "image.width and image.height", "",
        [](const V& v, Scene& s) {
          const auto& wh = std::get<std::vector<int>>(v);

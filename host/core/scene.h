@@ -84,6 +84,10 @@ struct Quality {
   // from the previous plane's sample through running integrals of the TF, so thin TF
   // features between samples are not stepped over (docs/preintegration.md).
   bool preintegrated = false;
+  // With pre-integration: point samples along each opaque segment (alpha above 0.01),
+  // each lit through its own stretch of light path, and two along opaque light segments;
+  // 1: none (docs/preintegration.md, "Opaque segments").
+  int sub_samples = 1;
 };
 
 struct Distribution {

@@ -376,7 +376,7 @@ Quality read_quality(const json& j) {
   const std::string path = "quality";
   check_object(j, path,
                {"slice_spacing", "light_resolution", "early_termination", "tf_table_size",
-                "light_midpoint", "error_target", "preintegrated"});
+                "light_midpoint", "error_target", "preintegrated", "sub_samples"});
   Quality q;
   if (const json* v = find(j, "slice_spacing")) {
     const bool is_auto = v->is_string() && v->get<std::string>() == "auto";
@@ -401,6 +401,7 @@ Quality read_quality(const json& j) {
     q.light_midpoint = read_bool(*v, child(path, "light_midpoint"));
   if (const json* v = find(j, "preintegrated"))
     q.preintegrated = read_bool(*v, child(path, "preintegrated"));
+  if (const json* v = find(j, "sub_samples")) q.sub_samples = read_int(*v, child(path, "sub_samples"), 1, 16);
   return q;
 }
 

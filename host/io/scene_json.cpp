@@ -87,7 +87,8 @@ json quality_json(const Quality& q) {
             {"early_termination", q.early_termination},
             {"tf_table_size", q.tf_table_size},
             {"light_midpoint", q.light_midpoint},
-            {"preintegrated", q.preintegrated}};
+            {"preintegrated", q.preintegrated},
+            {"sub_samples", q.sub_samples}};
   if (q.light_resolution_given) j["light_resolution"] = q.light_resolution;
   if (q.error_target > 0.0) j["error_target"] = q.error_target;
   return j;

@@ -91,6 +91,7 @@ Box BrickRenderer::light_box(const Brick& brick, const FrameSetup& f) { return b
 Rect BrickRenderer::light_buffer_rect(const Brick& brick, const FrameSetup& f) { return brick_light_rect(brick, f); }
 
 void BrickRenderer::use_frame_modes(const FrameSetup& f) {
+  kernels_.use_sub_samples(f.scene->quality.sub_samples);
   kernels_.use_preintegration(f.scene->quality.preintegrated);
   kernels_.use_scattering(f.scene->light.scattering.on());
   skip_margin_ = kernels_.preintegrated() ? preintegration_margin(f) : 0.0;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "host/slicing/segment_length.h"
+
 namespace dtvr {
 
 static void put(float* dst, const glm::dvec3& v) {
@@ -62,6 +64,11 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   P.tf_size = scene.quality.tf_table_size;
   P.eye_termination = scene.quality.early_termination ? kEyeTermination : 2.0f;
   P.light_termination = scene.quality.early_termination ? kLightTermination : -1.0f;
+  // Pre-integration's sub-samples light themselves along the whole eye segment back to
+  // the previous plane (kernels/slice.cl sub_sampled_segment): a brick's light region
+  // reaches one segment further, so that no brick of a split falls back to the plain
+  // segment where the single brick sub-samples.
+  if (scene.quality.preintegrated && scene.quality.sub_samples > 1) f.light_margin += segment_reach(f);
   return f;
 }
 

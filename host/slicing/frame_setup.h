@@ -27,7 +27,8 @@ struct FrameSetup {
   LightGrid light;
   // How far a brick's pass-2 light sweep reaches beyond its box: two light texels, the
   // farthest a texel that an eye lookup inside the brick touches can meet the lookup's
-  // plane from the lookup point (a plane at most 45 degrees from the light plane).
+  // plane from the lookup point (a plane at most 45 degrees from the light plane); with
+  // pre-integration's sub-samples, one eye segment more (make_frame_setup).
   double light_margin = 0;
   // Translucency's exact split with a sideways spread (docs/translucency.md, "Across
   // bricks"): the spread couples every texel of the light plane to its neighbours slice by

@@ -33,7 +33,11 @@ double segment_reach(const FrameSetup& f) {
 }
 
 double light_carry_reach(const FrameSetup& f) {
-  return f.params.light_half_step > 0 ? 0.25 * std::abs(double(f.params.light_step)) : 0.0;
+  if (!(f.params.light_half_step > 0)) return 0.0;
+  // kernels/slice.cl: carried_extinction samples a quarter light step back; with
+  // pre-integration an opaque segment's sub-samples light themselves through up to half.
+  const bool sub_samples = f.scene && f.scene->quality.preintegrated && f.scene->quality.sub_samples > 1;
+  return (sub_samples ? 0.5 : 0.25) * std::abs(double(f.params.light_step));
 }
 
 double longest_segment(const FrameSetup& f) {

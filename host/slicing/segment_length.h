@@ -13,7 +13,8 @@ double segment_reach(const FrameSetup& frame);
 
 // How far back along the light from its lookup point the eye kernel samples the medium
 // the midpoint rule carries the light through (kernels/slice.cl carried_extinction): a
-// quarter of the light step, with the midpoint rule on; nothing without it.
+// quarter of the light step, with the midpoint rule on (half with pre-integration's
+// sub-samples, which reach that far: sub_sampled_segment); nothing without it.
 double light_carry_reach(const FrameSetup& frame);
 
 // The longest segment of any ray of the frame, for skipping, which must be exact: along

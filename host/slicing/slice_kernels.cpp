@@ -23,7 +23,8 @@ SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width,
 
 void SliceKernels::build() {
   const std::string mode = std::string(preintegrated_ ? " -DPREINTEGRATED=1" : "") +
-                           (scattering_ ? " -DSCATTERING=1" : "");
+                           (scattering_ ? " -DSCATTERING=1" : "") +
+                           (preintegrated_ && sub_samples_ > 1 ? " -DSUB_SAMPLES=" + std::to_string(sub_samples_) : "");
   eye_warm_ = light_warm_ = false;
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
@@ -35,6 +36,12 @@ void SliceKernels::use_scattering(bool on) {
   if (on == scattering_) return;
   scattering_ = on;
   build();
+}
+
+void SliceKernels::use_sub_samples(int n) {
+  if (n == sub_samples_) return;
+  sub_samples_ = n;
+  if (preintegrated_) build();
 }
 
 void SliceKernels::use_preintegration(bool on) {

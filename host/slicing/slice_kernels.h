@@ -24,6 +24,9 @@ class SliceKernels {
   // slice kernels when the mode changes (the device caches each build).
   void use_preintegration(bool on);
   bool preintegrated() const { return preintegrated_; }
+  // Sub-samples of opaque pre-integrated segments (-DSUB_SAMPLES=n; quality.sub_samples);
+  // 1: none, the kernels without them. Rebuilds when the count changes.
+  void use_sub_samples(int n);
   // Translucency (SPEC §2b; -DSCATTERING=1, kernels/scattering.h): the scattered planes
   // in both slice kernels, and spread_slice. Rebuilds when the mode changes.
   void use_scattering(bool on);
@@ -67,6 +70,7 @@ class SliceKernels {
   std::string file_, defines_;
   int vector_width_;
   bool preintegrated_ = false, scattering_ = false;
+  int sub_samples_ = 1;
   KernelArgs eye_, light_, multiply_, spread_[2];
   bool eye_warm_ = false, light_warm_ = false;  // since the last build
 };
