@@ -65,6 +65,7 @@ void check_same_quality(const dtvr::Quality& a, const dtvr::Quality& b) {
   CHECK(a.tf_table_size == b.tf_table_size);
   CHECK(a.light_midpoint == b.light_midpoint);
   CHECK(a.preintegrated == b.preintegrated);
+  CHECK(a.sub_samples == b.sub_samples);
 }
 
 void check_same_scene(const Scene& a, const Scene& b) {
@@ -95,7 +96,7 @@ json raw_scene() {
     "image": { "width": 320, "height": 200, "background": [0.1, 0.2, 0.3, 0.5] },
     "quality": { "slice_spacing": 0.25, "light_resolution": 256, "error_target": 0.01,
                  "early_termination": false, "tf_table_size": 1024, "light_midpoint": false,
-                 "preintegrated": true },
+                 "preintegrated": true, "sub_samples": 3 },
     "distribution": { "bricks": [2, 3, 1] }
   })");
 }

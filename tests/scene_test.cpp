@@ -255,6 +255,8 @@ TEST_CASE("parse_scene rejects bad input naming the key", "[scene]") {
       {[](json& j) { j["quality"]["tf_table_size"] = "4096"; }, "quality.tf_table_size:"},
       {[](json& j) { j["quality"]["light_midpoint"] = 1; }, "quality.light_midpoint:"},
       {[](json& j) { j["quality"]["preintegrated"] = "on"; }, "quality.preintegrated:"},
+      {[](json& j) { j["quality"]["sub_samples"] = 0; }, "quality.sub_samples:"},
+      {[](json& j) { j["quality"]["sub_samples"] = 2.5; }, "quality.sub_samples:"},
       {[](json& j) { j["quality"]["error_target"] = 0; }, "quality.error_target:"},
       {[](json& j) { j["quality"]["error_target"] = 1.5; }, "quality.error_target:"},
       {[](json& j) { j["quality"]["error_target"] = "1e-3"; }, "quality.error_target:"},
