@@ -38,7 +38,7 @@ message(STATUS "SimGrid SMPI found (${SMPIRUN}): building dtvr-sim")
 # interface, Open MPI's libmpi and OpenCL among it, into a program that SMPI's MPI runs.
 # The two files of the cli layer it needs are compiled here (that layer is not PIC).
 set(root ${CMAKE_SOURCE_DIR})
-add_library(dtvr-sim SHARED sim_main.cpp smpi_communicator.cpp kernel_model.cpp sim_job.cpp sim_frame.cpp
+add_library(dtvr-sim SHARED sim_main.cpp smpi_communicator.cpp kernel_model.cpp slice_samples.cpp sim_job.cpp sim_frame.cpp
             sim_report.cpp ${root}/host/cli/orbit_frame.cpp ${root}/host/cli/job_split.cpp)
 add_dependencies(dtvr-sim dtvr_core dtvr_io dtvr_comm dtvr_slicing)
 # The file smpirun runs: build/bench/dtvr-sim, as the other benchmarks.

@@ -15,6 +15,10 @@ asserts what must hold whatever the timings (docs/simulation.md#test).
   only what some framelet reaches): pipeline_bytes and direct_send_bytes (header, ring or
   direct exchange, gather), binary swap's header + one layer per fold + (m - 1) S + the
   gather of the m pieces;
+- the samples the device model charges (bench/sim/slice_samples.h, counted from the slice
+  polygons) are what dtvr render's kernels count for each rank (--stats "samples", with
+  early termination off: the only part of the count that needs the voxels), within
+  SAMPLE_TOLERANCE;
 - each strategy takes its rounds plus the gather: N - 1 (pipeline), 1 (direct send),
   log2(m) (+1 with a fold; binary swap);
 - the frame time is positive and is the sum of the pass times; the gather is part of
@@ -29,6 +33,10 @@ import tempfile
 
 W, H = 64, 48  # H divisible by 2, 3 and 4: equal strips, so the root's position does not matter
 PIXEL = 16
+# Geometric samples against the kernels' counters: pixel centres on a polygon's edge and
+# float against double positions can go either way (at 2-4 ranks 0-2 samples of 2-6e5
+# a rank, under 1e-5; before pass 1's receiver test was modelled, 2.3x on one rank).
+SAMPLE_TOLERANCE = 1e-3
 
 
 def strips(n):
@@ -50,16 +58,29 @@ def whole_image_bytes(strategy, n):
     return header + (n - m) * whole + (m - 1) * whole + whole
 
 
-def dtvr_bytes(mpiexec, dtvr, ranks, strategy, tmp):
-    """Per rank, (bytes sent, shadow-map bytes sent) in one frame of dtvr render under MPI."""
+def dtvr_counts(mpiexec, dtvr, ranks, strategy, tmp):
+    """Per rank, (bytes sent, shadow-map bytes sent) and samples in one frame of dtvr render
+    under MPI (early termination off: the samples then depend on the geometry alone, and
+    dense messages on the rectangles alone)."""
     stats = os.path.join(tmp, "stats.json")
     cmd = [mpiexec, "-np", str(ranks), dtvr, "render", "--bricks", "%d,1,1" % ranks, "--skip-empty", "off",
-           "--calibrate", "off", "--wire", "dense", "--compositing", strategy, "--size", "%dx%d" % (W, H),
+           "--calibrate", "off", "--early-termination", "off", "--wire", "dense", "--compositing", strategy, "--size", "%dx%d" % (W, H),
            "--light-resolution", "64", "--out", os.path.join(tmp, "x.exr"), "--stats", stats]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     if run.returncode != 0:
         fail("%s exited %d: %s" % (" ".join(cmd), run.returncode, run.stderr[-2000:]))
-    return [(r["bytes_sent"], r["shadow_bytes_sent"]) for r in json.load(open(stats))["bytes_sent_per_rank"]]
+    rows = json.load(open(stats))["bytes_sent_per_rank"]
+    return [(r["bytes_sent"], r["shadow_bytes_sent"]) for r in rows], [r["samples"] for r in rows]
+
+
+def check_samples(result, real):
+    """The model's samples per rank against the kernels' counts."""
+    model = [e + l for e, l in zip(result["eye_samples_per_rank"], result["light_samples_per_rank"])]
+    for rank, (m, r) in enumerate(zip(model, real)):
+        if not r > 0 or abs(m - r) > SAMPLE_TOLERANCE * r:
+            fail("rank %d: the model counts %d samples, dtvr render's kernels %d" % (rank, m, r))
+    print("check_sim: samples per rank %s, dtvr render counts %s (worst %.4f%%)" % (
+        model, real, 100 * max(abs(m - r) / r for m, r in zip(model, real))))
 
 
 def fail(msg):
@@ -79,8 +100,9 @@ def main():
         if run.returncode != 0:
             fail("smpirun exited %d: %s" % (run.returncode, run.stderr[-2000:]))
         report = json.load(open(out))
-        real = dtvr_bytes(mpiexec, dtvr, ranks, strategy, tmp)
+        real, real_samples = dtvr_counts(mpiexec, dtvr, ranks, strategy, tmp)
     first = report["results"][0]
+    check_samples(first, real_samples)
     for r in report["results"]:
         name = r["strategy"]
         got = sum(r["pass3_bytes_per_rank"])

@@ -8,6 +8,7 @@
 #include <smpi/smpi.h>
 
 #include "host/core/error.h"
+#include "bench/sim/slice_samples.h"
 #include "host/slicing/sweep_plan.h"
 
 namespace dtvr {
@@ -15,6 +16,8 @@ namespace dtvr {
 void KernelWork::add(const KernelWork& o) {
   eye_items += o.eye_items;
   light_items += o.light_items;
+  eye_samples += o.eye_samples;
+  light_samples += o.light_samples;
   launches += o.launches;
 }
 
@@ -27,16 +30,19 @@ Rect shadow_map_rect(const FrameSetup& f, const Brick& brick, const ShadowMapSen
   return intersect(light_rect(f.light, box_corners(brick.box)), send.region);
 }
 
-// Work-items and launches of the sweep over `regions`, as BrickRenderer::sweep counts them.
+// Work-items, samples and launches of the sweep over `regions`, as BrickRenderer::sweep
+// counts them (pass 1's light samples: shadow_maps_work).
 static KernelWork sweep_work(const FrameSetup& f, const SweepRegions& regions) {
   KernelWork w;
   for (const SliceLaunch& l : plan_sweep(f, regions)) {
     if (!l.eye.empty()) {
       w.eye_items += uint64_t(l.eye.w) * uint64_t(l.eye.h);
+      w.eye_samples += eye_samples(f, regions.eye, l.position, l.eye);
       ++w.launches;
     }
     if (!l.light.empty()) {
       w.light_items += uint64_t(l.light.w) * uint64_t(l.light.h);
+      if (regions.eye_pass) w.light_samples += light_samples(f, regions.light, l.position, {l.light});
       ++w.launches;
     }
   }
@@ -48,9 +54,17 @@ KernelWork shadow_maps_work(const FrameSetup& f, const Brick& brick, const std::
   s.eye_pass = false;
   s.eye = brick.box;
   s.light = brick.box;
-  for (const ShadowMapSend& send : sends) s.lrect = unite(s.lrect, shadow_map_rect(f, brick, send));
+  std::vector<Rect> maps;
+  std::vector<Box> receivers;
+  for (const ShadowMapSend& send : sends) {
+    maps.push_back(shadow_map_rect(f, brick, send));
+    receivers.push_back(send.exclude);
+    s.lrect = unite(s.lrect, maps.back());
+  }
   if (s.lrect.empty()) return KernelWork{};
-  return sweep_work(f, s);
+  KernelWork w = sweep_work(f, s);
+  w.light_samples = shadow_samples(f, brick.box, maps, receivers);
+  return w;
 }
 
 KernelWork render_work(const FrameSetup& f, const Brick& brick) {
@@ -64,18 +78,28 @@ KernelWork render_work(const FrameSetup& f, const Brick& brick) {
   return sweep_work(f, s);
 }
 
+static double per(uint64_t n, double per_s) { return per_s > 0 ? double(n) / per_s : 0.0; }
+
 double DeviceModel::seconds(const KernelWork& w) const {
-  return double(w.eye_items) / eye_items_per_s + double(w.light_items) / light_items_per_s +
+  return per(w.eye_items, eye_items_per_s) + per(w.light_items, light_items_per_s) +
+         per(w.eye_samples, eye_samples_per_s) + per(w.light_samples, light_samples_per_s) +
          double(w.launches) * launch_s;
 }
 
-// A positive number from the property `name` of this rank's host, else of the zone that
-// holds it (a <cluster> gives its properties to its zone, not to each host).
-static double host_number(const char* name) {
+// The text of property `name` of this rank's host, else of the zone that holds it (a
+// <cluster> gives its properties to its zone, not to each host); null when neither has it.
+static const char* host_property(const char* name) {
   const simgrid::s4u::Host* host = simgrid::s4u::Host::current();
   const char* text = host->get_property(name);
-  if (!text) text = host->get_englobing_zone()->get_property(name);
-  if (!text) throw Error("platform: host " + host->get_name() + " (and its zone) has no property " + name);
+  return text ? text : host->get_englobing_zone()->get_property(name);
+}
+
+// A positive number from host_property(name); 0 when it is absent and optional.
+static double host_number(const char* name, bool optional = false) {
+  const char* text = host_property(name);
+  if (!text && optional) return 0;
+  if (!text)
+    throw Error("platform: host " + simgrid::s4u::Host::current()->get_name() + " (and its zone) has no property " + name);
   char* end = nullptr;
   const double v = std::strtod(text, &end);
   if (*end != '\0' || !(v > 0)) throw Error(std::string("platform: property ") + name + " = \"" + text + "\" is not a positive number");
@@ -87,6 +111,8 @@ DeviceModel this_host_device_model() {
   m.eye_items_per_s = host_number("dtvr/eye-items-per-s");
   m.light_items_per_s = host_number("dtvr/light-items-per-s");
   m.launch_s = 1e-6 * host_number("dtvr/launch-us");
+  m.eye_samples_per_s = host_number("dtvr/eye-samples-per-s", true);
+  m.light_samples_per_s = host_number("dtvr/light-samples-per-s", true);
   return m;
 }
 

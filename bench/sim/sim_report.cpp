@@ -12,11 +12,12 @@ namespace dtvr {
 namespace {
 
 // The fields gathered per rank and frame, in this order.
-constexpr int kFields = 15;
+constexpr int kFields = 17;
 std::vector<double> fields(const SimFrameTimes& t) {
   return {t.frame_ms, t.pass1_ms, t.pass2_ms, t.pass3_ms, t.gather_ms, double(t.bytes_sent),
           double(t.pass1_bytes), double(t.pass3_bytes), double(t.pass1_messages), t.device_ms,
-          double(t.composite_steps), double(t.work.eye_items), double(t.work.light_items), double(t.work.launches), t.pass2_device_ms};
+          double(t.composite_steps), double(t.work.eye_items), double(t.work.light_items), double(t.work.launches), t.pass2_device_ms,
+          double(t.work.eye_samples), double(t.work.light_samples)};
 }
 
 double mean(const std::vector<double>& v) {
@@ -52,6 +53,14 @@ std::vector<double> per_frame(const Gathered& all, int k, bool largest) {
   return out;
 }
 
+// Field k of every frame, summed over the ranks (the counts of the whole frame).
+std::vector<double> per_frame_sum(const Gathered& all, int k) {
+  std::vector<double> out(all[0].size(), 0.0);
+  for (const auto& frames : all)
+    for (size_t i = 0; i < frames.size(); ++i) out[i] += frames[i][size_t(k)];
+  return out;
+}
+
 nlohmann::json summary(CompositeStrategy strategy, const Gathered& all) {
   const std::vector<double> frame = per_frame(all, 0, false);
   nlohmann::json j = {{"strategy", composite_strategy_name(strategy)},
@@ -70,7 +79,13 @@ nlohmann::json summary(CompositeStrategy strategy, const Gathered& all) {
                       {"eye_items_per_rank", per_rank(all, 11)},
                       {"light_items_per_rank", per_rank(all, 12)},
                       {"launches_per_rank", per_rank(all, 13)},
-                      {"pass2_device_ms_per_rank", per_rank(all, 14)}};
+                      {"pass2_device_ms_per_rank", per_rank(all, 14)},
+                      {"eye_samples_per_rank", per_rank(all, 15)},
+                      {"light_samples_per_rank", per_rank(all, 16)},
+                      {"eye_samples_per_frame", per_frame_sum(all, 15)},
+                      {"light_samples_per_frame", per_frame_sum(all, 16)},
+                      {"eye_items_per_frame", per_frame_sum(all, 11)},
+                      {"light_items_per_frame", per_frame_sum(all, 12)}};
   return j;
 }
 
@@ -113,7 +128,9 @@ nlohmann::json sim_report(const SimJob& job, int ranks, const DeviceModel& devic
           {"frames", o.frames},
           {"device_model", {{"eye_items_per_s", device.eye_items_per_s},
                             {"light_items_per_s", device.light_items_per_s},
-                            {"launch_us", 1e6 * device.launch_s}}},
+                            {"launch_us", 1e6 * device.launch_s},
+                            {"eye_samples_per_s", device.eye_samples_per_s},
+                            {"light_samples_per_s", device.light_samples_per_s}}},
           {"results", results}};
 }
 

@@ -158,32 +158,39 @@ static Rect bound(const std::vector<glm::dvec2>& cells, int w, int h, int grow) 
   return r;
 }
 
+bool screen_cell(const Camera& camera, const CameraBasis& b, int width, int height, const glm::dvec3& q,
+                 glm::dvec2& cell) {
+  const glm::dvec3 v = q - camera.eye;
+  double px, py;
+  if (b.perspective) {
+    const double z = glm::dot(v, b.forward);
+    if (z <= 1e-9 * std::max(1.0, glm::length(v))) return false;
+    px = glm::dot(v, b.right) / (z * b.tan_half_fov * b.aspect);
+    py = glm::dot(v, b.up) / (z * b.tan_half_fov);
+  } else {
+    px = glm::dot(v, b.right) / (b.aspect * camera.height / 2);
+    py = glm::dot(v, b.up) / (camera.height / 2);
+  }
+  // Inverse of px = 2 (x + 0.5) / W - 1: pixel x has its centre at cell coordinate x + 0.5.
+  cell = glm::dvec2((px + 1) * width / 2, (1 - py) * height / 2);
+  return true;
+}
+
 Rect screen_rect(const Camera& camera, const CameraBasis& b, int width, int height,
                  const std::vector<glm::dvec3>& points) {
-  const Rect full{0, 0, width, height};
-  std::vector<glm::dvec2> cells;
-  for (const glm::dvec3& q : points) {
-    const glm::dvec3 v = q - camera.eye;
-    double px, py;
-    if (b.perspective) {
-      const double z = glm::dot(v, b.forward);
-      if (z <= 1e-9 * std::max(1.0, glm::length(v))) return full;
-      px = glm::dot(v, b.right) / (z * b.tan_half_fov * b.aspect);
-      py = glm::dot(v, b.up) / (z * b.tan_half_fov);
-    } else {
-      px = glm::dot(v, b.right) / (b.aspect * camera.height / 2);
-      py = glm::dot(v, b.up) / (camera.height / 2);
-    }
-    // Inverse of px = 2 (x + 0.5) / W - 1: pixel x has its centre at cell coordinate x + 0.5.
-    cells.emplace_back((px + 1) * width / 2, (1 - py) * height / 2);
-  }
+  std::vector<glm::dvec2> cells(points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    if (!screen_cell(camera, b, width, height, points[i], cells[i])) return Rect{0, 0, width, height};
   return bound(cells, width, height, 1);
+}
+
+glm::dvec2 light_cell(const LightGrid& g, const glm::dvec3& q) {
+  return glm::dvec2((glm::dot(q, g.u) - g.u0) / g.du, (glm::dot(q, g.v) - g.v0) / g.dv);
 }
 
 Rect light_rect(const LightGrid& g, const std::vector<glm::dvec3>& points) {
   std::vector<glm::dvec2> cells;
-  for (const glm::dvec3& q : points)
-    cells.emplace_back((glm::dot(q, g.u) - g.u0) / g.du, (glm::dot(q, g.v) - g.v0) / g.dv);
+  for (const glm::dvec3& q : points) cells.push_back(light_cell(g, q));
   return bound(cells, g.res_u, g.res_v, 1);
 }
 

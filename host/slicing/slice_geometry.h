@@ -83,6 +83,12 @@ struct Rect {
 Rect intersect(const Rect& a, const Rect& b);
 Rect unite(const Rect& a, const Rect& b);  // the bounding rectangle; empty ones count for nothing
 
+// Where the eye ray through `q` meets the image, in pixel cells (pixel x's centre at
+// x + 0.5, row y's at y + 0.5); false for a perspective point at or behind the eye plane.
+bool screen_cell(const Camera& camera, const CameraBasis& basis, int width, int height, const glm::dvec3& q,
+                 glm::dvec2& cell);
+// Where the light ray through `q` meets the light grid, in texel cells (the same convention).
+glm::dvec2 light_cell(const LightGrid& grid, const glm::dvec3& q);
 // Pixels whose centres can see the points (their bounding rectangle, grown by one pixel,
 // clipped to the image). Perspective points at or behind the eye plane give the image.
 Rect screen_rect(const Camera& camera, const CameraBasis& basis, int width, int height,
