@@ -15,9 +15,12 @@
   </config>
   <zone id="this_machine" routing="Full">
     <host id="vm" speed="1Gf" core="2">
-      <!-- PoCL, one thread a rank (POCL_MAX_PTHREAD_COUNT=1): bench/sim/calibrate.py -->
+      <!-- PoCL, one thread a rank (POCL_MAX_PTHREAD_COUNT=1): bench/sim/calibrate.py; a
+           kernel's time is its work-items / items-per-s + samples / samples-per-s -->
       <prop id="dtvr/eye-items-per-s" value="6.506e+06"/>
       <prop id="dtvr/light-items-per-s" value="1.514e+07"/>
+      <prop id="dtvr/eye-samples-per-s" value="1e+30"/>
+      <prop id="dtvr/light-samples-per-s" value="1e+30"/>
       <prop id="dtvr/launch-us" value="112.2"/>
     </host>
     <!-- dtvr-pingpong: one-way latency of a small message, bandwidth of large ones -->

@@ -3,9 +3,11 @@
 
     python3 bench/sim/validate.py [--ranks 2,4] [--frames 8] [--repeat R] [--out bench/results/sim/validation.json]
 
-For each rank count N: calibrates the device model and the loopback (calibrate.py) into a
-copy of bench/platforms/this_machine.xml just before and just after the measurement (the
-machine's load drifts within minutes; --write-platform keeps the last in the file itself),
+First fits the device model's split between work-items and samples over the orbit's views
+(calibrate.py fit_views, once). Then for each rank count N: calibrates the model's level
+and the loopback (calibrate.py) into a copy of bench/platforms/this_machine.xml just
+before and just after the measurement (the machine's load drifts within minutes;
+--write-platform keeps the last in the file itself),
 measures `mpirun -np N dtvr orbit` on the default scene (N bricks
 N,1,1, empty-space skipping off, one PoCL thread a rank, no calibration frame) and
 simulates the same frames with each calibration with `smpirun -np N -platform bench/platforms/this_machine.xml
@@ -42,7 +44,8 @@ def measured(n, frames, strategy, tmp):
     rows = o["per_frame"]
     got = {key: sum(r[src] for r in rows) / len(rows) for key, src in PASSES}
     got["bytes_per_rank"] = o.get("bytes_sent_per_rank_per_frame", o.get("bytes_per_rank_per_frame"))
-    got["frame_ms_per_frame"] = [r["frame_ms"] for r in rows]
+    for key, src in PASSES:
+        got[key + "_per_frame"] = [r[src] for r in rows]
     return got, o
 
 
@@ -56,28 +59,33 @@ def simulated(n, frames, strategy, tmp, platform):
     got["gather_ms"] = r["gather_ms"]
     got["bytes_per_rank"] = r["bytes_per_rank"]
     got["device_ms_per_rank"] = r["device_ms_per_rank"]
-    got["frame_ms_per_frame"] = r["frame_ms_per_frame"]
+    for key, _ in PASSES:
+        got[key + "_per_frame"] = r[key + "_per_frame"]
     return got
 
 
-def calibrated_platform(template, runs, path):
-    """Writes to `path` this_machine.xml with the device model and loopback measured now."""
+def calibrated_platform(template, runs, path, views):
+    """Writes to `path` this_machine.xml with the device model (the split of `views`, the
+    level measured now) and the loopback measured now."""
     with tempfile.TemporaryDirectory() as work:
-        models = [calibrate.rates(s) for _ in range(runs) for s in calibrate.render_stats("build/dtvr", work)]
-    model = {k: sorted(m[k] for m in models)[len(models) // 2] for k in models[0]}
+        renders = [calibrate.kernel_times(s) for _ in range(runs) for s in calibrate.render_stats("build/dtvr", work)]
+    model = calibrate.rates(renders, views["item_per_sample_cost"], views["counts"][0])
     loop = calibrate.pingpong("build/bench/dtvr-pingpong")
     four_mib = loop["one_way_us"][4194304] - loop["latency_us"]
     bw = 4194304 / (four_mib * 1e-6) / 1e9
     text = open(template).read()
-    for prop, value in (("eye-items-per-s", model["eye_items_per_s"]), ("light-items-per-s", model["light_items_per_s"]),
-                        ("launch-us", model["launch_us"])):
-        text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % value, text)
+    for prop in ("eye-items-per-s", "light-items-per-s", "eye-samples-per-s", "light-samples-per-s", "launch-us"):
+        text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % model[prop.replace("-", "_")], text)
     text = re.sub(r'(<link id="loopback" bandwidth=")[^"]*(" latency=")[^"]*',
                   r"\g<1>%.3gGBps\g<2>%.4gus" % (bw, loop["latency_us"]), text)
     with open(path, "w") as f:
         f.write(text)
-    return {"device": model, "loopback_latency_us": loop["latency_us"], "loopback_GBps": bw,
-                  "one_way_us": loop["one_way_us"], "uptime": uptime()}
+    return {"device": model, "loopback_latency_us": loop["latency_us"], "loopback_GBps": bw, "uptime": uptime()}
+
+
+def frame_ratios(m, s):
+    """Per pass, simulated / measured for each frame."""
+    return {k: [b / a if a > 0 else None for a, b in zip(m[k + "_per_frame"], s[k + "_per_frame"])] for k, _ in PASSES}
 
 
 def main():
@@ -93,27 +101,34 @@ def main():
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        views = calibrate.fit_views("build/dtvr", "build/bench/dtvr-sim", a.frames, tmp)
+        views["uptime"] = uptime()
+        print(json.dumps({"item_per_sample_cost": views["item_per_sample_cost"], "uptime": views["uptime"]}), flush=True)
         for n in [int(x) for x in a.ranks.split(",")] * a.repeat:
             # The load of this shared machine drifts within minutes: calibrate just before
             # and just after the measurement and simulate with both.
             paths = [os.path.join(tmp, "before.xml"), os.path.join(tmp, "after.xml")]
-            before = calibrated_platform(a.platform, a.calibration_runs, paths[0])
+            before = calibrated_platform(a.platform, a.calibration_runs, paths[0], views)
             m, raw = measured(n, a.frames, a.compositing, tmp)
-            after = calibrated_platform(a.platform, a.calibration_runs, paths[1])
+            after = calibrated_platform(a.platform, a.calibration_runs, paths[1], views)
             sims = [simulated(n, a.frames, a.compositing, tmp, p) for p in paths]
             s = {k: (sims[0][k] + sims[1][k]) / 2 for k in ("frame_ms", "pass1_ms", "pass2_ms", "pass3_ms", "gather_ms")}
+            for k, _ in PASSES:
+                s[k + "_per_frame"] = [(x + y) / 2 for x, y in zip(sims[0][k + "_per_frame"], sims[1][k + "_per_frame"])]
             row = {"ranks": n, "measured": m, "simulated_mean": s, "simulated": sims, "calibration": [before, after],
                    "ratio": {k: s[k] / m[k] for k, _ in PASSES if m[k] > 0},
                    "ratio_range": {k: [sims[0][k] / m[k], sims[1][k] / m[k]] for k, _ in PASSES if m[k] > 0},
+                   "ratio_per_frame": frame_ratios(m, s),
                    "orbit_summary": {k: v for k, v in raw.items() if k != "per_frame"}}
             rows.append(row)
-            print(json.dumps({"ranks": n, "ratio": row["ratio"], "ratio_range": row["ratio_range"], "measured": m,
-                              "simulated_mean": s, "uptime": [before["uptime"], after["uptime"]]}, indent=1))
+            print(json.dumps({"ranks": n, "ratio": row["ratio"], "ratio_range": row["ratio_range"],
+                              "frame_ratio_per_frame": row["ratio_per_frame"]["frame_ms"],
+                              "uptime": [before["uptime"], after["uptime"]]}), flush=True)
             if a.write_platform:
                 open(a.platform, "w").write(open(paths[1]).read())
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
-        json.dump({"compositing": a.compositing, "frames": a.frames, "rows": rows}, f, indent=2)
+        json.dump({"compositing": a.compositing, "frames": a.frames, "views": views, "rows": rows}, f, indent=1)
 
 
 if __name__ == "__main__":

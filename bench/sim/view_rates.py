@@ -8,61 +8,18 @@ samples per second.
 
     python3 bench/sim/view_rates.py [--frames 6] [--out bench/results/sim/view_rates.json]
 
-The views are written as scene files: orbit_frame's turn (host/cli/orbit_frame.cpp) of the
-embedded default scene's camera and light (host/io/scene_file.cpp).
+The views are written as scene files by orbit_views.py.
 """
 import argparse
 import json
-import math
 import os
 import subprocess
+import sys
 import tempfile
 
-import numpy as np
-
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-ENV = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1")
-
-
-def default_scene():
-    src = open(os.path.join(ROOT, "host/io/scene_file.cpp")).read()
-    return json.loads(src[src.index('R"json(') + 7:src.index(')json"')])
-
-
-def rotation(axis, angle):
-    a = np.asarray(axis) / np.linalg.norm(axis)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
-
-
-def orbit_scene(scene, i, frames):
-    """orbit_frame(scene, i, frames): eye, target, up and light turned about the origin."""
-    c = scene["camera"]
-    eye, target, up = (np.array(c[k], float) for k in ("eye", "target", "up"))
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
-    basis_up = np.cross(right, forward)
-    t = i / frames
-    r = rotation(basis_up, -2 * math.pi * t) @ rotation(right, -math.pi * t)
-    s = json.loads(json.dumps(scene))
-    s["camera"].update(eye=list(r @ eye), target=list(r @ target), up=list(r @ basis_up))
-    light = r @ np.array(scene["light"]["direction"], float)
-    s["light"]["direction"] = list(light / np.linalg.norm(light))
-    return s
-
-
-def render_pair(dtvr, scene_path, tmp):
-    procs, paths = [], []
-    for k in range(2):
-        paths.append(os.path.join(tmp, "stats%d.json" % k))
-        procs.append(subprocess.Popen([dtvr, "render", "--scene", scene_path, "--bricks", "2,1,1", "--skip-empty", "off",
-                                       "--calibrate", "off", "--out", os.path.join(tmp, "x%d.exr" % k), "--stats",
-                                       paths[-1]], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-    if any(p.wait() != 0 for p in procs):
-        raise SystemExit("view_rates: dtvr render failed")
-    return [json.load(open(p)) for p in paths]
-
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from calibrate import render_stats  # noqa: E402
+from orbit_views import write_views  # noqa: E402
 
 def kernel_row(s):
     sh, rp = s["shadow_pass"], s["render_pass"]
@@ -83,13 +40,10 @@ def main():
     ap.add_argument("--frames", type=int, default=6)
     ap.add_argument("--out", default="bench/results/sim/view_rates.json")
     a = ap.parse_args()
-    scene = default_scene()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for i in range(a.frames):
-            path = os.path.join(tmp, "view%d.json" % i)
-            json.dump(orbit_scene(scene, i, a.frames), open(path, "w"))
-            for s in render_pair(a.dtvr, path, tmp):
+        for i, path in enumerate(write_views(tmp, a.frames)):
+            for s in render_stats(a.dtvr, tmp, (path, path)):
                 rows.append(dict(kernel_row(s), view=i))
             r = rows[-1]
             print("view %d: eye %.1fM items %.1fM samples %.0f ms; light %.1fM items %.1fM samples %.0f ms" % (
