@@ -17,14 +17,14 @@
     <host id="vm" speed="1Gf" core="2">
       <!-- PoCL, one thread a rank (POCL_MAX_PTHREAD_COUNT=1): bench/sim/calibrate.py; a
            kernel's time is its work-items / items-per-s + samples / samples-per-s -->
-      <prop id="dtvr/eye-items-per-s" value="1.409e+08"/>
-      <prop id="dtvr/light-items-per-s" value="2.534e+08"/>
-      <prop id="dtvr/eye-samples-per-s" value="1.119e+07"/>
-      <prop id="dtvr/light-samples-per-s" value="1.492e+07"/>
-      <prop id="dtvr/launch-us" value="61.56"/>
+      <prop id="dtvr/eye-items-per-s" value="6.133e+07"/>
+      <prop id="dtvr/light-items-per-s" value="1.994e+08"/>
+      <prop id="dtvr/eye-samples-per-s" value="1.342e+07"/>
+      <prop id="dtvr/light-samples-per-s" value="1.548e+07"/>
+      <prop id="dtvr/launch-us" value="69.22"/>
     </host>
     <!-- dtvr-pingpong: one-way latency of a small message, bandwidth of large ones -->
-    <link id="loopback" bandwidth="1.53GBps" latency="1.308us" sharing_policy="SHARED"/>
+    <link id="loopback" bandwidth="1.31GBps" latency="1.337us" sharing_policy="SHARED"/>
     <route src="vm" dst="vm"><link_ctn id="loopback"/></route>
   </zone>
 </platform>

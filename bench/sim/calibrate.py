@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The device model of bench/platforms/this_machine.xml, from measured kernel times.
 
-    python3 bench/sim/calibrate.py [--dtvr build/dtvr] [--runs 5] [--views 6] [--out bench/results/sim/calibration.json]
+    /usr/bin/python3 bench/sim/calibrate.py [--dtvr build/dtvr] [--runs 5] [--views 6] [--pool EARLIER.json ...]
+        [--out bench/results/sim/calibration.json]
 
 The model (bench/sim/kernel_model.h) charges each kernel per work-item, per sample on
 top, and per launch. Its figures come from `dtvr render --bricks 2,1,1 --skip-empty off
@@ -95,10 +96,16 @@ def fit_ratio(pairs, counts, kernel):
     return min(grid, key=error)
 
 
-def fit_views(dtvr, sim, views, tmp):
-    """Step 1 of the module's docstring: per kernel, r, and the pairs it came from."""
+def fit_views(dtvr, sim, views, tmp, pool=()):
+    """Step 1 of the module's docstring: per kernel, r, and the pairs it came from (with
+    those of the earlier calibrations or validations `pool`, of the same views)."""
     counts = sim_counts(sim, views, tmp)
     pairs = []
+    for path in pool:
+        earlier = json.load(open(path))["views"]
+        if earlier["counts"] != counts:
+            raise SystemExit("calibrate: %s has other views than --views %d" % (path, views))
+        pairs += [dict(p, pooled_from=path) for p in earlier["pairs"] if "pooled_from" not in p]
     for i, path in enumerate(write_views(tmp, views)):
         first, other = (kernel_times(s) for s in render_stats(dtvr, tmp, (os.path.join(tmp, "view0.json"), path)))
         for k in KERNELS:
@@ -147,10 +154,12 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--views", type=int, default=6)
     ap.add_argument("--out", default="bench/results/sim/calibration.json")
+    ap.add_argument("--pool", nargs="*", default=[], help="earlier calibration or validation JSONs whose view "
+                                                          "pairs join the fit of the split")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         load = [uptime()]
-        views = fit_views(a.dtvr, a.sim, a.views, tmp)
+        views = fit_views(a.dtvr, a.sim, a.views, tmp, a.pool)
         runs = [kernel_times(s) for _ in range(a.runs) for s in render_stats(a.dtvr, tmp)]
     model = rates(runs, views["item_per_sample_cost"], views["counts"][0])
     load.append(uptime())

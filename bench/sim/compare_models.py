@@ -12,6 +12,12 @@ the same calibration renders), and writes per row and model the simulated / meas
 frame and pass means and each frame's ratio, and the "shape": each frame's ratio over
 frame 0's, which the level of the calibration (the machine's load at that moment) does
 not change, so it isolates what the model says about the change of cost across the views.
+
+--one-core A adds a third model, a what-if: the per-sample model on a host of one core
+whose rates are A times the calibration's (A: how much faster one process alone runs its
+kernels than each of two at once, measured separately; the calibration renders two at
+once). With A = 2 it is the 2-core model wherever both cores are busy, and differs where
+fewer ranks compute than there are cores (pass 1 of 2 ranks, 1 rank).
 """
 import argparse
 import json
@@ -27,16 +33,21 @@ import validate  # noqa: E402
 PASSES = [k for k, _ in validate.PASSES]
 
 
-def platform(template, cal, counts0, per_sample, path):
-    """this_machine.xml with the calibration's loopback and one of the two device models."""
+def platform(template, cal, counts0, model, path):
+    """this_machine.xml with the calibration's loopback and one of the device models:
+    ("per_sample", 1), ("per_item", 1) or ("per_sample", A) on one core at A times the rates."""
     d = cal["device"]
-    props = {"launch-us": d["launch_us"]}
+    kind, speedup = model
+    props = {"launch-us": d["launch_us"] / speedup}
     for k in ("eye", "light"):
-        if per_sample:
-            props[k + "-items-per-s"], props[k + "-samples-per-s"] = d[k + "_items_per_s"], d[k + "_samples_per_s"]
+        if kind == "per_sample":
+            props[k + "-items-per-s"] = speedup * d[k + "_items_per_s"]
+            props[k + "-samples-per-s"] = speedup * d[k + "_samples_per_s"]
         else:
             props[k + "-items-per-s"], props[k + "-samples-per-s"] = counts0[k + "_items"] / d[k + "_s"], 1e30
     text = open(template).read()
+    if speedup != 1:
+        text = re.sub(r'core="2"', 'core="1"', text)
     for prop, value in props.items():
         text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % value, text)
     text = re.sub(r'(<link id="loopback" bandwidth=")[^"]*(" latency=")[^"]*',
@@ -59,25 +70,28 @@ def main():
     ap.add_argument("--validation", default="bench/results/sim/validation.json")
     ap.add_argument("--platform", default="bench/platforms/this_machine.xml")
     ap.add_argument("--out", default="bench/results/sim/validation_models.json")
+    ap.add_argument("--one-core", type=float, default=0, help="also the one-core what-if at this speed-up")
     a = ap.parse_args()
+    models = {"per_sample": ("per_sample", 1), "per_item": ("per_item", 1)}
+    if a.one_core:
+        models["one_core"] = ("per_sample", a.one_core)
     v = json.load(open(a.validation))
     counts0 = v["views"]["counts"][0]
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         for row in v["rows"]:
             entry = {"ranks": row["ranks"], "uptime": [c["uptime"] for c in row["calibration"]]}
-            for name, per_sample in (("per_sample", True), ("per_item", False)):
+            for name, model in models.items():
                 sims = []
                 for i, cal in enumerate(row["calibration"]):
                     path = os.path.join(tmp, "p%d.xml" % i)
-                    platform(a.platform, cal, counts0, per_sample, path)
+                    platform(a.platform, cal, counts0, model, path)
                     sims.append(validate.simulated(row["ranks"], v["frames"], v["compositing"], tmp, path))
                 entry[name] = summarize(row["measured"], sims)
             out.append(entry)
-            print(json.dumps({"ranks": entry["ranks"], **{n: {"frame": round(entry[n]["ratio"]["frame_ms"], 3),
-                                                              "shape": [round(x, 2) for x in entry[n]["shape"]]}
-                                                          for n in ("per_sample", "per_item")}}), flush=True)
-    json.dump({"validation": a.validation, "rows": out}, open(a.out, "w"), indent=1)
+            print(json.dumps({"ranks": entry["ranks"], **{n: {k: round(v, 2) for k, v in entry[n]["ratio"].items()}
+                                                          for n in models}}), flush=True)
+    json.dump({"validation": a.validation, "one_core_speedup": a.one_core, "rows": out}, open(a.out, "w"), indent=1)
 
 
 if __name__ == "__main__":
