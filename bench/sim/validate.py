@@ -14,6 +14,11 @@ simulates the same frames with each calibration with `smpirun -np N -platform be
 dtvr-sim`; writes both, per pass, with the ratios and the machine's load (uptime).
 --repeat R goes through the rank counts R times in turn (2, 4, 2, 4, ...), one row each,
 so that the load's drift shows in the spread of the ratios.
+--one-core: also the host as one core at the speed of one process alone (the level from
+renders of one process at a time, at the same moments), beside two cores at the speed of
+each of two processes at once: this VM runs one process's kernels about 2x faster alone than each of two together
+(alone_pair.py), so the two agree where every core is busy and differ where fewer ranks
+compute than there are cores (docs/simulation.md#validation).
 """
 import argparse
 import json
@@ -64,11 +69,14 @@ def simulated(n, frames, strategy, tmp, platform):
     return got
 
 
-def calibrated_platform(template, runs, path, views):
+def calibrated_platform(template, runs, path, views, one_core=False):
     """Writes to `path` this_machine.xml with the device model (the split of `views`, the
-    level measured now) and the loopback measured now."""
+    level measured now: two processes at once, or with `one_core` one alone, on a host of
+    one core) and the loopback measured now."""
+    scenes = (None,) if one_core else (None, None)
     with tempfile.TemporaryDirectory() as work:
-        renders = [calibrate.kernel_times(s) for _ in range(runs) for s in calibrate.render_stats("build/dtvr", work)]
+        renders = [calibrate.kernel_times(s) for _ in range(runs)
+                   for s in calibrate.render_stats("build/dtvr", work, scenes)]
     model = calibrate.rates(renders, views["item_per_sample_cost"], views["counts"][0])
     loop = calibrate.pingpong("build/bench/dtvr-pingpong")
     four_mib = loop["one_way_us"][4194304] - loop["latency_us"]
@@ -78,6 +86,8 @@ def calibrated_platform(template, runs, path, views):
         text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % model[prop.replace("-", "_")], text)
     text = re.sub(r'(<link id="loopback" bandwidth=")[^"]*(" latency=")[^"]*',
                   r"\g<1>%.3gGBps\g<2>%.4gus" % (bw, loop["latency_us"]), text)
+    if one_core:
+        text = text.replace('core="2"', 'core="1"')
     with open(path, "w") as f:
         f.write(text)
     return {"device": model, "loopback_latency_us": loop["latency_us"], "loopback_GBps": bw, "uptime": uptime()}
@@ -86,6 +96,39 @@ def calibrated_platform(template, runs, path, views):
 def frame_ratios(m, s):
     """Per pass, simulated / measured for each frame."""
     return {k: [b / a if a > 0 else None for a, b in zip(m[k + "_per_frame"], s[k + "_per_frame"])] for k, _ in PASSES}
+
+
+def compared(n, frames, strategy, tmp, m, paths):
+    """Simulations of the measurement `m` with the platforms `paths` (before, after) and
+    their ratios to it."""
+    sims = [simulated(n, frames, strategy, tmp, p) for p in paths]
+    s = {k: (sims[0][k] + sims[1][k]) / 2 for k in ("frame_ms", "pass1_ms", "pass2_ms", "pass3_ms", "gather_ms")}
+    for k, _ in PASSES:
+        s[k + "_per_frame"] = [(x + y) / 2 for x, y in zip(sims[0][k + "_per_frame"], sims[1][k + "_per_frame"])]
+    return {"simulated_mean": s, "simulated": sims, "ratio": {k: s[k] / m[k] for k, _ in PASSES if m[k] > 0},
+            "ratio_range": {k: [sims[0][k] / m[k], sims[1][k] / m[k]] for k, _ in PASSES if m[k] > 0},
+            "ratio_per_frame": frame_ratios(m, s)}
+
+
+def measure_row(n, a, tmp, views):
+    """One row: calibrations before and after the measurement of n ranks, both simulated
+    (with --one-core also the one-core model, calibrated alone at the same moments)."""
+    paths = [os.path.join(tmp, "before.xml"), os.path.join(tmp, "after.xml")]
+    ones = [os.path.join(tmp, "one_before.xml"), os.path.join(tmp, "one_after.xml")]
+    cal = [calibrated_platform(a.platform, a.calibration_runs, paths[0], views)]
+    one = [calibrated_platform(a.platform, a.calibration_runs, ones[0], views, True)] if a.one_core else []
+    m, raw = measured(n, a.frames, a.compositing, tmp)
+    cal.append(calibrated_platform(a.platform, a.calibration_runs, paths[1], views))
+    if a.one_core:
+        one.append(calibrated_platform(a.platform, a.calibration_runs, ones[1], views, True))
+    row = dict({"ranks": n, "measured": m, "calibration": cal,
+                "orbit_summary": {k: v for k, v in raw.items() if k != "per_frame"}},
+               **compared(n, a.frames, a.compositing, tmp, m, paths))
+    if a.one_core:
+        row["one_core"] = dict(compared(n, a.frames, a.compositing, tmp, m, ones), calibration=one)
+    if a.write_platform:
+        open(a.platform, "w").write(open(paths[1]).read())
+    return row
 
 
 def main():
@@ -98,6 +141,8 @@ def main():
     ap.add_argument("--calibration-runs", type=int, default=3)
     ap.add_argument("--repeat", type=int, default=1, help="measure every rank count this many times, in turn")
     ap.add_argument("--write-platform", action="store_true", help="write the calibration into --platform")
+    ap.add_argument("--one-core", action="store_true",
+                    help="also simulate with one core at the speed of one process alone (calibrated alone)")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -107,28 +152,16 @@ def main():
         for n in [int(x) for x in a.ranks.split(",")] * a.repeat:
             # The load of this shared machine drifts within minutes: calibrate just before
             # and just after the measurement and simulate with both.
-            paths = [os.path.join(tmp, "before.xml"), os.path.join(tmp, "after.xml")]
-            before = calibrated_platform(a.platform, a.calibration_runs, paths[0], views)
-            m, raw = measured(n, a.frames, a.compositing, tmp)
-            after = calibrated_platform(a.platform, a.calibration_runs, paths[1], views)
-            sims = [simulated(n, a.frames, a.compositing, tmp, p) for p in paths]
-            s = {k: (sims[0][k] + sims[1][k]) / 2 for k in ("frame_ms", "pass1_ms", "pass2_ms", "pass3_ms", "gather_ms")}
-            for k, _ in PASSES:
-                s[k + "_per_frame"] = [(x + y) / 2 for x, y in zip(sims[0][k + "_per_frame"], sims[1][k + "_per_frame"])]
-            row = {"ranks": n, "measured": m, "simulated_mean": s, "simulated": sims, "calibration": [before, after],
-                   "ratio": {k: s[k] / m[k] for k, _ in PASSES if m[k] > 0},
-                   "ratio_range": {k: [sims[0][k] / m[k], sims[1][k] / m[k]] for k, _ in PASSES if m[k] > 0},
-                   "ratio_per_frame": frame_ratios(m, s),
-                   "orbit_summary": {k: v for k, v in raw.items() if k != "per_frame"}}
+            row = measure_row(n, a, tmp, views)
             rows.append(row)
             print(json.dumps({"ranks": n, "ratio": row["ratio"], "ratio_range": row["ratio_range"],
+                              "one_core_ratio": row.get("one_core", {}).get("ratio"),
                               "frame_ratio_per_frame": row["ratio_per_frame"]["frame_ms"],
-                              "uptime": [before["uptime"], after["uptime"]]}), flush=True)
-            if a.write_platform:
-                open(a.platform, "w").write(open(paths[1]).read())
+                              "uptime": [c["uptime"] for c in row["calibration"]]}), flush=True)
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with open(a.out, "w") as f:
-        json.dump({"compositing": a.compositing, "frames": a.frames, "views": views, "rows": rows}, f, indent=1)
+        json.dump({"compositing": a.compositing, "frames": a.frames, "one_core": a.one_core, "views": views,
+                   "rows": rows}, f, indent=1)
 
 
 if __name__ == "__main__":
