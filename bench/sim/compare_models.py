@@ -22,7 +22,6 @@ fewer ranks compute than there are cores (pass 1 of 2 ranks, 1 rank).
 import argparse
 import json
 import os
-import re
 import statistics
 import sys
 import tempfile
@@ -38,21 +37,14 @@ def platform(template, cal, counts0, model, path):
     ("per_sample", 1), ("per_item", 1) or ("per_sample", A) on one core at A times the rates."""
     d = cal["device"]
     kind, speedup = model
-    props = {"launch-us": d["launch_us"] / speedup}
+    dev = {"launch_us": d["launch_us"] / speedup}
     for k in ("eye", "light"):
         if kind == "per_sample":
-            props[k + "-items-per-s"] = speedup * d[k + "_items_per_s"]
-            props[k + "-samples-per-s"] = speedup * d[k + "_samples_per_s"]
+            dev[k + "_items_per_s"] = speedup * d[k + "_items_per_s"]
+            dev[k + "_samples_per_s"] = speedup * d[k + "_samples_per_s"]
         else:
-            props[k + "-items-per-s"], props[k + "-samples-per-s"] = counts0[k + "_items"] / d[k + "_s"], 1e30
-    text = open(template).read()
-    if speedup != 1:
-        text = re.sub(r'core="2"', 'core="1"', text)
-    for prop, value in props.items():
-        text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % value, text)
-    text = re.sub(r'(<link id="loopback" bandwidth=")[^"]*(" latency=")[^"]*',
-                  r"\g<1>%.3gGBps\g<2>%.4gus" % (cal["loopback_GBps"], cal["loopback_latency_us"]), text)
-    open(path, "w").write(text)
+            dev[k + "_items_per_s"], dev[k + "_samples_per_s"] = counts0[k + "_items"] / d[k + "_s"], 1e30
+    validate.write_platform(template, dict(cal, device=dev), speedup != 1, path)
 
 
 def summarize(m, sims):

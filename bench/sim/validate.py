@@ -80,17 +80,22 @@ def calibrated_platform(template, runs, path, views, one_core=False):
     model = calibrate.rates(renders, views["item_per_sample_cost"], views["counts"][0])
     loop = calibrate.pingpong("build/bench/dtvr-pingpong")
     four_mib = loop["one_way_us"][4194304] - loop["latency_us"]
-    bw = 4194304 / (four_mib * 1e-6) / 1e9
+    cal = {"device": model, "loopback_latency_us": loop["latency_us"], "loopback_GBps": 4194304 / (four_mib * 1e-6) / 1e9,
+           "uptime": uptime()}
+    write_platform(template, cal, one_core, path)
+    return cal
+
+
+def write_platform(template, cal, one_core, path):
+    """`template` (this_machine.xml) with the calibration `cal`, on one core or two."""
     text = open(template).read()
     for prop in ("eye-items-per-s", "light-items-per-s", "eye-samples-per-s", "light-samples-per-s", "launch-us"):
-        text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % model[prop.replace("-", "_")], text)
+        text = re.sub(r'(id="dtvr/%s" value=")[^"]*' % prop, r"\g<1>%.4g" % cal["device"][prop.replace("-", "_")], text)
     text = re.sub(r'(<link id="loopback" bandwidth=")[^"]*(" latency=")[^"]*',
-                  r"\g<1>%.3gGBps\g<2>%.4gus" % (bw, loop["latency_us"]), text)
-    if one_core:
-        text = text.replace('core="2"', 'core="1"')
+                  r"\g<1>%.3gGBps\g<2>%.4gus" % (cal["loopback_GBps"], cal["loopback_latency_us"]), text)
+    text = re.sub(r'core="\d+"', 'core="%d"' % (1 if one_core else 2), text)
     with open(path, "w") as f:
         f.write(text)
-    return {"device": model, "loopback_latency_us": loop["latency_us"], "loopback_GBps": bw, "uptime": uptime()}
 
 
 def frame_ratios(m, s):
@@ -128,7 +133,14 @@ def measure_row(n, a, tmp, views):
         row["one_core"] = dict(compared(n, a.frames, a.compositing, tmp, m, ones), calibration=one)
     if a.write_platform:
         open(a.platform, "w").write(open(paths[1]).read())
+        if a.one_core:
+            open(one_core_platform(a.platform), "w").write(open(ones[1]).read())
     return row
+
+
+def one_core_platform(platform):
+    """Where --write-platform keeps the one-core model: this_machine_one_core.xml beside it."""
+    return platform[:-len(".xml")] + "_one_core.xml"
 
 
 def main():
