@@ -13,6 +13,8 @@ namespace {
 
 constexpr int kProcessTag = (1 << 30) + 31;  // +30 is the viewer's command tag
 constexpr size_t kProcessValues = 3;  // resident bytes, peak resident bytes, open descriptors
+// Per rank: ms it worked in passes 1 and 2 (then waited), CPU ms in passes 1, 2 and 3.
+constexpr size_t kBusyValues = 5;
 
 // This rank's process statistics (host/core/process_stats.h), then every rank's, gathered
 // on every rank: kProcessValues a rank, rank by rank.
@@ -43,6 +45,22 @@ FrameRow frame_row(const nlohmann::json& st) {
           st["wall_ms"]["composite_pass"], bytes, st["front_to_back"]};
 }
 
+// The frame's per-rank busy times (DistributedRenderer's stats), kBusyValues a rank.
+void append_busy(const nlohmann::json& st, std::vector<double>& busy) {
+  for (const auto& r : st["bytes_sent_per_rank"])
+    busy.insert(busy.end(), {r["busy_ms"]["shadow_pass"].get<double>(), r["busy_ms"]["render_pass"].get<double>(),
+                             r["cpu_ms"]["shadow_pass"].get<double>(), r["cpu_ms"]["render_pass"].get<double>(),
+                             r["cpu_ms"]["composite_pass"].get<double>()});
+}
+
+nlohmann::json busy_json(const double* v, size_t rank_count) {
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t r = 0; r < rank_count; ++r, v += kBusyValues)
+    out.push_back({{"rank", r}, {"shadow_pass", v[0]}, {"render_pass", v[1]},
+                   {"cpu_ms", {{"shadow_pass", v[2]}, {"render_pass", v[3]}, {"composite_pass", v[4]}}}});
+  return out;
+}
+
 nlohmann::json process_json(const int64_t* v, size_t rank_count) {
   nlohmann::json out = nlohmann::json::array();
   for (size_t r = 0; r < rank_count; ++r, v += kProcessValues)
@@ -50,20 +68,30 @@ nlohmann::json process_json(const int64_t* v, size_t rank_count) {
   return out;
 }
 
-nlohmann::json rows_json(const std::vector<FrameRow>& rows, const std::vector<int64_t>& process, size_t rank_count) {
+// What the orbit keeps of each frame, in memory reserved before the first.
+struct OrbitRecord {
+  std::vector<FrameRow> rows;
+  std::vector<int64_t> process;  // kProcessValues per rank per frame
+  std::vector<double> busy;      // kBusyValues per rank per frame
+};
+
+nlohmann::json rows_json(const OrbitRecord& record, size_t rank_count) {
+  const std::vector<FrameRow>& rows = record.rows;
   nlohmann::json out = nlohmann::json::array();
   for (size_t i = 0; i < rows.size(); ++i) {
     const FrameRow& f = rows[i];
     out.push_back({{"frame", i}, {"frame_ms", f.frame_ms}, {"shadow_ms", f.shadow_ms},
                    {"render_ms", f.render_ms}, {"composite_ms", f.composite_ms}, {"bytes_sent", f.bytes_sent},
                    {"front_to_back", f.front_to_back},
-                   {"process", process_json(process.data() + i * rank_count * kProcessValues, rank_count)}});
+                   {"busy_ms", busy_json(record.busy.data() + i * rank_count * kBusyValues, rank_count)},
+                   {"process", process_json(record.process.data() + i * rank_count * kProcessValues, rank_count)}});
   }
   return out;
 }
 
-nlohmann::json summary_json(const DistributedRenderer& renderer, const std::vector<FrameRow>& rows,
-                            const std::vector<int64_t>& process, size_t rank_count) {
+nlohmann::json summary_json(const DistributedRenderer& renderer, const OrbitRecord& record, size_t rank_count) {
+  const std::vector<FrameRow>& rows = record.rows;
+  const std::vector<int64_t>& process = record.process;
   double frame_ms = 0, shadow_ms = 0, bytes = 0;
   for (const FrameRow& f : rows) frame_ms += f.frame_ms, shadow_ms += f.shadow_ms, bytes += f.bytes_sent;
   const double frames = double(rows.size());
@@ -82,7 +110,7 @@ nlohmann::json summary_json(const DistributedRenderer& renderer, const std::vect
           {"shadow_overhead", frame_ms > 0 ? shadow_ms / frame_ms : 0.0},
           {"bytes_sent_per_rank_per_frame", frames > 0 ? bytes / frames / double(rank_count) : 0.0},
           {"peak_resident_bytes_per_rank", peak},
-          {"per_frame", rows_json(rows, process, rank_count)}};
+          {"per_frame", rows_json(record, rank_count)}};
 }
 
 }  // namespace
@@ -90,19 +118,20 @@ nlohmann::json summary_json(const DistributedRenderer& renderer, const std::vect
 nlohmann::json run_orbit(DistributedRenderer& renderer, Communicator* ranks, const Scene& scene, int frames,
                          const std::function<void(int)>& on_frame) {
   const size_t rank_count = ranks ? size_t(ranks->size()) : 1;
-  std::vector<FrameRow> rows;
-  rows.reserve(size_t(frames));
-  std::vector<int64_t> process;
-  process.reserve(size_t(frames) * rank_count * kProcessValues);
+  OrbitRecord record;
+  record.rows.reserve(size_t(frames));
+  record.process.reserve(size_t(frames) * rank_count * kProcessValues);
+  record.busy.reserve(size_t(frames) * rank_count * kBusyValues);
   for (int i = 0; i < frames; ++i) {
     nlohmann::json st;
     renderer.render(orbit_frame(scene, i, frames), &st);
-    rows.push_back(frame_row(st));
+    record.rows.push_back(frame_row(st));
+    append_busy(st, record.busy);
     const std::vector<int64_t> p = process_values(ranks, rank_count);
-    process.insert(process.end(), p.begin(), p.end());
+    record.process.insert(record.process.end(), p.begin(), p.end());
     if (on_frame) on_frame(i + 1);
   }
-  return summary_json(renderer, rows, process, rank_count);
+  return summary_json(renderer, record, rank_count);
 }
 
 }  // namespace dtvr

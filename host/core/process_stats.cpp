@@ -1,5 +1,7 @@
 #include "host/core/process_stats.h"
 
+#include <ctime>
+
 #include <dirent.h>
 
 #include <cstdio>
@@ -39,6 +41,12 @@ int open_fd_count() {
     if (e->d_name[0] != '.') ++count;
   closedir(dir);
   return count - 1;  // the listing's own descriptor
+}
+
+double cpu_seconds() {
+  timespec t{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t) != 0) return 0.0;
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 }  // namespace dtvr

@@ -19,4 +19,8 @@ uint64_t peak_resident_bytes();
 // counting the one used to list them.
 int open_fd_count();
 
+// CPU seconds this process has used, all its threads (OpenCL CPU devices' workers
+// included): how much a pass worked, whatever else shares the cores.
+double cpu_seconds();
+
 }  // namespace dtvr

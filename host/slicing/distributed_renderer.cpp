@@ -125,7 +125,11 @@ struct DistributedRenderer::Frame {
     // before the frame (what a memory cap does, measured on the buffers themselves).
     std::vector<size_t> peak_resident;
     std::vector<int> uploads_before;
-    Clock::time_point start, shadow_done, render_done, composite_done;
+    // shadow_worked, render_worked: this rank's own work in the pass ended (its devices
+    // idle from then until the pass's barrier: what a slower rank costs this one).
+    Clock::time_point start, shadow_worked, shadow_done, render_worked, render_done, composite_done;
+    // This process's CPU seconds at the start and after passes 1, 2 and 3.
+    double cpu_start = 0, cpu_shadow = 0, cpu_render = 0, cpu_composite = 0;
   };
   const Scene& scene;
   FrameSetup setup;
@@ -262,15 +266,21 @@ Image DistributedRenderer::render(const Scene& scene, nlohmann::json* stats) {
 
   if (ranks_) ranks_->barrier();
   c.start = Clock::now();
+  c.cpu_start = cpu_seconds();
   if (bricks_.size() > 1) shadow_pass(f);
+  c.shadow_worked = Clock::now();
   if (ranks_) ranks_->barrier();
+  c.cpu_shadow = cpu_seconds();
   c.shadow_done = Clock::now();
   c.shadow_bytes = local_->network->remote_bytes_sent() - c.bytes_before;
   render_pass(f);
+  c.render_worked = Clock::now();
   if (ranks_) ranks_->barrier();
+  c.cpu_render = cpu_seconds();
   c.render_done = Clock::now();
   Image image = hand_to_rank0(f, composite_pass(f));
   c.composite_done = Clock::now();
+  c.cpu_composite = cpu_seconds();
   if (stats) *stats = frame_stats(f);
   return image;
 }
@@ -562,13 +572,20 @@ nlohmann::json DistributedRenderer::frame_stats(const Frame& f) const {
   // Bytes sent by every rank, gathered on all ranks (small messages, not counted).
   const uint64_t samples = shadow_total.light_samples + render_total.eye_samples + render_total.light_samples;
   // Peak resident memory (VmHWM): what a cluster job must fit per node (issue #13).
+  // Busy: how long this rank worked in passes 1 and 2 before it waited at their barrier;
+  // CPU: what this process used in each pass (all its threads), whatever shares the cores.
   const auto all_bytes = allgather_values<double>(
-      ranks_, {double(bytes), double(c.shadow_bytes), double(samples), double(peak_resident_bytes())}, kStatsTag);
+      ranks_, {double(bytes), double(c.shadow_bytes), double(samples), double(peak_resident_bytes()),
+               ms_between(c.start, c.shadow_worked), ms_between(c.shadow_done, c.render_worked),
+               1e3 * (c.cpu_shadow - c.cpu_start), 1e3 * (c.cpu_render - c.cpu_shadow),
+               1e3 * (c.cpu_composite - c.cpu_render)}, kStatsTag);
   nlohmann::json per_rank = nlohmann::json::array();
   double all_samples = 0;
   for (const auto& v : all_bytes) {
     per_rank.push_back({{"bytes_sent", v[0]}, {"shadow_bytes_sent", v[1]}, {"samples", v[2]},
-                        {"peak_resident_bytes", v[3]}});
+                        {"peak_resident_bytes", v[3]},
+                        {"busy_ms", {{"shadow_pass", v[4]}, {"render_pass", v[5]}}},
+                        {"cpu_ms", {{"shadow_pass", v[6]}, {"render_pass", v[7]}, {"composite_pass", v[8]}}}});
     all_samples += v[2];
   }
   nlohmann::json devs = nlohmann::json::array();
