@@ -80,3 +80,9 @@ add_test(NAME mpi_composite_bench_np2
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe ${MPIEXEC_PREFLAGS}
                  $<TARGET_FILE:dtvr-composite-bench> --size 64 --reps 2 ${MPIEXEC_POSTFLAGS})
 set_tests_properties(mpi_composite_bench_np2 PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 60 LABELS mpi)
+
+# Per-rank busy and CPU times per pass in `dtvr orbit --json` (rank_busy.sh says what it
+# checks; 2 ranks, 3 frames at 64², a few seconds).
+add_test(NAME mpi_orbit_rank_busy
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/rank_busy.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dtvr>)
+set_tests_properties(mpi_orbit_rank_busy PROPERTIES ENVIRONMENT "${DTVR_MPI_TEST_ENV}" TIMEOUT 120 LABELS mpi)
