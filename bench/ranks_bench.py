@@ -69,6 +69,26 @@ def frame_numbers(row):
             "render_busy_mean_ms": statistics.mean(render_busy)}
 
 
+def cpu_model(orbit):
+    """From each rank's CPU ms per pass (load-independent work), frames 1.. of one orbit:
+    the frame as the passes' barriers make it (the slowest rank's pass 1, then the
+    slowest's pass 2, then pass 3), with frame pipelining (a rank starts the next frame's
+    pass 1 as soon as its pass 2 is done: the slowest rank's pass 2 + pass 3 + next pass 1)
+    and perfectly balanced (the mean rank's work). Sums in ms over the frames."""
+    frames = orbit["per_frame"][1:]
+    cpu = [[b["cpu_ms"] for b in f["busy_ms"]] for f in frames]
+    synced = sum(max(c["shadow_pass"] for c in f) + max(c["render_pass"] for c in f) +
+                 max(c["composite_pass"] for c in f) for f in cpu)
+    piped = max(c["shadow_pass"] for c in cpu[0]) + sum(
+        max(r["render_pass"] + r["composite_pass"] + (cpu[i + 1][k]["shadow_pass"] if i + 1 < len(cpu) else 0)
+            for k, r in enumerate(f)) for i, f in enumerate(cpu))
+    balanced = sum(statistics.mean(c["shadow_pass"] + c["render_pass"] + c["composite_pass"] for c in f) for f in cpu)
+    total = sum(sum(c["shadow_pass"] + c["render_pass"] + c["composite_pass"] for c in f) for f in cpu)
+    pass1 = sum(sum(c["shadow_pass"] for c in f) for f in cpu)
+    return {"synced": synced, "pipelined": piped, "balanced": balanced, "total": total, "pass1": pass1,
+            "frames": len(cpu)}
+
+
 def summarize(runs):
     """Medians over every kept frame of every rep of one configuration."""
     frames = [frame_numbers(r) for run in runs for r in run["orbit"]["per_frame"][1:]]
@@ -77,6 +97,14 @@ def summarize(runs):
     out["cpu_s_per_frame"] = statistics.median(run["cpu_s"] / len(run["orbit"]["per_frame"]) for run in runs)
     out["rep_frame_ms"] = [statistics.median(r["frame_ms"] for r in run["orbit"]["per_frame"][1:]) for run in runs]
     out["bricks"] = runs[0]["orbit"]["bricks"]
+    models = [cpu_model(run["orbit"]) for run in runs]
+    # Per frame: the critical path the CPU work allows, and what pipelining or a perfect
+    # balance would leave of it (medians over the reps).
+    out["cpu_critical_ms"] = statistics.median(m["synced"] / m["frames"] for m in models)
+    out["cpu_total_ms"] = statistics.median(m["total"] / m["frames"] for m in models)
+    out["cpu_pass1_share"] = statistics.median(m["pass1"] / m["total"] for m in models)
+    out["model_pipelined_over_synced"] = statistics.median(m["pipelined"] / m["synced"] for m in models)
+    out["model_balanced_over_synced"] = statistics.median(m["balanced"] / m["synced"] for m in models)
     return out
 
 
@@ -111,7 +139,10 @@ def table(results):
                          "ratio_to_1_rank": s["frame_ms"] / base, "shadow_ms": s["shadow_ms"],
                          "render_ms": s["render_ms"], "render_busy_mean_ms": s["render_busy_mean_ms"],
                          "render_imbalance_ms": s["render_imbalance_ms"], "composite_ms": s["composite_ms"],
-                         "cpu_s_per_frame": s["cpu_s_per_frame"],
+                         "cpu_s_per_frame": s["cpu_s_per_frame"], "cpu_total_ms": s["cpu_total_ms"],
+                         "cpu_critical_ms": s["cpu_critical_ms"], "cpu_pass1_share": s["cpu_pass1_share"],
+                         "model_pipelined_over_synced": s["model_pipelined_over_synced"],
+                         "model_balanced_over_synced": s["model_balanced_over_synced"],
                          "rep_frame_ms": " ".join(f"{x:.0f}" for x in s["rep_frame_ms"])})
     return rows
 

@@ -299,3 +299,32 @@ TEST_CASE("bricks: pass 1 sweeps each brick once for all the bricks it shades", 
   CHECK(split.stats["render_pass"]["sweeps"].get<int>() == 4);
   CHECK(image_difference(split.image, single).max_abs <= 1e-5);
 }
+
+// Pass 1 sweeps only the part of a brick from which light can still reach its receivers'
+// boxes (BrickRendererOptions::clip_pass1): with the light along +x over a 2x1x1 split,
+// the second brick's map for the first (whose grown box reaches back into it) needs only
+// a thin slab of it. The maps, and so the image, must not change by a bit, and the light
+// kernel's work-items must fall.
+TEST_CASE("bricks: pass 1 sweeps only where light can still reach the receivers", "[device][distribution]") {
+  const Volume volume = test_volume();
+  for (const bool preintegrated : {false, true}) {
+    Scene s = make_scene(volume, {0.2, 0.3, 1.0}, {-1.0, -0.3, -0.2});
+    s.quality.preintegrated = preintegrated;
+    s.image.width = s.image.height = 40;
+    s.distribution.bricks = {2, 1, 1};
+    resolve_scene(s, volume);
+    RenderOptions o;
+    o.distributed.calibrate = false;
+    const RenderResult clipped = render(s, volume, o);
+    o.distributed.brick.clip_pass1 = false;
+    const RenderResult whole = render(s, volume, o);
+    INFO("preintegrated " << preintegrated);
+    REQUIRE(clipped.image.rgba.size() == whole.image.rgba.size());
+    CHECK(std::memcmp(clipped.image.rgba.data(), whole.image.rgba.data(), whole.image.rgba.size() * 4) == 0);
+    CHECK(clipped.stats["shadow_map_bytes_sent_here"] == whole.stats["shadow_map_bytes_sent_here"]);
+    const double items = clipped.stats["shadow_pass"]["light_work_items"].get<double>();
+    const double before = whole.stats["shadow_pass"]["light_work_items"].get<double>();
+    INFO("pass-1 light work-items " << items << " against " << before);
+    CHECK(items < 0.8 * before);
+  }
+}

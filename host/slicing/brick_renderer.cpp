@@ -1,6 +1,7 @@
 #include "host/slicing/brick_renderer.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "host/cl/tuning.h"
 #include "host/slicing/segment_length.h"
@@ -255,7 +256,7 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     FrameParams P = brick_params(f, Rect{}, map.rect);
     if (exclude) set_exclusion(P, 0, *exclude);
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, false, brick_.box, stats);
+    sweep(f, P, false, exclude ? pass1_region(f, {*exclude}) : brick_.box, stats);
     buffers_.read_plane(*light.values, n, map.values.data());
     // From T = 1 and S = 0 the sweep leaves S = b, the light the brick scatters (Plane).
     if (scattering)
@@ -265,6 +266,26 @@ Plane BrickRenderer::shadow_map(const FrameSetup& f, PassStats& stats, const Box
     throw pass_error("shadow", e);
   }
   return map;
+}
+
+// A sample enters a receiver's map only before its light ray enters the receiver's box
+// (kernels/slice.cl before_receiver), so from where a ray along the light still reaches
+// that box: the union of those regions bounds every sample the sweep takes. The margin
+// (1% of the volume) covers the kernel's float arithmetic. Translucency keeps the whole
+// brick: its spread steps run on every plane that the sweep launches.
+Box BrickRenderer::pass1_region(const FrameSetup& f, const std::vector<Box>& excludes) const {
+  if (!options_.clip_pass1 || kernels_.scattering() || excludes.empty()) return brick_.box;
+  if (!(glm::dot(f.slices.light_dir, f.slices.normal) > 0.0)) return brick_.box;  // "before" flips
+  const glm::dvec3 extent = f.volume_box.hi - f.volume_box.lo;
+  const double margin = 0.01 * std::max({extent.x, extent.y, extent.z});
+  Box region{glm::dvec3(std::numeric_limits<double>::infinity()), glm::dvec3(-std::numeric_limits<double>::infinity())};
+  for (const Box& x : excludes) {
+    const Box r = upstream_bounds(x, f.slices.light_dir, margin, brick_.box);
+    if (box_empty(r)) continue;
+    region.lo = glm::min(region.lo, r.lo);
+    region.hi = glm::max(region.hi, r.hi);
+  }
+  return region;
 }
 
 // The part `r` of map `m` as its own r.w x r.h array.
@@ -309,7 +330,9 @@ std::vector<Plane> BrickRenderer::shadow_maps(const FrameSetup& f, PassStats& st
       std::copy_n(corners, 4, P.excl_rect[i]);
     }
     kernels_.bind_light(buffers_, light);
-    sweep(f, P, false, brick_.box, stats);
+    std::vector<Box> excludes;
+    for (const MapRequest& q : requests) excludes.push_back(q.exclude);
+    sweep(f, P, false, pass1_region(f, excludes), stats);
     swept.values.resize(n);
     for (int i = 0; i < k; ++i) {
       if (maps[i].rect.empty()) continue;

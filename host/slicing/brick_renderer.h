@@ -58,6 +58,12 @@ struct BrickRendererOptions {
   // Eye and light buffers stored as IEEE half instead of float (kernels/buffer_storage.h):
   // half the buffer memory and traffic, at the error docs/accuracy.md measures.
   bool half_buffers = false;
+  // Pass 1 (shadows only) sweeps only the part of the brick from which light rays can
+  // still reach its receivers' boxes (upstream_bounds): the samples a map takes all lie
+  // there, so the maps are the same value for value, and a map against the light's travel
+  // (a neighbour's grown box reaching back into this brick) sweeps a thin slab instead of
+  // the brick. Off only to compare (tests/distribution_test.cpp).
+  bool clip_pass1 = true;
 };
 
 class BrickRenderer {
@@ -127,6 +133,8 @@ class BrickRenderer {
 
  private:
   FrameParams brick_params(const FrameSetup& frame, const Rect& frame_rect, const Rect& lrect) const;
+  // Where pass 1's sweep for receivers with these boxes must take samples (clip_pass1).
+  Box pass1_region(const FrameSetup& frame, const std::vector<Box>& excludes) const;
   // The kernels, tables and skipping margin for the frame's quality.preintegrated and
   // light.scattering (no work when nothing changes).
   void use_frame_modes(const FrameSetup& frame);

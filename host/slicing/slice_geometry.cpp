@@ -39,6 +39,16 @@ bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir) {
   return t0 <= t1;
 }
 
+Box upstream_bounds(const Box& to, const glm::dvec3& dir, double margin, const Box& clip) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Box b{to.lo - margin, to.hi + margin};
+  for (int a = 0; a < 3; ++a) {
+    if (dir[a] > 0.0) b.lo[a] = -inf;
+    if (dir[a] < 0.0) b.hi[a] = inf;
+  }
+  return intersect_boxes(b, clip);
+}
+
 static void extent_along(const glm::dvec3& n, const Box& box, double& lo, double& hi) {
   lo = std::numeric_limits<double>::infinity();
   hi = -lo;

@@ -66,6 +66,10 @@ bool box_empty(const Box& b);  // lo > hi on some axis
 // Whether some ray travelling along `dir` passes through `from` and later through `to`
 // (or they overlap): the ray t * dir, t > 0, meets the Minkowski difference to - from.
 bool ray_can_pass(const Box& from, const Box& to, const glm::dvec3& dir);
+// The bounding box of the points from which a ray travelling along `dir` reaches `to`
+// (those of `to` included), grown by `margin` and clipped to `clip`: on an axis the ray
+// climbs, everything below to.hi; where it falls, everything above to.lo.
+Box upstream_bounds(const Box& to, const glm::dvec3& dir, double margin, const Box& clip);
 
 struct LightGrid {
   glm::dvec3 u, v;         // orthonormal basis of the light plane (both orthogonal to p)
