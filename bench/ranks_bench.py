@@ -152,30 +152,67 @@ def chart(rows, path, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     scenes = sorted({r["scene"] for r in rows})
-    fig, axes = plt.subplots(1, len(scenes), figsize=(5.5 * len(scenes), 4.2), squeeze=False)
-    parts = [("shadow_ms", "pass 1 (shadow maps)"), ("render_busy_mean_ms", "pass 2, mean rank's work"),
-             ("render_imbalance_ms", "pass 2, wait for the slowest rank"), ("composite_ms", "pass 3 + gather")]
-    for ax, scene in zip(axes[0], scenes):
+    fig, axes = plt.subplots(2, len(scenes), figsize=(5.5 * len(scenes), 8), squeeze=False)
+    for col, scene in enumerate(scenes):
         rs = [r for r in rows if r["scene"] == scene]
         labels = [f"{r['ranks']} x {r['threads_per_rank']}" for r in rs]
-        bottom = [0.0] * len(rs)
-        for key, label in parts:
-            vals = [r[key] for r in rs]
-            ax.bar(labels, vals, bottom=bottom, label=label)
-            bottom = [b + v for b, v in zip(bottom, vals)]
-        for i, r in enumerate(rs):
-            ax.plot([i - 0.4, i + 0.4], [r["frame_ms"]] * 2, "k-")
-            ax.annotate(f"{r['frame_ms']:.0f} ms\n{r['ratio_to_1_rank']:.2f}x", (i, r["frame_ms"]),
-                        ha="center", va="bottom", fontsize=8)
-        ax.set_title(scene)
-        ax.set_xlabel("ranks x PoCL threads per rank")
-        ax.set_ylabel("median ms per frame (line: frame)")
-        ax.set_ylim(0, 1.25 * max(max(r["frame_ms"], b) for r, b in zip(rs, bottom)))
-        ax.grid(True, axis="y", alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="lower left")
+        wall_panel(axes[0][col], rs, labels, scene)
+        cpu_panel(axes[1][col], rs, labels, scene)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
+
+
+def wall_panel(ax, rs, labels, scene):
+    parts = [("shadow_ms", "pass 1 (shadow maps)"), ("render_busy_mean_ms", "pass 2, mean rank's work"),
+             ("render_imbalance_ms", "pass 2, wait for the slowest rank"), ("composite_ms", "pass 3 + gather")]
+    bottom = [0.0] * len(rs)
+    for key, label in parts:
+        vals = [r[key] for r in rs]
+        ax.bar(labels, vals, bottom=bottom, label=label, width=0.6)
+        bottom = [b + v for b, v in zip(bottom, vals)]
+    for i, r in enumerate(rs):
+        ax.plot([i - 0.35, i + 0.35], [r["frame_ms"]] * 2, "k-")
+        ax.annotate(f"{r['frame_ms']:.0f} ms, {r['ratio_to_1_rank']:.2f}x", (i, max(r["frame_ms"], bottom[i])),
+                    ha="center", va="bottom", fontsize=8)
+    ax.set_title(f"{scene}: wall time (medians; line: frame)", fontsize=9)
+    ax.set_ylabel("ms per frame")
+    ax.set_ylim(0, 1.35 * max(max(r["frame_ms"], b) for r, b in zip(rs, bottom)))
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.grid(True, axis="y", alpha=0.3)
+
+
+def cpu_panel(ax, rs, labels, scene):
+    """The CPU work per frame (all ranks) and the slowest rank's per pass, summed over the
+    passes: the frame time the work allows with every rank on a core of its own."""
+    x = range(len(rs))
+    ax.bar([i - 0.18 for i in x], [r["cpu_total_ms"] for r in rs], width=0.36, label="CPU, all ranks")
+    # One rank's critical path is its CPU over its threads at best: the dashed line.
+    ax.bar([i + 0.18 for i in x], [r["cpu_critical_ms"] if r["ranks"] > 1 else 0 for r in rs], width=0.36,
+           label="critical path: slowest rank per pass (a core each)")
+    one = next((r for r in rs if r["ranks"] == 1), None)
+    if one:
+        ax.axhline(one["cpu_total_ms"] / one["threads_per_rank"], color="k", ls="--", lw=1,
+                   label="1 rank's CPU / its threads (perfect threading)")
+    for i, r in enumerate(rs):
+        if r["ranks"] > 1:
+            ax.annotate(f"pass 1 {100 * r['cpu_pass1_share']:.0f}% of CPU\npipelined {r['model_pipelined_over_synced']:.3f}"
+                        f"\nbalanced {r['model_balanced_over_synced']:.3f}", (i, r["cpu_total_ms"]),
+                        ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(list(x))
+    ax.set_xticklabels(labels)
+    ax.set_xlabel("ranks x PoCL threads per rank")
+    ax.set_ylabel("CPU ms per frame (medians)")
+    ax.set_title(f"{scene}: CPU work (load-independent); model: critical path x", fontsize=9)
+    ax.set_ylim(0, 1.45 * max(r["cpu_total_ms"] for r in rs))
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(True, axis="y", alpha=0.3)
+
+
+def chart_title(saved):
+    load = [saved[k].split("average:")[-1].strip() for k in ("uptime_before", "uptime_after")]
+    return (f"dtvr orbit, {saved['frames']} frames x {saved['reps']} reps (first frame of each left out), "
+            f"{saved['cores']} cores; load {load[0]} -> {load[1]}")
 
 
 def main():
@@ -188,7 +225,13 @@ def main():
     ap.add_argument("--dtvr", default=os.path.join(ROOT, "build", "dtvr"))
     ap.add_argument("--work", default=tempfile.gettempdir())
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results", "ranks"))
+    ap.add_argument("--chart-only", action="store_true", help="redraw OUT.png from OUT.json")
     a = ap.parse_args()
+    if a.chart_only:
+        with open(a.out + ".json") as f:
+            saved = json.load(f)
+        chart(saved["rows"], a.out + ".png", chart_title(saved))
+        return
     scenes = {}
     for name in a.scenes.split(","):
         if name == "default":
@@ -215,9 +258,8 @@ def main():
     with open(a.out + ".json", "w") as f:
         json.dump({"uptime_before": load_before, "uptime_after": load_after, "frames": a.frames, "reps": a.reps,
                    "cores": a.cores, "orbit_args": a.orbit_args, "rows": rows}, f, indent=2)
-    chart(rows, a.out + ".png", f"dtvr orbit, {a.frames} frames x {a.reps} reps (first frame of each left out), "
-          f"{a.cores} cores; load {load_before.split('average:')[-1].strip()} -> "
-          f"{load_after.split('average:')[-1].strip()}")
+    with open(a.out + ".json") as f:
+        chart(rows, a.out + ".png", chart_title(json.load(f)))
 
 
 if __name__ == "__main__":
