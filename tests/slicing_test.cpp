@@ -208,3 +208,39 @@ TEST_CASE("rectangles unite to their bounding rectangle, and empty ones count fo
   CHECK((ub.x0 == a.x0 && ub.y0 == a.y0 && ub.w == a.w && ub.h == a.h));
   CHECK(unite(empty, Rect{}).empty());
 }
+
+// Pass 1's clip (BrickRenderer::pass1_region): every point from which a ray along the
+// light reaches the receiver's box lies in upstream_bounds, and against the light's
+// travel the bound is the thin slab where the boxes overlap.
+TEST_CASE("upstream bounds hold every point whose ray along the light reaches the box", "[math][slicing]") {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 40.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    glm::dvec3 a(pos(rng), pos(rng), pos(rng)), b(pos(rng), pos(rng), pos(rng));
+    const Box to{glm::min(a, b), glm::max(a, b)};
+    glm::dvec3 dir(u(rng), u(rng), u(rng));
+    if (trial % 4 == 0) dir[trial % 3] = 0.0;  // a light in an axis plane
+    const Box clip{glm::dvec3(0.0), glm::dvec3(40.0)};
+    const Box bound = upstream_bounds(to, dir, 0.0, clip);
+    for (int k = 0; k < 50; ++k) {
+      const glm::dvec3 p(pos(rng), pos(rng), pos(rng));
+      if (!ray_can_pass(Box{p, p}, to, dir)) continue;
+      INFO("trial " << trial << " point " << p.x << "," << p.y << "," << p.z);
+      CHECK(glm::all(glm::greaterThanEqual(p, bound.lo)));
+      CHECK(glm::all(glm::lessThanEqual(p, bound.hi)));
+    }
+  }
+  // Light along +x; the receiver [0, 20] x [0, 30]^2 reaches 2 voxels into the brick
+  // [18, 40] x [0, 30]^2 downstream of it: only x in [18, 20] (+ margin) can reach it.
+  const Box slab = upstream_bounds(Box{glm::dvec3(0), glm::dvec3(20, 30, 30)}, glm::dvec3(1, 0, 0), 0.5,
+                                   Box{glm::dvec3(18, 0, 0), glm::dvec3(40, 30, 30)});
+  CHECK(slab.lo.x == 18.0);
+  CHECK(slab.hi.x == 20.5);
+  CHECK(slab.lo.y == 0.0);
+  CHECK(slab.hi.y == 30.0);
+  // Downstream of the brick the receiver is reached from all of it.
+  const Box whole = upstream_bounds(Box{glm::dvec3(18, 0, 0), glm::dvec3(40, 30, 30)}, glm::dvec3(1, 0, 0), 0.5,
+                                    Box{glm::dvec3(0), glm::dvec3(20, 30, 30)});
+  CHECK(whole.lo.x == 0.0);
+  CHECK(whole.hi.x == 20.0);
+}
