@@ -48,3 +48,17 @@ TEST_CASE("process stats: open descriptors count files opened and closed", "[pro
   ::close(b);
   CHECK(open_fd_count() == before);
 }
+
+// The orbit's per-pass CPU times (cpu_ms) come from cpu_seconds: it must count this
+// process's computing, and not its sleeping.
+TEST_CASE("process stats: CPU seconds grow with work and not with sleep", "[process]") {
+  const double t0 = cpu_seconds();
+  volatile double x = 0;
+  for (int i = 0; i < 20000000; ++i) x = x + 1e-9 * i;
+  const double t1 = cpu_seconds();
+  usleep(200000);
+  const double t2 = cpu_seconds();
+  INFO("busy " << t1 - t0 << " s, asleep " << t2 - t1 << " s");
+  CHECK(t1 - t0 > 0.005);
+  CHECK(t2 - t1 < 0.05);
+}
