@@ -23,6 +23,17 @@ typedef int dtvr_int;
  * brick with more sweeps once per group of them. */
 #define DTVR_MAX_RECEIVERS 8
 
+/* Translucency's fused spread steps (slice.cl spread_block): the most steps one launch
+ * takes, and the tile one work-group writes: DTVR_SPREAD_STRIP groups of VW texels of a
+ * row, DTVR_SPREAD_ROWS rows. The group also computes DTVR_SPREAD_BLOCK texels rounded up
+ * to whole groups of VW on each side (its halo), so it runs
+ * DTVR_SPREAD_STRIP + 2 ceil(DTVR_SPREAD_BLOCK / VW) work-items (dtvr_spread_group). */
+#define DTVR_SPREAD_BLOCK 8
+#define DTVR_SPREAD_STRIP 16
+#define DTVR_SPREAD_ROWS 64
+#define DTVR_SPREAD_HALO(vw) ((DTVR_SPREAD_BLOCK + (vw) - 1) / (vw))
+#define DTVR_SPREAD_GROUP(vw) (DTVR_SPREAD_STRIP + 2 * DTVR_SPREAD_HALO(vw))
+
 typedef struct {
   /* Camera (SPEC §3). Perspective: ray origin `eye`, direction normalize(fwd + px*tan_x*right
    * + py*tan_y*up). Orthographic: origin eye + px*tan_x*right + py*tan_y*up (tan_x, tan_y

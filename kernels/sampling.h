@@ -234,19 +234,43 @@ static inline FV previous_sample(const FrameParams* P, __global const VOXEL_T* v
 static inline FV entry_share(FV xf) { return select((FV)(1.0f), (FV)(0.5f), xf == PREV_OUTSIDE); }
 #endif
 
-/* Bilinear transmittance from the light buffer at world points (x, y, z). Texel indices
- * are clamped to this brick's light rectangle, which covers every texel its samples touch. */
-static inline FV light_lookup(const FrameParams* P, __global const BUF_T* light, FV x, FV y,
-                              FV z) {
+/* Where world points (x, y, z) fall on the light buffer: the four texels around each and
+ * the bilinear weights, texel indices clamped to this brick's light rectangle, which
+ * covers every texel its samples touch. One set of taps serves every plane of the light
+ * buffer (translucency reads four at the same points). */
+typedef struct {
+  IV k00, k01, k10, k11; /* texels (i0, j0), (i1, j0), (i0, j1), (i1, j1) */
+  FV au, av;
+} LightTaps;
+
+static inline LightTaps light_taps(const FrameParams* P, FV x, FV y, FV z) {
   const FV lu = x * P->light_u[0] + y * P->light_u[1] + z * P->light_u[2];
   const FV lv = x * P->light_v[0] + y * P->light_v[1] + z * P->light_v[2];
   const FV fu = (lu - P->light_u0) / P->light_du - 0.5f - (float)P->lrect_x0;
   const FV fv = (lv - P->light_v0) / P->light_dv - 0.5f - (float)P->lrect_y0;
   AXIS(fu, 0, P->lrect_w, i0, i1, au)
   AXIS(fv, 0, P->lrect_h, j0, j1, av)
-  const FV t0 = mix(gather_buf(light, j0 * P->lrect_w + i0), gather_buf(light, j0 * P->lrect_w + i1), au);
-  const FV t1 = mix(gather_buf(light, j1 * P->lrect_w + i0), gather_buf(light, j1 * P->lrect_w + i1), au);
-  return mix(t0, t1, av);
+  LightTaps taps;
+  taps.k00 = j0 * P->lrect_w + i0;
+  taps.k01 = j0 * P->lrect_w + i1;
+  taps.k10 = j1 * P->lrect_w + i0;
+  taps.k11 = j1 * P->lrect_w + i1;
+  taps.au = au;
+  taps.av = av;
+  return taps;
+}
+
+/* Bilinear value of one light-buffer plane at the taps. */
+static inline FV light_at(const LightTaps* taps, __global const BUF_T* plane) {
+  const FV t0 = mix(gather_buf(plane, taps->k00), gather_buf(plane, taps->k01), taps->au);
+  const FV t1 = mix(gather_buf(plane, taps->k10), gather_buf(plane, taps->k11), taps->au);
+  return mix(t0, t1, taps->av);
+}
+
+/* Bilinear transmittance from the light buffer at world points (x, y, z). */
+static inline FV light_lookup(const FrameParams* P, __global const BUF_T* light, FV x, FV y, FV z) {
+  const LightTaps taps = light_taps(P, x, y, z);
+  return light_at(&taps, light);
 }
 
 #endif

@@ -60,6 +60,15 @@ static inline FV load_floats(__global const float* p, int count) {
   return out;
 }
 
+/* The five-point update of one texel from its value s, the sum of its neighbours along u
+ * (`sides`) and those along v: the one expression every spread step evaluates (spread_step
+ * below, and the fused steps of slice.cl spread_block), so that both give the same bits. */
+static inline FV spread_value(const FrameParams* P, FV s, FV sides, FV above, FV below, FV sigma) {
+  const FV lap_u = sides - 2.0f * s;
+  const FV lap_v = above + below - 2.0f * s;
+  return s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v);
+}
+
 /* One explicit five-point step of the sideways spread on a w x h plane of scattered
  * light, for the VW texels from (i0, j): out = in + sigma (spread_u Lap_u + spread_v Lap_v)
  * in [x0, x1) x [y0, y1), where `sigma` holds the extinction; a copy elsewhere and where
@@ -74,11 +83,9 @@ static inline FV load_floats(__global const float* p, int count) {
     const FV sides = interior ? load_row(in + idx - 1, VW) + load_row(in + idx + 1, VW)    \
                               : select((FV)(0.0f), gather_buf(in, row + left), has_left) +   \
                                     select((FV)(0.0f), gather_buf(in, row + right), has_right); \
-    const FV lap_u = sides - 2.0f * s;                                                     \
     const FV above = j > 0 ? load_row(in + up, count) : (FV)(0.0f);                        \
     const FV below = j + 1 < h ? load_row(in + down, count) : (FV)(0.0f);                  \
-    const FV lap_v = above + below - 2.0f * s;                                             \
-    store_row(out + idx, count, s + sigma * (P->spread_u * lap_u + P->spread_v * lap_v));  \
+    store_row(out + idx, count, spread_value(P, s, sides, above, below, sigma));           \
   }
 static inline void spread_step(const FrameParams* P, int w, int h, int i0, int j, int x0, int y0, int x1,
                                int y1, __global const float* sigma_plane, __global const BUF_T* in_r,

@@ -34,13 +34,14 @@
  * TF coordinate and the running-integral tables as extra arguments after `counts`;
  * SCATTERING (0/1) adds translucency (scattering.h): three planes of scattered light
  * beside the light buffer's transmittance, the light kernel's extinction plane, and
- * spread_slice, which spreads the scattered light sideways after each light slice.
+ * spread_block, which spreads the scattered light sideways after each light slice.
  */
 #include "buffer_storage.h"
 #include "dtvr_shared.h"
 #include "lanes.h"
 #include "sampling.h"
 #include "scattering.h"
+#include "spread_block.h"
 
 #ifndef COUNT_SAMPLES
 #define COUNT_SAMPLES 0
@@ -182,12 +183,13 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV carry_sigma = carried_extinction(P, vol, tf_sigma, sigma, active & (alpha > CARRY_ALPHA), LIGHT_POINT);
 #if SCATTERING
   /* T and each channel's scattered light at the slab's middle: half a slab of react(). */
-  const FV entering = light_lookup(P, light, LIGHT_POINT);
+  const LightTaps taps = light_taps(P, LIGHT_POINT); /* the four planes at the same points */
+  const FV entering = light_at(&taps, light);
   const FV half_depth = carry_sigma * P->light_half_step;
   const FV through = entering * exp(-half_depth);
-  const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_r, LIGHT_POINT), half_depth, 0));
-  const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_g, LIGHT_POINT), half_depth, 1));
-  const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_lookup(P, scat_b, LIGHT_POINT), half_depth, 2));
+  const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_r), half_depth, 0));
+  const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_g), half_depth, 1));
+  const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_b), half_depth, 2));
 #else
   const FV through = light_lookup(P, light, LIGHT_POINT) * exp(-carry_sigma * P->light_half_step);
   const FV lit = P->ambient + (1.0f - P->ambient) * through;
@@ -371,18 +373,53 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
 }
 
 #if SCATTERING
-/* One explicit step of the sideways spread (scattering.h spread_step) of the light
- * buffer's scattered planes, from in_* to out_*, over the texels [x0, x1) x [y0, y1)
- * (of the light buffer) that this slice's light_slice swept; launched one texel wider on
- * every side, where it only copies, so that the next step finds a whole neighbourhood
- * in out_*. */
-__kernel void spread_slice(FrameParams params, int x0, int y0, int x1, int y1,
-                           __global const float* light_sigma, __global const BUF_T* in_r,
-                           __global const BUF_T* in_g, __global const BUF_T* in_b,
-                           __global BUF_T* out_r, __global BUF_T* out_g, __global BUF_T* out_b) {
+/* `steps` explicit steps of the sideways spread (spread_block.h) of the light buffer's
+ * scattered planes, from in_* to out_*, over the texels [x0, x1) x [y0, y1) that this
+ * slice's light_slice swept; writes [wx0, wx1) x [wy0, wy1) (the swept texels grown by
+ * one, wx0 a multiple of VW), where the next launch reads. A 2D launch of work-groups of
+ * DTVR_SPREAD_GROUP(VW) x 1 work-items, group (gx, gy) owning the texels from
+ * (wx0 + gx DTVR_SPREAD_STRIP VW, wy0 + gy DTVR_SPREAD_ROWS). */
+__kernel void spread_block(FrameParams params, int x0, int y0, int x1, int y1, int wx0, int wy0, int wx1,
+                           int wy1, int steps, __global const float* light_sigma, __global const BUF_T* in_r,
+                           __global const BUF_T* in_g, __global const BUF_T* in_b, __global BUF_T* out_r,
+                           __global BUF_T* out_g, __global BUF_T* out_b) {
+  __local float ring[SPREAD_RING_FLOATS];
   const FrameParams* P = &params;
-  const int i0 = get_global_id(0) * VW, j = get_global_id(1);
-  if (i0 >= P->lrect_w || j >= P->lrect_h) return;
-  spread_step(P, P->lrect_w, P->lrect_h, i0, j, x0, y0, x1, y1, light_sigma, in_r, in_g, in_b, out_r, out_g, out_b);
+  const int w = P->lrect_w, h = P->lrect_h, lid = get_local_id(0);
+  SpreadLanes L;
+  L.c = lid * VW;
+  L.gc = wx0 + ((int)get_group_id(0) * DTVR_SPREAD_STRIP - SPREAD_HALO) * VW + L.c;
+  L.count = L.gc < 0 ? 0 : min(VW, w - L.gc);
+  const IV col = CONVERT_IV(IOTA) + L.gc;
+  L.swept_cols = (col >= x0) & (col < x1);
+  /* This work-item writes its lanes inside the group's own strip and [wx0, wx1). */
+  const bool owner = lid >= SPREAD_HALO && lid < SPREAD_HALO + DTVR_SPREAD_STRIP;
+  const int write_count = owner ? clamp(min(wx1, w) - L.gc, 0, VW) : 0;
+  const int r0 = wy0 + (int)get_group_id(1) * DTVR_SPREAD_ROWS, r1 = min(wy1, r0 + DTVR_SPREAD_ROWS);
+  __global const BUF_T* in[3] = {in_r, in_g, in_b};
+  __global BUF_T* out[3] = {out_r, out_g, out_b};
+  if (lid == 0) /* the zero padding at both ends of every ring row */
+    for (int r = 0; r < DTVR_SPREAD_BLOCK * 9; ++r) ring[r * SPREAD_ROW] = ring[r * SPREAD_ROW + SPREAD_ROW - 1] = 0.0f;
+  const int first = r0 - steps, iterations = r1 > r0 ? r1 - r0 + 2 * steps : 0;
+  for (int t = 0; t < iterations; ++t) {
+    for (int ch = 0; ch < 3; ++ch)
+      VSTORE_LOCAL(spread_input(&L, in[ch], w, h, first + t), SPREAD_RING(ring, 0, t % 3, ch) + L.c);
+    barrier(CLK_LOCAL_MEM_FENCE);
+    for (int m = 1; m <= steps; ++m) {
+      const int q = first + t - m;
+      if (t >= 2 * m && (m < steps || write_count > 0)) {
+        const FV sigma = spread_sigma(&L, light_sigma, w, y0, y1, q);
+        const bool spreads = ANY(sigma > 0.0f);
+        for (int ch = 0; ch < 3; ++ch) {
+          const FV v = spread_level(P, SPREAD_RING(ring, m - 1, (t + 1) % 3, ch),
+                                    SPREAD_RING(ring, m - 1, (t + 2) % 3, ch), SPREAD_RING(ring, m - 1, t % 3, ch),
+                                    L.c, sigma, spreads);
+          if (m < steps) VSTORE_LOCAL(v, SPREAD_RING(ring, m, t % 3, ch) + L.c);
+          else store_row(out[ch] + q * w + L.gc, write_count, v);
+        }
+      }
+      barrier(CLK_LOCAL_MEM_FENCE);
+    }
+  }
 }
 #endif

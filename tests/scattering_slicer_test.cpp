@@ -80,6 +80,29 @@ TEST_CASE("spread steps: convex weights, an even count, none without spread", "[
     }
 }
 
+TEST_CASE("spread steps: launches of the fused kernel take them all, at most a block each, an even count",
+          "[scattering]") {
+  CHECK(spread_launches(0, 8).empty());
+  for (int block : {1, 3, 8})
+    for (int steps = 2; steps <= 40; steps += 2) {
+      INFO("steps " << steps << " block " << block);
+      const std::vector<int> l = spread_launches(steps, block);
+      CHECK(l.size() % 2 == 0);
+      int sum = 0;
+      for (int k : l) {
+        CHECK(k >= 1);
+        CHECK(k <= block);
+        CHECK(k >= l.front() - 1);  // shared out evenly
+        sum += k;
+      }
+      CHECK(sum == steps);
+      // no fewer launches would do: two fewer would need more than a block in one
+      if (l.size() > 2) CHECK(steps > int(l.size() - 2) * block);
+    }
+  CHECK(spread_launches(12, 8) == std::vector<int>{6, 6});
+  CHECK(spread_launches(4, 8) == std::vector<int>{2, 2});
+}
+
 // Without spread (chromatic, forward-scattered light only) every configuration converges,
 // the half-angle planes and the 90-degree switch included.
 TEST_CASE("slicer with scattering without spread: converges to the reference in every view/light configuration",

@@ -162,15 +162,27 @@ static Rect lanes(const Rect& r, int ox, int vw) {
   return Rect{first, r.y0, end - first, r.h};
 }
 
-void BrickRenderer::spread(const FrameParams& P, const Rect& swept, int steps, std::vector<cl::Event>& events) {
+void BrickRenderer::spread(const FrameParams& P, const Rect& swept, const std::vector<int>& launches,
+                           std::vector<cl::Event>& events) {
   const Rect lrect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
-  // One texel wider: the steps after the first read the swept texels' neighbours there.
-  const Rect grown = intersect(Rect{swept.x0 - 1, swept.y0 - 1, swept.w + 2, swept.h + 2}, lrect);
-  const int vw = kernels_.vector_width();
-  const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
-  kernels_.set_spread_region(P, swept);
-  for (int k = 0; k < steps; ++k)  // an even count: it ends in the scattered planes
-    launch(device_.queue(), kernels_.spread(k).kernel(), lanes(grown, lrect.x0, vw), 0, lrect.y0, lx, ly, events);
+  // One texel wider: the launches after the first read the swept texels' neighbours there.
+  Rect grown = intersect(Rect{swept.x0 - 1, swept.y0 - 1, swept.w + 2, swept.h + 2}, lrect);
+  if (grown.empty()) return;
+  const int vw = kernels_.vector_width(), group = kernels_.spread_group();
+  const int aligned = lrect.x0 + (grown.x0 - lrect.x0) / vw * vw;  // whole lanes from the buffer's start
+  grown.w += grown.x0 - aligned;
+  grown.x0 = aligned;
+  kernels_.set_spread_region(P, swept, grown);
+  const int strip = DTVR_SPREAD_STRIP * vw;
+  const cl::NDRange global(size_t((grown.w + strip - 1) / strip * group),
+                           size_t((grown.h + DTVR_SPREAD_ROWS - 1) / DTVR_SPREAD_ROWS));
+  for (size_t k = 0; k < launches.size(); ++k) {  // an even count: it ends in the scattered planes
+    KernelArgs& kernel = kernels_.spread(int(k));
+    kernel.set("steps", launches[k]);
+    events.emplace_back();
+    device_.queue().enqueueNDRangeKernel(kernel.kernel(), cl::NullRange, global, cl::NDRange(size_t(group), 1),
+                                         nullptr, &events.back());
+  }
 }
 
 void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pass,
@@ -183,7 +195,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
   s.frame = Rect{P.frame_x0, P.frame_y0, P.frame_w, P.frame_h};
   s.lrect = Rect{P.lrect_x0, P.lrect_y0, P.lrect_w, P.lrect_h};
   s.visible_cells = skip_ ? &skip_->visible_cells() : nullptr;
-  const int spread_count = frame_spread(f).steps;
+  const std::vector<int> launches = spread_launches(frame_spread(f).steps, DTVR_SPREAD_BLOCK);
   const int vw = kernels_.vector_width();
   // A work-item of vw lanes covers vw pixels: keep the work-group's pixel width.
   const int lx = std::max(1, options_.local_x / vw), ly = options_.local_y;
@@ -201,7 +213,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       kernels_.light().set("position", l.position);
       launch(q, kernels_.light().kernel(), lanes(l.light, s.lrect.x0, vw), 0, s.lrect.y0, lx, ly, light_events);
       stats.light_work_items += uint64_t(l.light.w) * l.light.h;
-      if (spread_count > 0) spread(P, l.light, spread_count, spread_events);
+      if (!launches.empty()) spread(P, l.light, launches, spread_events);
     }
   }
   q.finish();

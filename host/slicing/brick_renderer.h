@@ -137,7 +137,8 @@ class BrickRenderer {
   void sweep(const FrameSetup& frame, const FrameParams& P, bool eye_pass, const Box& light_region,
              PassStats& stats);
   // Translucency: the spread steps after one slice's light launch over `swept`.
-  void spread(const FrameParams& P, const Rect& swept, int steps, std::vector<cl::Event>& events);
+  void spread(const FrameParams& P, const Rect& swept, const std::vector<int>& launches,
+              std::vector<cl::Event>& events);
   SpreadSteps frame_spread(const FrameSetup& frame) const;  // none without translucency
   void start_scattered(const std::vector<Plane>& incoming, const Rect& lrect, const LightPlanes& light,
                        const Scattering& s);

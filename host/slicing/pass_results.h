@@ -38,7 +38,7 @@ struct Framelet {
 
 struct PassStats {
   double eye_ms = 0, light_ms = 0, other_ms = 0;  // device time from profiling events
-  double spread_ms = 0;  // translucency's spread steps (kernels/slice.cl spread_slice)
+  double spread_ms = 0;  // translucency's spread steps (kernels/slice.cl spread_block)
   int slices = 0;
   // Sweeps through the brick (one per pass-1 sweep, however many maps it makes, and
   // one per pass 2) and the light kernel's launches in them.

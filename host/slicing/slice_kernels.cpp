@@ -28,7 +28,7 @@ void SliceKernels::build() {
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
   if (!scattering_) return;
-  for (KernelArgs& k : spread_) k = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_slice"));
+  for (KernelArgs& k : spread_) k = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_block"));
 }
 
 void SliceKernels::use_scattering(bool on) {
@@ -62,10 +62,7 @@ void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FramePara
   if (!light_warm_) {  // the light kernel and the spread steps: bound in every pass
     light_.set("position", 0.0f);
     kernels.push_back(&light_.kernel());
-    if (scattering_) {
-      set_spread_region(empty, Rect{});
-      for (KernelArgs& k : spread_) kernels.push_back(&k.kernel());
-    }
+    if (scattering_) set_spread_region(empty, Rect{}, Rect{});
   }
   if (warm_eye) {
     eye_.set("position", 0.0f);
@@ -75,6 +72,12 @@ void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FramePara
     for (int offset : {0, lx})
       queue.enqueueNDRangeKernel(*k, cl::NDRange(size_t(offset), 0), cl::NDRange(size_t(lx), size_t(ly)),
                                  cl::NDRange(size_t(lx), size_t(ly)));
+  if (scattering_ && !light_warm_)  // the spread steps launch at offset 0 only, in their own shape
+    for (KernelArgs& k : spread_) {
+      k.set("steps", 0);
+      const size_t group = size_t(spread_group());
+      queue.enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(group, 1), cl::NDRange(group, 1));
+    }
   queue.finish();
   bind_params(P);
   light_warm_ = true;
@@ -110,14 +113,20 @@ void SliceKernels::bind_spread_planes(const LightPlanes& light) {
   }
 }
 
-void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept) {
+void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept, const Rect& written) {
   for (KernelArgs& k : spread_) {
     k.set("x0", swept.x0 - P.lrect_x0);
     k.set("y0", swept.y0 - P.lrect_y0);
     k.set("x1", swept.x0 + swept.w - P.lrect_x0);
     k.set("y1", swept.y0 + swept.h - P.lrect_y0);
+    k.set("wx0", written.x0 - P.lrect_x0);
+    k.set("wy0", written.y0 - P.lrect_y0);
+    k.set("wx1", written.x0 + written.w - P.lrect_x0);
+    k.set("wy1", written.y0 + written.h - P.lrect_y0);
   }
 }
+
+int SliceKernels::spread_group() const { return DTVR_SPREAD_GROUP(vector_width_); }
 
 void SliceKernels::bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye) {
   const DeviceTable& table = buffers.table();

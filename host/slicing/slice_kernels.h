@@ -25,7 +25,7 @@ class SliceKernels {
   void use_preintegration(bool on);
   bool preintegrated() const { return preintegrated_; }
   // Translucency (SPEC §2b; -DSCATTERING=1, kernels/scattering.h): the scattered planes
-  // in both slice kernels, and spread_slice. Rebuilds when the mode changes.
+  // in both slice kernels, and spread_block. Rebuilds when the mode changes.
   void use_scattering(bool on);
   bool scattering() const { return scattering_; }
 
@@ -38,8 +38,12 @@ class SliceKernels {
   void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
   // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
   void bind_multiply(cl::Buffer& light, int light_w, cl::Buffer& map, const Rect& at);
-  // The texels `swept` (light-buffer coordinates) this slice's spread steps update.
-  void set_spread_region(const FrameParams& P, const Rect& swept);
+  // The texels `swept` (light-buffer coordinates) this slice's spread steps update, and
+  // the ones `written` each launch writes (swept grown by one, its x0 a multiple of the
+  // vector width from the light buffer's start: kernels/slice.cl spread_block).
+  void set_spread_region(const FrameParams& P, const Rect& swept, const Rect& written);
+  // The work-items of a spread_block work-group (one row of them).
+  int spread_group() const;
 
   // PoCL compiles a work-group function per kernel and launch shape, and another for
   // launches whose global offset is zero (its cache's "goffs0" variants). The sweeps
@@ -56,7 +60,8 @@ class SliceKernels {
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
-  // Spread step k: even steps from the scattered planes to spread_to, odd ones back.
+  // Spread launch k (kernels/spread_block.h, several steps each): even launches from the
+  // scattered planes to spread_to, odd ones back.
   KernelArgs& spread(int k) { return spread_[k % 2]; }
 
  private:

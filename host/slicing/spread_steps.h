@@ -6,6 +6,7 @@
 // the count comes from the largest sigma the frame's TF table can give. An even count:
 // the steps alternate between two sets of planes and end where they started.
 #pragma once
+#include <vector>
 
 namespace dtvr {
 
@@ -15,5 +16,11 @@ struct SpreadSteps {
 };
 
 SpreadSteps spread_steps(double spread, double light_step, double du, double dv, double sigma_max);
+
+// How `steps` (even) spread steps go into launches of the fused kernel (kernels/
+// spread_block.h) that take at most `block` steps each: as few launches as that allows,
+// but an even number of them (they too alternate between two sets of planes), the steps
+// shared out as evenly as they go. Empty for no steps.
+std::vector<int> spread_launches(int steps, int block);
 
 }  // namespace dtvr
