@@ -148,10 +148,11 @@ __kernel void light_plane(FrameParams params, float w0, float dw, int k, __globa
     depth = select((FV)(0.0f), sigma * (hi - lo), live);
     add_ints(counts + at, count, COUNT_OF(live));
   }
-  store_floats(lv + cur, count, T * exp(-depth));
-  store_floats(ls_r + cur, count, react(P, T, s_r, depth, 0));
-  store_floats(ls_g + cur, count, react(P, T, s_g, depth, 1));
-  store_floats(ls_b + cur, count, react(P, T, s_b, depth, 2));
+  const FV kept = exp(-depth);
+  store_floats(lv + cur, count, T * kept);
+  store_floats(ls_r + cur, count, react(P, T, s_r, depth, kept, 0));
+  store_floats(ls_g + cur, count, react(P, T, s_g, depth, kept, 1));
+  store_floats(ls_b + cur, count, react(P, T, s_b, depth, kept, 2));
   store_floats(sigma_plane + at, count, depth / dw);
 }
 

@@ -10,7 +10,7 @@
  *    at the slice's sample: T' = T e^{-y}, S_c' = S_c e^{-k_c y} + albedo T f(y, k_c) with
  *    f(y, k) = (e^{-k y} - e^{-y}) / (1 - k) (light_slice, and half a slab in eye_slice
  *    for the midpoint rule);
- *  - spread_slice: the sideways term by explicit five-point steps on the light grid, as
+ *  - spread_step / spread_block: the sideways term by explicit five-point steps on the light grid, as
  *    many a slice as keep every weight sum 2 (mu_u + mu_v) sigma <= 1 (the host counts
  *    them from the TF's largest sigma): each new value is then a convex combination of
  *    old ones, a discrete maximum principle, so the steps are stable and cannot
@@ -30,17 +30,34 @@
 #include "dtvr_shared.h"
 #include "lanes.h"
 
-/* f(y, k) = (e^{-k y} - e^{-y}) / (1 - k) for y >= 0, written e^{-k y} y phi((1 - k) y)
- * with phi(z) = (1 - e^{-z}) / z, which keeps it exact as k goes to 1 (f = y e^{-y}). */
-static inline FV scattered_fraction(FV y, float k) {
-  const FV z = (1.0f - k) * y;
-  const FV phi = select(-expm1(-z) / z, 1.0f - 0.5f * z, z < 1e-4f);
-  return exp(-k * y) * y * phi;
+/* phi(z) = (1 - e^{-z}) / z for z >= 0 (1 at z = 0), given e^{-z}: below z = 1/2 its
+ * Taylor series to z^8 (the next term is under 1e-9 of phi there), above it the quotient,
+ * whose numerator cannot cancel there (1 - e^{-z} >= 0.39). */
+static inline FV phi_of(FV z, FV e_z) {
+  FV series = 1.0f / 362880.0f;
+  series = series * -z + 1.0f / 40320.0f;
+  series = series * -z + 1.0f / 5040.0f;
+  series = series * -z + 1.0f / 720.0f;
+  series = series * -z + 1.0f / 120.0f;
+  series = series * -z + 1.0f / 24.0f;
+  series = series * -z + 1.0f / 6.0f;
+  series = series * -z + 0.5f;
+  series = series * -z + 1.0f;
+  return select((1.0f - e_z) / z, series, z < 0.5f);
 }
 
-/* Channel c's scattered light after optical depth y, from T and S on entry. */
-static inline FV react(const FrameParams* P, FV t, FV s, FV y, int c) {
-  return s * exp(-P->scatter_k[c] * y) + P->albedo * t * scattered_fraction(y, P->scatter_k[c]);
+/* Channel c's scattered light after optical depth y, from T and S on entry, given
+ * e_y = e^{-y} (what the direct light keeps, which the caller needs as well):
+ * S e^{-k y} + albedo T f(y, k) with f(y, k) = (e^{-k y} - e^{-y}) / (1 - k), written
+ * e^{-k y} y phi((1 - k) y), which keeps it exact as k goes to 1 (f = y e^{-y}). The one
+ * more exponential per channel is e^{-k y}; e^{-(1 - k) y} is e_y / e^{-k y} (0 where
+ * e^{-k y} has underflowed: f is then 0 whatever phi is). */
+static inline FV react(const FrameParams* P, FV t, FV s, FV y, FV e_y, int c) {
+  const float k = P->scatter_k[c];
+  const FV decay = exp(-k * y);
+  const FV z = (1.0f - k) * y;
+  const FV e_z = select((FV)(0.0f), e_y / decay, decay > 0.0f);
+  return s * decay + P->albedo * t * (decay * y * phi_of(z, e_z));
 }
 
 /* Rows of float planes that may end after `count` lanes (the extinction plane). */

@@ -186,10 +186,11 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const LightTaps taps = light_taps(P, LIGHT_POINT); /* the four planes at the same points */
   const FV entering = light_at(&taps, light);
   const FV half_depth = carry_sigma * P->light_half_step;
-  const FV through = entering * exp(-half_depth);
-  const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_r), half_depth, 0));
-  const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_g), half_depth, 1));
-  const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_b), half_depth, 2));
+  const FV kept = exp(-half_depth);
+  const FV through = entering * kept;
+  const FV lit_r = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_r), half_depth, kept, 0));
+  const FV lit_g = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_g), half_depth, kept, 1));
+  const FV lit_b = P->ambient + (1.0f - P->ambient) * (through + react(P, entering, light_at(&taps, scat_b), half_depth, kept, 2));
 #else
   const FV through = light_lookup(P, light, LIGHT_POINT) * exp(-carry_sigma * P->light_half_step);
   const FV lit = P->ambient + (1.0f - P->ambient) * through;
@@ -362,14 +363,16 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
 #if !SCATTERING
   /* No extinction at any lane: the light passes unchanged (trans * exp(-0) is trans). */
   if (!ANY(depth > 0.0f)) return;
+  store_row(light + idx, count, trans * exp(-depth));
 #else
-  store_row(scat_r + idx, count, react(P, trans, s_r, depth, 0));
-  store_row(scat_g + idx, count, react(P, trans, s_g, depth, 1));
-  store_row(scat_b + idx, count, react(P, trans, s_b, depth, 2));
+  const FV kept = exp(-depth);
+  store_row(scat_r + idx, count, react(P, trans, s_r, depth, kept, 0));
+  store_row(scat_g + idx, count, react(P, trans, s_g, depth, kept, 1));
+  store_row(scat_b + idx, count, react(P, trans, s_b, depth, kept, 2));
   /* The slab's mean extinction, the spread's coefficient (0 where nothing was sampled). */
   store_floats(light_sigma + idx, count, depth / P->light_step);
+  store_row(light + idx, count, trans * kept);
 #endif
-  store_row(light + idx, count, trans * exp(-depth));
 }
 
 #if SCATTERING
