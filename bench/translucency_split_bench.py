@@ -12,8 +12,12 @@ brick sweep the light from the volume's start) and early termination off (SPEC 6
 condition for the 1e-4 bound). Writes JSON (--json) and a chart (--chart: seam error
 against frame time).
 
-Usage: /usr/bin/python3 bench/translucency_split_bench.py [--build build] [--frames 8]
-       [--size 256] [--spread 0] [--json OUT.json] [--chart OUT.png]
+With --old-build DIR (a build of an older commit), every measurement runs with both
+builds in turn (new, then old), so both see the same load; the table then has both
+builds' times, and the chart draws only the new build's.
+
+Usage: /usr/bin/python3 bench/translucency_split_bench.py [--build build] [--old-build DIR]
+       [--frames 8] [--size 256] [--spread 0] [--json OUT.json] [--chart OUT.png]
        /usr/bin/python3 bench/translucency_split_bench.py --chart-from OUT.json --chart OUT.png
 """
 import argparse
@@ -63,7 +67,7 @@ def chart(rows, path, spread=0):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for mode, marker in (("exact", "o"), ("local", "s"), ("shadows", "^")):
-        pts = [r for r in rows if r["mode"] == mode]
+        pts = [r for r in rows if r["mode"] == mode and r.get("build", "new") == "new"]
         ax.plot([r["frame_ms"] for r in pts], [max(r["seam_max"], 1e-8) for r in pts], marker=marker, linestyle="", markersize=7, label=mode)
         for r in pts:
             ax.annotate(f"{r['ranks']} rank{'s' if r['ranks'] > 1 else ''}", (r["frame_ms"], max(r["seam_max"], 1e-8)),
@@ -99,20 +103,28 @@ def measure(dtvr, bench, tmp, ranks, split, mode, scenes, singles, frames):
             "bytes_sent_per_rank_per_frame": summary["bytes_sent_per_rank_per_frame"]}
 
 
-def print_table(rows):
+def print_table(rows, build="new"):
+    print(f"{build}:" if any(r.get("build") == "old" for r in rows) else "")
     print("| ranks | bricks | shadows only: ms/frame | exact: ms/frame | exact: max diff | local: ms/frame | "
           "local: max diff | exact / shadows | exact / local |")
     print("|---|---|---|---|---|---|---|---|---|")
     for ranks, split in SPLITS.items():
-        e, l, s = (next(r for r in rows if r["ranks"] == ranks and r["mode"] == m) for m in MODES)
+        e, l, s = (next(r for r in rows if r["ranks"] == ranks and r["mode"] == m and r.get("build", "new") == build)
+                   for m in MODES)
         print(f"| {ranks} | {split} | {s['frame_ms']:.0f} | {e['frame_ms']:.0f} | {e['seam_max']:.1e} | "
               f"{l['frame_ms']:.0f} | {l['seam_max']:.1e} | {e['frame_ms'] / s['frame_ms']:.2f} | "
               f"{e['frame_ms'] / l['frame_ms']:.2f} |")
 
 
+def load():
+    with open("/proc/loadavg") as f:
+        return " ".join(f.read().split()[:3])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--old-build", help="a build of an older commit, run in turn with --build")
     ap.add_argument("--frames", type=int, default=8)
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--spread", type=float, default=0.0, help="light.scattering.spread of the scene")
@@ -125,22 +137,34 @@ def main():
             run = json.load(f)
         chart(run["rows"], args.chart, run.get("spread", 0))
         return
-    dtvr = os.path.join(args.build, "dtvr")
+    builds = {"new": args.build}
+    if args.old_build:
+        builds["old"] = args.old_build
     bench = os.path.join(args.build, "bench", "dtvr-bench")
     rows = []
+    load_before = load()
     with tempfile.TemporaryDirectory() as tmp:
         scenes = {t: scene_file(tmp, args.size, t, args.spread) for t in (True, False)}
         singles = {}
-        for translucent, scene in scenes.items():
-            singles[translucent] = os.path.join(tmp, f"single_{translucent}.exr")
-            subprocess.run([dtvr, "render", "--scene", scene, "--out", singles[translucent]], check=True)
+        for name, build in builds.items():
+            for translucent, scene in scenes.items():
+                singles[name, translucent] = os.path.join(tmp, f"single_{name}_{translucent}.exr")
+                subprocess.run([os.path.join(build, "dtvr"), "render", "--scene", scene, "--out",
+                                singles[name, translucent]], check=True)
         for ranks, split in SPLITS.items():
             for mode in MODES:
-                rows.append(measure(dtvr, bench, tmp, ranks, split, mode, scenes, singles, args.frames))
-    print_table(rows)
+                for name, build in builds.items():
+                    one = {t: singles[name, t] for t in (True, False)}
+                    row = measure(os.path.join(build, "dtvr"), bench, tmp, ranks, split, mode, scenes, one, args.frames)
+                    row["build"] = name
+                    rows.append(row)
+    for name in builds:
+        print_table(rows, name)
+    print(f"load (1/5/15 min) before {load_before}, after {load()}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"what": __doc__.splitlines()[0], "frames": args.frames, "size": args.size, "spread": args.spread,
+                       "load_before": load_before, "load_after": load(),
                        "command": " ".join(["bench/translucency_split_bench.py"] + sys.argv[1:]), "rows": rows}, f,
                       indent=1)
     if args.chart:

@@ -412,7 +412,7 @@ __kernel void spread_block(FrameParams params, int x0, int y0, int x1, int y1, i
       const int q = first + t - m;
       if (t >= 2 * m && (m < steps || write_count > 0)) {
         const FV sigma = spread_sigma(&L, light_sigma, w, y0, y1, q);
-        const bool spreads = ANY(sigma > 0.0f);
+        const bool spreads = any_extinction(sigma);
         for (int ch = 0; ch < 3; ++ch) {
           const FV v = spread_level(P, SPREAD_RING(ring, m - 1, (t + 1) % 3, ch),
                                     SPREAD_RING(ring, m - 1, (t + 2) % 3, ch), SPREAD_RING(ring, m - 1, t % 3, ch),

@@ -69,6 +69,28 @@ static inline FV spread_sigma(const SpreadLanes* L, __global const float* sigma_
   return select((FV)(0.0f), load_floats(sigma_plane + q * w + L->gc, L->count), L->swept_cols);
 }
 
+/* Whether any lane of a row of extinctions (>= 0) is above 0: whether any lane's bits are
+ * set, OR-ed down in halves (PoCL's any() of a comparison goes lane by lane). */
+static inline bool any_extinction(FV sigma) {
+#if VW == 1
+  return sigma > 0.0f;
+#else
+  const IV b = CAT(as_int, VW)(sigma);
+#if VW == 16
+  const int8 b8 = b.lo | b.hi;
+#else
+  const IV b8 = b;
+#endif
+#if VW >= 8
+  const int4 b4 = b8.lo | b8.hi;
+#else
+  const int4 b4 = b8;
+#endif
+  const int2 b2 = b4.lo | b4.hi;
+  return (b2.x | b2.y) != 0;
+#endif
+}
+
 /* Level m's value at row (t - m), channel ring rows of level m - 1 `prev`, slots as in
  * the header: the row above came at iteration t - 2, the row itself at t - 1, the row
  * below at t. */

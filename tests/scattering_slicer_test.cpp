@@ -80,14 +80,13 @@ TEST_CASE("spread steps: convex weights, an even count, none without spread", "[
     }
 }
 
-TEST_CASE("spread steps: launches of the fused kernel take them all, at most a block each, an even count",
+TEST_CASE("spread steps: launches of the fused kernel take them all, at most a block each, as few as that allows",
           "[scattering]") {
   CHECK(spread_launches(0, 8).empty());
-  for (int block : {1, 3, 8})
+  for (int block : {1, 3, 8, 16})
     for (int steps = 2; steps <= 40; steps += 2) {
       INFO("steps " << steps << " block " << block);
       const std::vector<int> l = spread_launches(steps, block);
-      CHECK(l.size() % 2 == 0);
       int sum = 0;
       for (int k : l) {
         CHECK(k >= 1);
@@ -96,11 +95,11 @@ TEST_CASE("spread steps: launches of the fused kernel take them all, at most a b
         sum += k;
       }
       CHECK(sum == steps);
-      // no fewer launches would do: two fewer would need more than a block in one
-      if (l.size() > 2) CHECK(steps > int(l.size() - 2) * block);
+      CHECK(steps > int(l.size() - 1) * block);  // one launch fewer would need more than a block in one
     }
+  CHECK(spread_launches(12, 16) == std::vector<int>{12});
   CHECK(spread_launches(12, 8) == std::vector<int>{6, 6});
-  CHECK(spread_launches(4, 8) == std::vector<int>{2, 2});
+  CHECK(spread_launches(4, 16) == std::vector<int>{4});
 }
 
 // Without spread (chromatic, forward-scattered light only) every configuration converges,

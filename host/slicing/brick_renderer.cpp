@@ -176,12 +176,13 @@ void BrickRenderer::spread(const FrameParams& P, const Rect& swept, const std::v
   const int strip = DTVR_SPREAD_STRIP * vw;
   const cl::NDRange global(size_t((grown.w + strip - 1) / strip * group),
                            size_t((grown.h + DTVR_SPREAD_ROWS - 1) / DTVR_SPREAD_ROWS));
-  for (size_t k = 0; k < launches.size(); ++k) {  // an even count: it ends in the scattered planes
-    KernelArgs& kernel = kernels_.spread(int(k));
-    kernel.set("steps", launches[k]);
+  for (int steps : launches) {
+    KernelArgs& kernel = kernels_.spread_launch();
+    kernel.set("steps", steps);
     events.emplace_back();
     device_.queue().enqueueNDRangeKernel(kernel.kernel(), cl::NullRange, global, cl::NDRange(size_t(group), 1),
                                          nullptr, &events.back());
+    kernels_.spread_done();
   }
 }
 
@@ -216,6 +217,7 @@ void BrickRenderer::sweep(const FrameSetup& f, const FrameParams& P, bool eye_pa
       if (!launches.empty()) spread(P, l.light, launches, spread_events);
     }
   }
+  kernels_.end_sweep(q, size_t(s.lrect.w) * s.lrect.h);
   q.finish();
   ++stats.sweeps;
   stats.light_launches += int(light_events.size());

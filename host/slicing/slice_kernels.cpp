@@ -9,7 +9,7 @@ namespace dtvr {
 
 SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width, bool count_samples,
                            bool half_buffers)
-    : device_(device), vector_width_(vector_width) {
+    : device_(device), vector_width_(vector_width), half_buffers_(half_buffers) {
   if (vector_width != 1 && vector_width != 4 && vector_width != 8 && vector_width != 16)
     throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width));
   file_ = "slice.cl";
@@ -104,13 +104,36 @@ void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
 void SliceKernels::bind_spread_planes(const LightPlanes& light) {
   const char* in[3] = {"in_r", "in_g", "in_b"};
   const char* out[3] = {"out_r", "out_g", "out_b"};
+  for (int c = 0; c < 3; ++c) {
+    sets_[0][c] = light.scattered[c];
+    sets_[1][c] = light.spread_to[c];
+  }
   for (int k = 0; k < 2; ++k) {
     spread_[k].set("light_sigma", *light.sigma);
     for (int c = 0; c < 3; ++c) {
-      spread_[k].set(in[c], *(k == 0 ? light.scattered : light.spread_to)[c]);
-      spread_[k].set(out[c], *(k == 0 ? light.spread_to : light.scattered)[c]);
+      spread_[k].set(in[c], *sets_[k][c]);
+      spread_[k].set(out[c], *sets_[1 - k][c]);
     }
   }
+  held_ = 0;
+}
+
+void SliceKernels::bind_scattered_set(int set) {
+  const char* names[3] = {"scat_r", "scat_g", "scat_b"};
+  for (int c = 0; c < 3; ++c) {
+    light_.set(names[c], *sets_[set][c]);
+    eye_.set(names[c], *sets_[set][c]);
+  }
+  held_ = set;
+}
+
+void SliceKernels::spread_done() { bind_scattered_set(1 - held_); }
+
+void SliceKernels::end_sweep(cl::CommandQueue& queue, size_t texels) {
+  if (!scattering_ || held_ == 0) return;
+  const size_t bytes = texels * (half_buffers_ ? 2 : 4);
+  for (int c = 0; c < 3; ++c) queue.enqueueCopyBuffer(*sets_[1][c], *sets_[0][c], 0, 0, bytes);
+  bind_scattered_set(0);
 }
 
 void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept, const Rect& written) {

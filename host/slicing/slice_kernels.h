@@ -32,8 +32,8 @@ class SliceKernels {
   // The frame's parameters, by value, to the slice kernels (and the spread steps).
   void bind_params(const FrameParams& P);
   // The voxels, tables and planes of a pass (the light kernel reads and writes `light`;
-  // the eye kernel reads it and writes `eye`; with translucency the spread steps go from
-  // `light`'s scattered planes to its spread_to planes and back).
+  // the eye kernel reads it and writes `eye`; with translucency the spread launches go
+  // from `light`'s scattered planes to its spread_to planes and back).
   void bind_light(BrickBuffers& buffers, const LightPlanes& light);
   void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
   // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
@@ -60,9 +60,18 @@ class SliceKernels {
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
-  // Spread launch k (kernels/spread_block.h, several steps each): even launches from the
-  // scattered planes to spread_to, odd ones back.
-  KernelArgs& spread(int k) { return spread_[k % 2]; }
+  // Translucency's two sets of scattered planes (LightPlanes scattered and spread_to): each
+  // spread launch (kernels/spread_block.h, several steps) reads the set that holds the
+  // light and writes the other, which then holds it; the light and eye kernels read the
+  // set that holds it. bind_light starts with `scattered`.
+  // The launch that spreads from the set holding the light; flips the sets (binding the
+  // light and eye kernels to the new one), so call it once per launch, after queueing
+  // the kernel it returns.
+  KernelArgs& spread_launch() { return spread_[held_]; }
+  void spread_done();
+  // At a sweep's end: the light back in `scattered` (a copy of the planes' first
+  // `texels` where an odd number of launches left it in spread_to), where the host reads it.
+  void end_sweep(cl::CommandQueue& queue, size_t texels);
 
  private:
   void build();
@@ -71,8 +80,12 @@ class SliceKernels {
   ClDevice& device_;
   std::string file_, defines_;
   int vector_width_;
+  bool half_buffers_;
   bool preintegrated_ = false, scattering_ = false;
   KernelArgs eye_, light_, multiply_, spread_[2];
+  cl::Buffer* sets_[2][3] = {};  // [0]: LightPlanes scattered, [1]: spread_to
+  int held_ = 0;                 // the set that holds the scattered light now
+  void bind_scattered_set(int set);
   bool eye_warm_ = false, light_warm_ = false;  // since the last build
 };
 

@@ -21,7 +21,7 @@ SpreadSteps spread_steps(double spread, double light_step, double du, double dv,
 
 std::vector<int> spread_launches(int steps, int block) {
   if (steps <= 0 || block <= 0) return {};
-  const int launches = 2 * ((steps + 2 * block - 1) / (2 * block));
+  const int launches = (steps + block - 1) / block;
   std::vector<int> out(static_cast<size_t>(launches), steps / launches);
   for (int k = 0; k < steps % launches; ++k) ++out[static_cast<size_t>(k)];
   return out;

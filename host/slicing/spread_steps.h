@@ -17,10 +17,9 @@ struct SpreadSteps {
 
 SpreadSteps spread_steps(double spread, double light_step, double du, double dv, double sigma_max);
 
-// How `steps` (even) spread steps go into launches of the fused kernel (kernels/
-// spread_block.h) that take at most `block` steps each: as few launches as that allows,
-// but an even number of them (they too alternate between two sets of planes), the steps
-// shared out as evenly as they go. Empty for no steps.
+// How `steps` spread steps go into launches of the fused kernel (kernels/spread_block.h)
+// that take at most `block` steps each: as few launches as that allows, the steps shared
+// out as evenly as they go. Empty for no steps.
 std::vector<int> spread_launches(int steps, int block);
 
 }  // namespace dtvr
