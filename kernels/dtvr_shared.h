@@ -27,10 +27,10 @@ typedef int dtvr_int;
  * takes, and the tile one work-group writes: DTVR_SPREAD_STRIP groups of VW texels of a
  * row, DTVR_SPREAD_ROWS rows. The group also computes DTVR_SPREAD_BLOCK texels rounded up
  * to whole groups of VW on each side (its halo), so it runs
- * DTVR_SPREAD_STRIP + 2 ceil(DTVR_SPREAD_BLOCK / VW) work-items (dtvr_spread_group). */
-#define DTVR_SPREAD_BLOCK 8
+ * DTVR_SPREAD_STRIP + 2 ceil(DTVR_SPREAD_BLOCK / VW) work-items (DTVR_SPREAD_GROUP). */
+#define DTVR_SPREAD_BLOCK 16
 #define DTVR_SPREAD_STRIP 16
-#define DTVR_SPREAD_ROWS 64
+#define DTVR_SPREAD_ROWS 128
 #define DTVR_SPREAD_HALO(vw) ((DTVR_SPREAD_BLOCK + (vw) - 1) / (vw))
 #define DTVR_SPREAD_GROUP(vw) (DTVR_SPREAD_STRIP + 2 * DTVR_SPREAD_HALO(vw))
 

@@ -351,7 +351,7 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
 #endif
   if (P->exclusions) active &= before_receiver(P, 0, position, qx, qy, qz, qn, ln);
 #if SCATTERING
-  if (!ANY(active)) { /* nothing to attenuate, and nothing for spread_slice to spread */
+  if (!ANY(active)) { /* nothing to attenuate, and nothing for spread_block to spread */
     store_floats(light_sigma + idx, count, (FV)(0.0f));
     return;
   }
@@ -365,6 +365,12 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
   if (!ANY(depth > 0.0f)) return;
   store_row(light + idx, count, trans * exp(-depth));
 #else
+  /* No extinction at any lane: T and S pass unchanged (react over y = 0 gives S back, bit
+   * for bit), and nothing spreads (the spread steps read the extinction 0). */
+  if (!ANY(depth > 0.0f)) {
+    store_floats(light_sigma + idx, count, (FV)(0.0f));
+    return;
+  }
   const FV kept = exp(-depth);
   store_row(scat_r + idx, count, react(P, trans, s_r, depth, kept, 0));
   store_row(scat_g + idx, count, react(P, trans, s_g, depth, kept, 1));
