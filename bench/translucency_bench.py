@@ -32,7 +32,7 @@ def shadows_only(scene_path, folder):
         scene = json.load(f)
     scene["light"].pop("scattering", None)
     vol = scene["volume"]
-    if "file" in vol and not os.path.isabs(vol["file"]):
+    if "file" in vol and not os.path.isabs(vol["file"]) and not vol["file"].startswith("$"):  # $DTVR_DATA stays
         vol["file"] = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(scene_path)), vol["file"]))
     out = os.path.join(folder, os.path.basename(scene_path).replace(".json", "_shadows.json"))
     with open(out, "w") as f:

@@ -17,12 +17,14 @@ builds in turn (new, then old), so both see the same load; the table then has bo
 builds' times, and the chart draws only the new build's.
 
 Usage: /usr/bin/python3 bench/translucency_split_bench.py [--build build] [--old-build DIR]
-       [--frames 8] [--size 256] [--spread 0] [--json OUT.json] [--chart OUT.png]
+       [--frames 8] [--size 256] [--spread 0] [--rounds 1] [--ranks 1,2,3,4] [--json OUT.json]
+       [--chart OUT.png]
        /usr/bin/python3 bench/translucency_split_bench.py --chart-from OUT.json --chart OUT.png
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -103,12 +105,25 @@ def measure(dtvr, bench, tmp, ranks, split, mode, scenes, singles, frames):
             "bytes_sent_per_rank_per_frame": summary["bytes_sent_per_rank_per_frame"]}
 
 
-def print_table(rows, build="new"):
+def median_rows(rows):
+    """One row per (ranks, mode, build): the median frame time of its rounds (all kept)."""
+    out = {}
+    for r in rows:
+        key = (r["ranks"], r["mode"], r["build"])
+        if key not in out:
+            out[key] = dict(r, frame_ms_rounds=[])
+        out[key]["frame_ms_rounds"].append(r["frame_ms"])
+    for r in out.values():
+        r["frame_ms"] = statistics.median(r["frame_ms_rounds"])
+    return list(out.values())
+
+
+def print_table(rows, build="new", splits=None):
     print(f"{build}:" if any(r.get("build") == "old" for r in rows) else "")
     print("| ranks | bricks | shadows only: ms/frame | exact: ms/frame | exact: max diff | local: ms/frame | "
           "local: max diff | exact / shadows | exact / local |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for ranks, split in SPLITS.items():
+    for ranks, split in (splits or SPLITS).items():
         e, l, s = (next(r for r in rows if r["ranks"] == ranks and r["mode"] == m and r.get("build", "new") == build)
                    for m in MODES)
         print(f"| {ranks} | {split} | {s['frame_ms']:.0f} | {e['frame_ms']:.0f} | {e['seam_max']:.1e} | "
@@ -126,6 +141,8 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--old-build", help="a build of an older commit, run in turn with --build")
     ap.add_argument("--frames", type=int, default=8)
+    ap.add_argument("--rounds", type=int, default=1, help="measure everything this many times; the medians count")
+    ap.add_argument("--ranks", help="comma-separated rank counts (default 1,2,3,4)")
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--spread", type=float, default=0.0, help="light.scattering.spread of the scene")
     ap.add_argument("--json")
@@ -140,6 +157,7 @@ def main():
     builds = {"new": args.build}
     if args.old_build:
         builds["old"] = args.old_build
+    splits = {r: SPLITS[r] for r in (map(int, args.ranks.split(",")) if args.ranks else SPLITS)}
     bench = os.path.join(args.build, "bench", "dtvr-bench")
     rows = []
     load_before = load()
@@ -151,15 +169,18 @@ def main():
                 singles[name, translucent] = os.path.join(tmp, f"single_{name}_{translucent}.exr")
                 subprocess.run([os.path.join(build, "dtvr"), "render", "--scene", scene, "--out",
                                 singles[name, translucent]], check=True)
-        for ranks, split in SPLITS.items():
-            for mode in MODES:
-                for name, build in builds.items():
-                    one = {t: singles[name, t] for t in (True, False)}
-                    row = measure(os.path.join(build, "dtvr"), bench, tmp, ranks, split, mode, scenes, one, args.frames)
-                    row["build"] = name
-                    rows.append(row)
+        for _ in range(args.rounds):
+            for ranks, split in splits.items():
+                for mode in MODES:
+                    for name, build in builds.items():
+                        one = {t: singles[name, t] for t in (True, False)}
+                        row = measure(os.path.join(build, "dtvr"), bench, tmp, ranks, split, mode, scenes, one,
+                                      args.frames)
+                        row["build"] = name
+                        rows.append(row)
+    rows = median_rows(rows)
     for name in builds:
-        print_table(rows, name)
+        print_table(rows, name, splits)
     print(f"load (1/5/15 min) before {load_before}, after {load()}")
     if args.json:
         with open(args.json, "w") as f:
