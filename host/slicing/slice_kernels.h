@@ -64,9 +64,9 @@ class SliceKernels {
   // spread launch (kernels/spread_block.h, several steps) reads the set that holds the
   // light and writes the other, which then holds it; the light and eye kernels read the
   // set that holds it. bind_light starts with `scattered`.
-  // The launch that spreads from the set holding the light; flips the sets (binding the
-  // light and eye kernels to the new one), so call it once per launch, after queueing
-  // the kernel it returns.
+  // spread_launch: the kernel that spreads from the set holding the light. spread_done,
+  // once after queueing each such launch: the other set now holds it (the light and eye
+  // kernels are bound to it).
   KernelArgs& spread_launch() { return spread_[held_]; }
   void spread_done();
   // At a sweep's end: the light back in `scattered` (a copy of the planes' first
