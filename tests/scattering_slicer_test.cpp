@@ -80,6 +80,28 @@ TEST_CASE("spread steps: convex weights, an even count, none without spread", "[
     }
 }
 
+TEST_CASE("spread steps: launches of the fused kernel take them all, at most a block each, as few as that allows",
+          "[scattering]") {
+  CHECK(spread_launches(0, 8).empty());
+  for (int block : {1, 3, 8, 16})
+    for (int steps = 2; steps <= 40; steps += 2) {
+      INFO("steps " << steps << " block " << block);
+      const std::vector<int> l = spread_launches(steps, block);
+      int sum = 0;
+      for (int k : l) {
+        CHECK(k >= 1);
+        CHECK(k <= block);
+        CHECK(k >= l.front() - 1);  // shared out evenly
+        sum += k;
+      }
+      CHECK(sum == steps);
+      CHECK(steps > int(l.size() - 1) * block);  // one launch fewer would need more than a block in one
+    }
+  CHECK(spread_launches(12, 16) == std::vector<int>{12});
+  CHECK(spread_launches(12, 8) == std::vector<int>{6, 6});
+  CHECK(spread_launches(4, 16) == std::vector<int>{4});
+}
+
 // Without spread (chromatic, forward-scattered light only) every configuration converges,
 // the half-angle planes and the 90-degree switch included.
 TEST_CASE("slicer with scattering without spread: converges to the reference in every view/light configuration",

@@ -9,7 +9,7 @@ namespace dtvr {
 
 SliceKernels::SliceKernels(ClDevice& device, VoxelType voxels, int vector_width, bool count_samples,
                            bool half_buffers)
-    : device_(device), vector_width_(vector_width) {
+    : device_(device), vector_width_(vector_width), half_buffers_(half_buffers) {
   if (vector_width != 1 && vector_width != 4 && vector_width != 8 && vector_width != 16)
     throw Error("vector width must be 1, 4, 8 or 16, got " + std::to_string(vector_width));
   file_ = "slice.cl";
@@ -29,7 +29,7 @@ void SliceKernels::build() {
   eye_ = KernelArgs(device_.kernel(file_, defines_ + mode, "eye_slice"));
   light_ = KernelArgs(device_.kernel(file_, defines_ + mode, "light_slice"));
   if (!scattering_) return;
-  for (KernelArgs& k : spread_) k = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_slice"));
+  for (KernelArgs& k : spread_) k = KernelArgs(device_.kernel(file_, defines_ + mode, "spread_block"));
 }
 
 void SliceKernels::use_scattering(bool on) {
@@ -69,10 +69,7 @@ void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FramePara
   if (!light_warm_) {  // the light kernel and the spread steps: bound in every pass
     light_.set("position", 0.0f);
     kernels.push_back(&light_.kernel());
-    if (scattering_) {
-      set_spread_region(empty, Rect{});
-      for (KernelArgs& k : spread_) kernels.push_back(&k.kernel());
-    }
+    if (scattering_) set_spread_region(empty, Rect{}, Rect{});
   }
   if (warm_eye) {
     eye_.set("position", 0.0f);
@@ -82,6 +79,12 @@ void SliceKernels::warm_launch_variants(cl::CommandQueue& queue, const FramePara
     for (int offset : {0, lx})
       queue.enqueueNDRangeKernel(*k, cl::NDRange(size_t(offset), 0), cl::NDRange(size_t(lx), size_t(ly)),
                                  cl::NDRange(size_t(lx), size_t(ly)));
+  if (scattering_ && !light_warm_)  // the spread steps launch at offset 0 only, in their own shape
+    for (KernelArgs& k : spread_) {
+      k.set("steps", 0);
+      const size_t group = size_t(spread_group());
+      queue.enqueueNDRangeKernel(k.kernel(), cl::NullRange, cl::NDRange(group, 1), cl::NDRange(group, 1));
+    }
   queue.finish();
   bind_params(P);
   light_warm_ = true;
@@ -108,23 +111,52 @@ void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
 void SliceKernels::bind_spread_planes(const LightPlanes& light) {
   const char* in[3] = {"in_r", "in_g", "in_b"};
   const char* out[3] = {"out_r", "out_g", "out_b"};
+  for (int c = 0; c < 3; ++c) {
+    sets_[0][c] = light.scattered[c];
+    sets_[1][c] = light.spread_to[c];
+  }
   for (int k = 0; k < 2; ++k) {
     spread_[k].set("light_sigma", *light.sigma);
     for (int c = 0; c < 3; ++c) {
-      spread_[k].set(in[c], *(k == 0 ? light.scattered : light.spread_to)[c]);
-      spread_[k].set(out[c], *(k == 0 ? light.spread_to : light.scattered)[c]);
+      spread_[k].set(in[c], *sets_[k][c]);
+      spread_[k].set(out[c], *sets_[1 - k][c]);
     }
   }
+  held_ = 0;
 }
 
-void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept) {
+void SliceKernels::bind_scattered_set(int set) {
+  const char* names[3] = {"scat_r", "scat_g", "scat_b"};
+  for (int c = 0; c < 3; ++c) {
+    light_.set(names[c], *sets_[set][c]);
+    eye_.set(names[c], *sets_[set][c]);
+  }
+  held_ = set;
+}
+
+void SliceKernels::spread_done() { bind_scattered_set(1 - held_); }
+
+void SliceKernels::end_sweep(cl::CommandQueue& queue, size_t texels) {
+  if (!scattering_ || held_ == 0) return;
+  const size_t bytes = texels * (half_buffers_ ? 2 : 4);
+  for (int c = 0; c < 3; ++c) queue.enqueueCopyBuffer(*sets_[1][c], *sets_[0][c], 0, 0, bytes);
+  bind_scattered_set(0);
+}
+
+void SliceKernels::set_spread_region(const FrameParams& P, const Rect& swept, const Rect& written) {
   for (KernelArgs& k : spread_) {
     k.set("x0", swept.x0 - P.lrect_x0);
     k.set("y0", swept.y0 - P.lrect_y0);
     k.set("x1", swept.x0 + swept.w - P.lrect_x0);
     k.set("y1", swept.y0 + swept.h - P.lrect_y0);
+    k.set("wx0", written.x0 - P.lrect_x0);
+    k.set("wy0", written.y0 - P.lrect_y0);
+    k.set("wx1", written.x0 + written.w - P.lrect_x0);
+    k.set("wy1", written.y0 + written.h - P.lrect_y0);
   }
 }
+
+int SliceKernels::spread_group() const { return DTVR_SPREAD_GROUP(vector_width_); }
 
 void SliceKernels::bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye) {
   const DeviceTable& table = buffers.table();

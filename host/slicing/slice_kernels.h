@@ -28,21 +28,25 @@ class SliceKernels {
   // 1: none, the kernels without them. Rebuilds when the count changes.
   void use_sub_samples(int n);
   // Translucency (SPEC §2b; -DSCATTERING=1, kernels/scattering.h): the scattered planes
-  // in both slice kernels, and spread_slice. Rebuilds when the mode changes.
+  // in both slice kernels, and spread_block. Rebuilds when the mode changes.
   void use_scattering(bool on);
   bool scattering() const { return scattering_; }
 
   // The frame's parameters, by value, to the slice kernels (and the spread steps).
   void bind_params(const FrameParams& P);
   // The voxels, tables and planes of a pass (the light kernel reads and writes `light`;
-  // the eye kernel reads it and writes `eye`; with translucency the spread steps go from
-  // `light`'s scattered planes to its spread_to planes and back).
+  // the eye kernel reads it and writes `eye`; with translucency the spread launches go
+  // from `light`'s scattered planes to its spread_to planes and back).
   void bind_light(BrickBuffers& buffers, const LightPlanes& light);
   void bind_eye(BrickBuffers& buffers, const LightPlanes& light, const EyePlanes& eye);
   // multiply_rect's operands: `map` (w x h texels) into `light` (light_w wide) at (x0, y0).
   void bind_multiply(cl::Buffer& light, int light_w, cl::Buffer& map, const Rect& at);
-  // The texels `swept` (light-buffer coordinates) this slice's spread steps update.
-  void set_spread_region(const FrameParams& P, const Rect& swept);
+  // The texels `swept` (light-buffer coordinates) this slice's spread steps update, and
+  // the ones `written` each launch writes (swept grown by one, its x0 a multiple of the
+  // vector width from the light buffer's start: kernels/slice.cl spread_block).
+  void set_spread_region(const FrameParams& P, const Rect& swept, const Rect& written);
+  // The work-items of a spread_block work-group (one row of them).
+  int spread_group() const;
 
   // PoCL compiles a work-group function per kernel and launch shape, and another for
   // launches whose global offset is zero (its cache's "goffs0" variants). The sweeps
@@ -59,8 +63,18 @@ class SliceKernels {
   KernelArgs& eye() { return eye_; }
   KernelArgs& light() { return light_; }
   KernelArgs& multiply() { return multiply_; }
-  // Spread step k: even steps from the scattered planes to spread_to, odd ones back.
-  KernelArgs& spread(int k) { return spread_[k % 2]; }
+  // Translucency's two sets of scattered planes (LightPlanes scattered and spread_to): each
+  // spread launch (kernels/spread_block.h, several steps) reads the set that holds the
+  // light and writes the other, which then holds it; the light and eye kernels read the
+  // set that holds it. bind_light starts with `scattered`.
+  // spread_launch: the kernel that spreads from the set holding the light. spread_done,
+  // once after queueing each such launch: the other set now holds it (the light and eye
+  // kernels are bound to it).
+  KernelArgs& spread_launch() { return spread_[held_]; }
+  void spread_done();
+  // At a sweep's end: the light back in `scattered` (a copy of the planes' first
+  // `texels` where an odd number of launches left it in spread_to), where the host reads it.
+  void end_sweep(cl::CommandQueue& queue, size_t texels);
 
  private:
   void build();
@@ -69,9 +83,13 @@ class SliceKernels {
   ClDevice& device_;
   std::string file_, defines_;
   int vector_width_;
+  bool half_buffers_;
   bool preintegrated_ = false, scattering_ = false;
   int sub_samples_ = 1;
   KernelArgs eye_, light_, multiply_, spread_[2];
+  cl::Buffer* sets_[2][3] = {};  // [0]: LightPlanes scattered, [1]: spread_to
+  int held_ = 0;                 // the set that holds the scattered light now
+  void bind_scattered_set(int set);
   bool eye_warm_ = false, light_warm_ = false;  // since the last build
 };
 
