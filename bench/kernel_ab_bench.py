@@ -53,14 +53,19 @@ def extract_kernels(commit, into):
     return os.path.join(into, "kernels")
 
 
-def median_frame_ms(dtvr, scene, frames, size, kernel_dir, extra):
-    """One `dtvr orbit` run: the median of its frames after the first."""
+def scene_args(scene):
+    """dtvr's options for a scene file of the source tree, or none for "default"."""
+    return [] if scene == "default" else ["--scene", os.path.join(ROOT, scene)]
+
+
+def median_frame_ms(dtvr, scene, frames, size, kernel_dir=None, extra=()):
+    """One `dtvr orbit` run (with the kernels of `kernel_dir` where given, and the options
+    `extra`): the median of its frames after the first."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "orbit.json")
-        env = dict(os.environ, DTVR_KERNEL_DIR=kernel_dir)
-        chosen = [] if scene == "default" else ["--scene", os.path.join(ROOT, scene)]
-        subprocess.run([dtvr, "orbit", *chosen, "--frames", str(frames),
-                        "--size", f"{size}x{size}", "--json", out, *extra.split()], check=True, env=env,
+        env = dict(os.environ, DTVR_KERNEL_DIR=kernel_dir) if kernel_dir else None
+        subprocess.run([dtvr, "orbit", *scene_args(scene), "--frames", str(frames),
+                        "--size", f"{size}x{size}", "--json", out, *extra], check=True, env=env,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         rows = json.load(open(out))["per_frame"][1:]
         return statistics.median(r["frame_ms"] for r in rows)
@@ -78,8 +83,8 @@ def measure(args, old_dir):
         old, new, loads = [], [], []
         for r in range(args.rounds):
             loads.append(load_average())
-            old.append(median_frame_ms(dtvr, scene, args.frames, args.size, old_dir, args.old_args))
-            new.append(median_frame_ms(dtvr, scene, args.frames, args.size, new_dir, args.new_args))
+            old.append(median_frame_ms(dtvr, scene, args.frames, args.size, old_dir, args.old_args.split()))
+            new.append(median_frame_ms(dtvr, scene, args.frames, args.size, new_dir, args.new_args.split()))
             print(f"{scene} round {r + 1}: old {old[-1]:.0f} ms, new {new[-1]:.0f} ms", flush=True)
         ratios = [n / o for n, o in zip(new, old)]
         results.append({"scene": scene, "old_ms": old, "new_ms": new, "ratios": ratios,

@@ -27,6 +27,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from kernel_ab_bench import load_average, median_frame_ms, scene_args
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_CONFIGS = ("default=;half spacing=--slice-spacing-factor 0.5;pre-integrated=--preintegrated on;"
                    "pre-integrated, 2 sub-samples=--preintegrated on --sub-samples 2;"
@@ -50,10 +52,6 @@ def parse_args():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--name", default="quality_pareto")
     return ap.parse_args()
-
-
-def scene_args(scene):
-    return [] if scene == "default" else ["--scene", os.path.join(ROOT, scene)]
 
 
 def scene_spacing(dtvr, scene, tmp):
@@ -82,17 +80,6 @@ def rms_error(dtvr, scene, words, size, reference, tmp):
     return json.loads(cmp)["rms"]
 
 
-def median_frame_ms(dtvr, scene, words, frames, size, tmp):
-    out = os.path.join(tmp, "orbit.json")
-    subprocess.run([dtvr, "orbit", *scene_args(scene), *words, "--frames", str(frames), "--size", f"{size}x{size}",
-                    "--json", out], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return statistics.median(r["frame_ms"] for r in json.load(open(out))["per_frame"][1:])
-
-
-def load_average():
-    return float(open("/proc/loadavg").read().split()[0])
-
-
 def measure_scene(args, dtvr, scene, configs, tmp):
     spacing = scene_spacing(dtvr, scene, tmp)
     reference = os.path.join(tmp, "ref.exr")
@@ -106,7 +93,7 @@ def measure_scene(args, dtvr, scene, configs, tmp):
     for r in range(args.rounds):
         loads.append(load_average())
         for row in rows:
-            row["ms"].append(median_frame_ms(dtvr, scene, row["options"].split(), args.frames, args.size, tmp))
+            row["ms"].append(median_frame_ms(dtvr, scene, args.frames, args.size, extra=row["options"].split()))
             row["ratios"].append(row["ms"][-1] / rows[0]["ms"][-1])
         print(f"{scene} round {r + 1}: " + ", ".join(f"{row['label']} {row['ms'][-1]:.0f} ms" for row in rows),
               flush=True)

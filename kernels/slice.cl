@@ -49,6 +49,13 @@
 #define COUNT_SAMPLES 0
 #endif
 
+/* The extinction at (x, y, z) by point classification; 0 outside the volume. */
+static inline FV point_extinction(const FrameParams* P, __global const VOXEL_T* vol,
+                                  __global const float* tf_sigma, FV x, FV y, FV z) {
+  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
+  return select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), in_volume(P, x, y, z));
+}
+
 /* The extinction over the half slab that the midpoint rule carries the light through,
  * from the light buffer's plane to the lookup point: sampled halfway along that path,
  * back towards the light. The sample's own extinction stands for it only where the
@@ -66,9 +73,8 @@ static inline FV carried_extinction(const FrameParams* P, __global const VOXEL_T
   if (!(P->light_half_step > 0.0f) || !ANY(need)) return sigma;
   /* Half of the half slab, along the light (the host's light_carry_reach, for the ghost). */
   const float back = 0.25f * P->light_step;
-  const FV cx = x - back * P->light_dir[0], cy = y - back * P->light_dir[1], cz = z - back * P->light_dir[2];
-  TF_POSITION(P, sample_volume(P, vol, cx, cy, cz), ci, cw)
-  const FV carried = select((FV)(0.0f), tf_lookup(tf_sigma, ci, cw), in_volume(P, cx, cy, cz));
+  const FV carried = point_extinction(P, vol, tf_sigma, x - back * P->light_dir[0], y - back * P->light_dir[1],
+                                      z - back * P->light_dir[2]);
   return select(sigma, carried, need);
 }
 
@@ -91,13 +97,6 @@ static inline FV carried_extinction(const FrameParams* P, __global const VOXEL_T
 #ifndef SUB_ALPHA
 #define SUB_ALPHA 0.01f
 #endif
-
-/* The extinction at (x, y, z) by point classification; 0 outside the volume. */
-static inline FV point_extinction(const FrameParams* P, __global const VOXEL_T* vol,
-                                  __global const float* tf_sigma, FV x, FV y, FV z) {
-  TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
-  return select((FV)(0.0f), tf_lookup(tf_sigma, ti, tw), in_volume(P, x, y, z));
-}
 
 /* The segment's opacity and lit colour (per unit light colour) from SUB_SAMPLES point
  * samples, at the lanes `need`; t_start is where the ray enters the segment, `length` its

@@ -88,6 +88,8 @@ struct Quality {
   // each lit through its own stretch of light path, and two along opaque light segments;
   // 1: none (docs/preintegration.md, "Opaque segments").
   int sub_samples = 1;
+  // Whether the slicer sub-samples opaque segments: they need pre-integration's segments.
+  bool sub_sampled() const { return preintegrated && sub_samples > 1; }
 };
 
 struct Distribution {

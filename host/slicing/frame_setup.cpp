@@ -68,7 +68,7 @@ FrameSetup make_frame_setup(const Scene& scene, const Volume& volume) {
   // the previous plane (kernels/slice.cl sub_sampled_segment): a brick's light region
   // reaches one segment further, so that no brick of a split falls back to the plain
   // segment where the single brick sub-samples.
-  if (scene.quality.preintegrated && scene.quality.sub_samples > 1) f.light_margin += segment_reach(f);
+  if (scene.quality.sub_sampled()) f.light_margin += segment_reach(f);
   return f;
 }
 

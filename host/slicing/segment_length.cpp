@@ -36,8 +36,8 @@ double light_carry_reach(const FrameSetup& f) {
   if (!(f.params.light_half_step > 0)) return 0.0;
   // kernels/slice.cl: carried_extinction samples a quarter light step back; with
   // pre-integration an opaque segment's sub-samples light themselves through up to half.
-  const bool sub_samples = f.scene && f.scene->quality.preintegrated && f.scene->quality.sub_samples > 1;
-  return (sub_samples ? 0.5 : 0.25) * std::abs(double(f.params.light_step));
+  const bool sub_sampled = f.scene && f.scene->quality.sub_sampled();
+  return (sub_sampled ? 0.5 : 0.25) * std::abs(double(f.params.light_step));
 }
 
 double longest_segment(const FrameSetup& f) {
