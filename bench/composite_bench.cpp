@@ -107,11 +107,14 @@ void add_dtvr_methods(Context& c, std::vector<Method>& methods) {
   for (ComposeBackend* backend : backends)
     for (WireFormat wire : {WireFormat::Dense, WireFormat::Sparse})
       for (CompositeStrategy s : all_composite_strategies()) {
+        if (s == CompositeStrategy::Root && backend != &c.cpu) continue;  // it composes on the host
         const std::string name = std::string("dtvr/") + composite_strategy_name(s) + "/" + backend->name() + "/" +
                                  wire_format_name(wire);
         methods.push_back({name, [&c, backend, wire, s] {
-                             c.last = composite(c.comm, c.layer, c.position, s, 0, *backend, nullptr, wire,
-                                               c.whole_layers ? nullptr : &c.rect);
+                             // Into the image of the last repetition: a viewer keeps its
+                             // framebuffer, as IceT keeps its own.
+                             composite_into(c.last, c.comm, c.layer, c.position, s, 0, *backend, nullptr, wire,
+                                            c.whole_layers ? nullptr : &c.rect);
                            },
                            [&c] { return c.last; }});
       }

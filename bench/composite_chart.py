@@ -29,7 +29,7 @@ def bars_of(case_runs):
     for run in case_runs:
         rows = run["rows"]
         dtvr = best_by(rows, lambda m: m.split("/")[1] if m.startswith("dtvr/") else None)
-        for strat in ("pipeline", "direct", "binary-swap"):
+        for strat in ("pipeline", "direct", "binary-swap", "root"):
             if strat in dtvr:
                 colour = "#bbbbbb" if run["label"] == "before" else "#1f77b4"
                 bars.append((f"dtvr {strat} ({run['label']})", dtvr[strat][0], colour))

@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <cstring>
+#include <memory>
 
 #include "host/core/error.h"
 #include "comm/message_fault.h"
@@ -21,20 +22,22 @@ const char* composite_strategy_name(CompositeStrategy s) {
     case CompositeStrategy::ParallelPipeline: return "pipeline";
     case CompositeStrategy::DirectSend: return "direct";
     case CompositeStrategy::BinarySwap: return "binary-swap";
+    case CompositeStrategy::Root: return "root";
   }
   return "?";
 }
 
 const std::vector<CompositeStrategy>& all_composite_strategies() {
   static const std::vector<CompositeStrategy> all = {
-      CompositeStrategy::ParallelPipeline, CompositeStrategy::DirectSend, CompositeStrategy::BinarySwap};
+      CompositeStrategy::ParallelPipeline, CompositeStrategy::DirectSend, CompositeStrategy::BinarySwap,
+      CompositeStrategy::Root};
   return all;
 }
 
 CompositeStrategy parse_composite_strategy(const std::string& name) {
   for (CompositeStrategy s : all_composite_strategies())
     if (name == composite_strategy_name(s)) return s;
-  throw Error("compositing strategy \"" + name + "\": expected pipeline, direct or binary-swap");
+  throw Error("compositing strategy \"" + name + "\": expected pipeline, direct, binary-swap or root");
 }
 
 namespace {
@@ -42,7 +45,7 @@ namespace {
 // Tags of the phases, apart so that a message can never be taken for another phase's
 // (messages of one phase from one source arrive in order, which the phases rely on).
 // Below 1024: BrickNetwork packs brick ids into the tag above that.
-enum Tag : int { kTagHeader = 0x380, kTagRing, kTagDirect, kTagFold, kTagSwap, kTagGather };
+enum Tag : int { kTagHeader = 0x380, kTagRing, kTagDirect, kTagFold, kTagSwap, kTagGather, kTagRoot, kTagRootVerdict };
 
 // A finished piece of the composite and the rank that holds it: a rectangle (pipeline,
 // direct send) or a pixel range (binary swap, whose halves need not be whole rows).
@@ -260,6 +263,77 @@ std::vector<Piece> parallel_pipeline(Group& g) {
   return pieces;
 }
 
+// A rank's layer as the piece messages of direct send and the root strategy see it:
+// the caller's pixels of `valid`, on the host, never changed here, so pieces for other
+// ranks are packed straight from them.
+struct HostLayer {
+  const float* rows;
+  size_t pitch;
+  PixelRect valid;
+  bool ok;  // `valid` lies inside the layer: a bad one sends no pixels and fails the header check
+  const float* row_of(int y, int x) const {
+    return rows + size_t(y - valid.y0) * pitch + size_t(x - valid.x0) * 4;
+  }
+  PixelRect part(const PixelRect& r) const { return ok ? intersect(valid, r) : PixelRect{}; }
+};
+
+HostLayer host_layer(const Header& mine, const float* rows, size_t pitch) {
+  const PixelRect valid{mine[3], mine[4], mine[5], mine[6]};
+  const bool ok = valid.empty() || (valid.x0 >= 0 && valid.y0 >= 0 && valid.x1 <= mine[1] && valid.y1 <= mine[2]);
+  return {rows, pitch, valid, ok};
+}
+
+// The group before any header is checked: enough to send and receive.
+Group unchecked_group(Communicator& comm, ComposeBackend& backend, const Header& mine, int root, WireFormat wire) {
+  return Group{comm, backend, comm.size(), comm.rank(), mine[0], root, mine[1], mine[2], {}, {}, wire, 0,
+               nullptr, 0, &backend.scratch().floats};
+}
+
+// Sends the layer's pixels in `piece` to `dest`, this rank's header in front of them.
+void send_piece(Group& own, int dest, int tag, const Header& mine, const HostLayer& layer, const PixelRect& piece) {
+  if (own.wire == WireFormat::Dense) {  // appended row by row: no zero-filled buffer first
+    std::vector<uint8_t> bytes = own.comm.send_buffer(sizeof mine + piece.pixels() * 4 * sizeof(float));
+    bytes.clear();
+    append_bytes(bytes, mine.data(), sizeof mine);
+    for (int y = piece.y0; y < piece.y1; ++y)
+      append_bytes(bytes, layer.row_of(y, piece.x0), size_t(piece.w()) * 4 * sizeof(float));
+    corrupt_message_for_test(bytes, "composite");
+    own.comm.send(dest, tag, std::move(bytes));
+    return;
+  }
+  own.send_floats(dest, tag, piece.pixels() * 4, [&](float* out) {
+    for (int y = piece.y0; y < piece.y1; ++y)
+      std::copy_n(layer.row_of(y, piece.x0), size_t(piece.w()) * 4, out + size_t(y - piece.y0) * piece.w() * 4);
+  }, &mine);
+}
+
+// Receives one piece message from each rank of `from`, whole, into that rank's message
+// buffer; fills in their headers (`all`, ours already there) and returns their sizes.
+std::vector<size_t> recv_pieces(Group& own, int tag, const std::vector<int>& from, std::vector<Header>& all) {
+  std::vector<size_t> sizes(own.n);
+  for (int r : from) {
+    std::vector<uint8_t>& m = own.message_buffer(r);
+    sizes[r] = own.comm.recv_into(r, tag, m);
+    if (sizes[r] < sizeof(Header)) throw Error(own.where() + "bad piece header from " + own.comm.peer_name(r));
+    std::memcpy(all[r].data(), m.data(), sizeof(Header));
+  }
+  return sizes;
+}
+
+// The pixels of piece message `sizes[r]` from rank r (after its header), decoded.
+const float* piece_pixels(Group& g, int r, int tag, const std::vector<size_t>& sizes, const PixelRect& piece) {
+  g.inbox = &g.message_buffer(r);
+  g.inbox_size = sizes[r];
+  return g.unpack(r, tag, piece.pixels() * 4, sizeof(Header));
+}
+
+std::vector<int> ranks_but(int n, int skip) {
+  std::vector<int> out;
+  for (int r = 0; r < n; ++r)
+    if (r != skip) out.push_back(r);
+  return out;
+}
+
 // Direct send needs no header round of its own: strip k is rank k's (nobody needs the
 // visibility order to address a piece), and every piece message starts with its
 // sender's header, so every rank still sees every header, and checks them alike,
@@ -267,43 +341,18 @@ std::vector<Piece> parallel_pipeline(Group& g) {
 Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& mine, const float* rows, size_t pitch,
                   int root, WireFormat wire) {
   const int n = comm.size(), me = comm.rank(), width = mine[1], height = mine[2];
-  const PixelRect valid{mine[3], mine[4], mine[5], mine[6]};
-  const bool ok = valid.empty() || (valid.x0 >= 0 && valid.y0 >= 0 && valid.x1 <= width && valid.y1 <= height);
-  Group own{comm, backend, n, me, mine[0], root, width, height, {}, {}, wire, 0, nullptr, 0, &backend.scratch().floats};
-  // The caller's pixels are on the host and never change here: pieces for the others
-  // are packed from them, and only our own strip goes into the backend.
-  auto row_of = [&](int y, int x) { return rows + size_t(y - valid.y0) * pitch + size_t(x - valid.x0) * 4; };
-  const PixelRect own_strip = ok ? intersect(valid, strip_rect(width, height, n, me)) : PixelRect{};
-  if (ok) backend.load_layer(own_strip.empty() ? rows : row_of(own_strip.y0, own_strip.x0), pitch, width, height,
-                             own_strip);
-  for (int k = 0; k < n; ++k) {
-    if (k == me) continue;
-    // A bad rectangle sends no pixels: the header check then fails on every rank.
-    const PixelRect piece = ok ? intersect(valid, strip_rect(width, height, n, k)) : PixelRect{};
-    if (wire == WireFormat::Dense) {  // appended row by row: no zero-filled buffer first
-      std::vector<uint8_t> bytes = comm.send_buffer(sizeof mine + piece.pixels() * 4 * sizeof(float));
-      bytes.clear();
-      append_bytes(bytes, mine.data(), sizeof mine);
-      for (int y = piece.y0; y < piece.y1; ++y) append_bytes(bytes, row_of(y, piece.x0), size_t(piece.w()) * 4 * sizeof(float));
-      corrupt_message_for_test(bytes, "composite");
-      comm.send(k, kTagDirect, std::move(bytes));
-      continue;
-    }
-    own.send_floats(k, kTagDirect, piece.pixels() * 4, [&](float* out) {
-      for (int y = piece.y0; y < piece.y1; ++y)
-        std::copy_n(row_of(y, piece.x0), size_t(piece.w()) * 4, out + size_t(y - piece.y0) * piece.w() * 4);
-    }, &mine);
-  }
+  const HostLayer layer = host_layer(mine, rows, pitch);
+  Group own = unchecked_group(comm, backend, mine, root, wire);
+  // Only our own strip goes into the backend.
+  const PixelRect own_strip = layer.part(strip_rect(width, height, n, me));
+  if (layer.ok)
+    backend.load_layer(own_strip.empty() ? rows : layer.row_of(own_strip.y0, own_strip.x0), pitch, width, height,
+                       own_strip);
+  for (int k = 0; k < n; ++k)
+    if (k != me) send_piece(own, k, kTagDirect, mine, layer, layer.part(strip_rect(width, height, n, k)));
   std::vector<Header> all(n);
-  std::vector<size_t> sizes(n);
   all[me] = mine;
-  for (int r = 0; r < n; ++r) {
-    if (r == me) continue;
-    std::vector<uint8_t>& m = own.message_buffer(r);
-    sizes[r] = comm.recv_into(r, kTagDirect, m);
-    if (sizes[r] < sizeof(Header)) throw Error(own.where() + "bad piece header from " + own.comm.peer_name(r));
-    std::memcpy(all[r].data(), m.data(), sizeof(Header));
-  }
+  const std::vector<size_t> sizes = recv_pieces(own, kTagDirect, ranks_but(n, me), all);
   Group g = check_headers(comm, backend, all, root);
   g.wire = wire;
   // Our own piece is the start; positions behind go under it one by one, then those in
@@ -312,10 +361,7 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
   auto take = [&](int q, bool in_front) {
     const int r = g.rank_at[q];
     const PixelRect piece = intersect(g.rect_at[q], strip_rect(width, height, n, me));
-    g.inbox = &g.message_buffer(r);
-    g.inbox_size = sizes[r];
-    const float* in = g.unpack(r, kTagDirect, piece.pixels() * 4, sizeof(Header));
-    backend.compose_rect(piece, in, in_front);
+    backend.compose_rect(piece, piece_pixels(g, r, kTagDirect, sizes, piece), in_front);
   };
   for (int q = p + 1; q < n; ++q) take(q, false);
   for (int q = p - 1; q >= 0; --q) take(q, true);
@@ -390,18 +436,28 @@ void place(Image& out, const Piece& piece, const float* in) {
 
 size_t piece_floats(const Piece& piece) { return (piece.is_rect ? piece.rect.pixels() : piece.range.count) * 4; }
 
-// Sends this rank's finished pieces to the root, which assembles the image (zero where
-// no layer reaches).
-Image gather(Group& g, const std::vector<Piece>& pieces) {
+// `out` as a width x height image of zeros: reshaped when its size differs, else cleared
+// in place, so that an image kept from frame to frame costs no fresh pages (a fresh
+// 16 MB image costs its page faults and a zero fill every frame).
+void clear_image(Image& out, int width, int height) {
+  if (out.width == width && out.height == height && out.rgba.size() == size_t(width) * size_t(height) * 4)
+    std::fill(out.rgba.begin(), out.rgba.end(), 0.0f);
+  else
+    out = Image(width, height);
+}
+
+// Sends this rank's finished pieces to the root, which assembles the image in `out`
+// (zero where no layer reaches); `out` is left alone elsewhere.
+void gather(Group& g, const std::vector<Piece>& pieces, Image& out) {
   if (g.n > 1) g.steps += 1;
   if (g.rank != g.root) {
     for (const Piece& piece : pieces)
       if (piece.rank != g.rank) continue;
       else if (piece.is_rect) g.send_rect(g.root, kTagGather, piece.rect);
       else g.send_range(g.root, kTagGather, piece.range);
-    return Image();
+    return;
   }
-  Image out(g.width, g.height);
+  clear_image(out, g.width, g.height);
   for (const Piece& piece : pieces) {
     if (piece.rank == g.root && !piece.is_rect) {
       g.backend.read(piece.range.begin, piece.range.count, out.rgba.data() + piece.range.begin * 4);
@@ -411,7 +467,81 @@ Image gather(Group& g, const std::vector<Piece>& pieces) {
       place(out, piece, in);
     }
   }
-  return out;
+}
+
+// Starts the image with the front-most layer: its pixels in `rect` (row pitch `pitch`
+// floats), zero elsewhere. Front to back from zero, the first "over" would give the
+// same pixels; copying them and clearing only around them saves a pass over the image.
+void start_image(Image& out, int width, int height, const PixelRect& rect, const float* in, size_t pitch) {
+  const bool kept = out.width == width && out.height == height && out.rgba.size() == size_t(width) * height * 4;
+  if (!kept) out = Image(width, height);
+  const size_t row = size_t(width) * 4;
+  for (int y = 0; y < height; ++y) {
+    float* line = out.rgba.data() + size_t(y) * row;
+    if (y < rect.y0 || y >= rect.y1) {
+      if (kept) std::fill_n(line, row, 0.0f);
+      continue;
+    }
+    if (kept) std::fill_n(line, size_t(rect.x0) * 4, 0.0f);
+    std::copy_n(in + size_t(y - rect.y0) * pitch, size_t(rect.w()) * 4, line + size_t(rect.x0) * 4);
+    if (kept) std::fill(line + size_t(rect.x1) * 4, line + row, 0.0f);
+  }
+}
+
+// The root strategy's exchange on the root: every other rank's layer and the group its
+// headers describe. Whatever fails here is sent to every other rank as the verdict (one
+// byte 0 when all is well), so a bad argument fails on every rank alike.
+Group collect_layers(Group& own, const Header& mine, std::vector<size_t>& sizes) {
+  const std::vector<int> others = ranks_but(own.n, own.rank);
+  std::string verdict;
+  std::vector<Header> all(own.n);
+  all[own.rank] = mine;
+  std::unique_ptr<Group> g;
+  try {
+    sizes = recv_pieces(own, kTagRoot, others, all);
+    g = std::make_unique<Group>(check_headers(own.comm, own.backend, all, own.root));
+  } catch (const Error& e) {
+    verdict = e.what();
+  }
+  const std::string message = verdict.empty() ? std::string(1, '\0') : verdict;
+  for (int r : others) own.comm.send(r, kTagRootVerdict, message.data(), message.size());
+  if (!verdict.empty()) throw Error(verdict);
+  g->wire = own.wire;
+  return *g;
+}
+
+// The root strategy (compositing.h). Every other rank sends its layer's valid rectangle,
+// header in front, and waits for the root's verdict on the headers; the root composes
+// the layers front to back straight into `out` (out = out OVER L_p, p = 0..n-1), on the
+// host whatever the backend: the pieces arrive on the host, and a device would only add
+// an upload and a read-back. Returns the number of exchange rounds.
+int root_compose(Group& own, const Header& mine, const HostLayer& layer, Image& out) {
+  if (own.rank != own.root) {
+    send_piece(own, own.root, kTagRoot, mine, layer, layer.part(whole_image(own.width, own.height)));
+    const std::vector<uint8_t> verdict = own.comm.recv(own.root, kTagRootVerdict);
+    if (!(verdict.size() == 1 && verdict[0] == 0)) throw Error(std::string(verdict.begin(), verdict.end()));
+    return own.n > 1 ? 1 : 0;
+  }
+  std::vector<size_t> sizes;
+  Group g = collect_layers(own, mine, sizes);
+  bool started = false;
+  for (int p = 0; p < g.n; ++p) {
+    const int r = g.rank_at[p];
+    const PixelRect& rect = g.rect_at[p];
+    if (rect.empty()) continue;
+    const bool own_layer = r == g.rank;
+    const float* in = own_layer ? layer.row_of(rect.y0, rect.x0) : piece_pixels(g, r, kTagRoot, sizes, rect);
+    const size_t pitch = own_layer ? layer.pitch : size_t(rect.w()) * 4;
+    if (!started) {
+      start_image(out, g.width, g.height, rect, in, pitch);
+      started = true;
+      continue;
+    }
+    for (int y = rect.y0; y < rect.y1; ++y)
+      compose_pixels(out.pixel(rect.x0, y), in + size_t(y - rect.y0) * pitch, size_t(rect.w()), false);
+  }
+  if (!started) clear_image(out, g.width, g.height);  // nothing visible
+  return g.n > 1 ? 1 : 0;
 }
 
 // The default clock of CompositeStats.
@@ -423,35 +553,43 @@ double steady_ms() {
 using ClockMs = double (*)();
 ClockMs stats_clock(const CompositeStats* stats) { return stats && stats->clock_ms ? stats->clock_ms : steady_ms; }
 
+void record(CompositeStats* stats, const Communicator& comm, uint64_t bytes_before, double start, double gather_start,
+            int steps) {
+  if (!stats) return;
+  const double end = stats_clock(stats)();
+  stats->bytes_sent = comm.bytes_sent() - bytes_before;
+  stats->ms = end - start;
+  stats->gather_ms = end - gather_start;
+  stats->steps = steps;
+}
+
 // The gather and the statistics.
-Image finish(Group& g, const std::vector<Piece>& pieces, double start, uint64_t bytes_before, CompositeStats* stats) {
-  const ClockMs clock_ms = stats_clock(stats);
-  const double gather_start = clock_ms();
-  Image out = gather(g, pieces);
-  const double end = clock_ms();
-  if (stats) {
-    stats->bytes_sent = g.comm.bytes_sent() - bytes_before;
-    stats->ms = end - start;
-    stats->gather_ms = end - gather_start;
-    stats->steps = g.steps;
-  }
-  return out;
+void finish(Group& g, const std::vector<Piece>& pieces, double start, uint64_t bytes_before, CompositeStats* stats,
+            Image& out) {
+  const double gather_start = stats_clock(stats)();
+  gather(g, pieces, out);
+  record(stats, g.comm, bytes_before, start, gather_start, g.steps);
 }
 
 }  // namespace
 
-Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
-                     size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
-                     CompositeStats* stats, WireFormat wire) {
+void composite_rect_into(Image& out, Communicator& comm, int width, int height, const PixelRect& valid,
+                         const float* rows, size_t pitch, int order, CompositeStrategy strategy, int root,
+                         ComposeBackend& backend, CompositeStats* stats, WireFormat wire) {
   const double start = stats_clock(stats)();
   const uint64_t bytes_before = comm.bytes_sent();
   if (width < 0 || height < 0)  // before any message: only this rank can know
     throw Error("composite: " + comm.peer_name(comm.rank()) + ": layer of " + std::to_string(width) + "x" +
                 std::to_string(height));
   const Header mine = make_header(order, width, height, valid);
+  if (strategy == CompositeStrategy::Root) {
+    Group own = unchecked_group(comm, backend, mine, root, wire);
+    const int steps = root_compose(own, mine, host_layer(mine, rows, pitch), out);
+    return record(stats, comm, bytes_before, start, start, steps);  // its one exchange is the gather
+  }
   if (strategy == CompositeStrategy::DirectSend) {
     Group g = direct_send(comm, backend, mine, rows, pitch, root, wire);
-    return finish(g, direct_send_pieces(g), start, bytes_before, stats);
+    return finish(g, direct_send_pieces(g), start, bytes_before, stats, out);
   }
   Group g = check_headers(comm, backend, share_headers(comm, mine), root);
   g.wire = wire;
@@ -460,14 +598,31 @@ Image composite_rect(Communicator& comm, int width, int height, const PixelRect&
   switch (strategy) {
     case CompositeStrategy::ParallelPipeline: pieces = parallel_pipeline(g); break;
     case CompositeStrategy::BinarySwap: pieces = binary_swap(g); break;
-    case CompositeStrategy::DirectSend: break;
+    case CompositeStrategy::DirectSend:
+    case CompositeStrategy::Root: break;
   }
-  return finish(g, pieces, start, bytes_before, stats);
+  finish(g, pieces, start, bytes_before, stats, out);
+}
+
+Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
+                     size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
+                     CompositeStats* stats, WireFormat wire) {
+  Image out;
+  composite_rect_into(out, comm, width, height, valid, rows, pitch, order, strategy, root, backend, stats, wire);
+  return out;
 }
 
 Image composite(Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
                 int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire,
                 const PixelRect* valid) {
+  Image out;
+  composite_into(out, comm, layer, order, strategy, root, backend, stats, wire, valid);
+  return out;
+}
+
+void composite_into(Image& out, Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
+                    int root, ComposeBackend& backend, CompositeStats* stats, WireFormat wire,
+                    const PixelRect* valid) {
   if (layer.width < 0 || layer.height < 0 || layer.rgba.size() != size_t(layer.width) * layer.height * 4)
     throw Error("composite: " + comm.peer_name(comm.rank()) + ": layer of " + std::to_string(layer.width) +
                 "x" + std::to_string(layer.height) + " holds " + std::to_string(layer.rgba.size()) + " floats");
@@ -475,8 +630,8 @@ Image composite(Communicator& comm, const Image& layer, int order, CompositeStra
   // A rectangle outside the layer fails in the header check, on every rank alike.
   const bool inside = !v.empty() && v.x0 >= 0 && v.y0 >= 0 && v.x1 <= layer.width && v.y1 <= layer.height;
   const float* rows = inside ? layer.rgba.data() + (size_t(v.y0) * layer.width + v.x0) * 4 : layer.rgba.data();
-  return composite_rect(comm, layer.width, layer.height, v, rows, size_t(layer.width) * 4, order, strategy, root,
-                        backend, stats, wire);
+  composite_rect_into(out, comm, layer.width, layer.height, v, rows, size_t(layer.width) * 4, order, strategy, root,
+                      backend, stats, wire);
 }
 
 }  // namespace dtvr

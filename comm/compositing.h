@@ -22,7 +22,13 @@
 //    keeping half of their common pixel range and composing the partner's half in
 //    order; n not a power of two first folds pairs of order neighbours (partition.h).
 //    With m = 2^floor(log2 n): (m-1) S in the rounds plus one full layer per fold.
-// Each then gathers the finished pieces on the root, after a 28-byte header from every
+//  - Root (IceT's DIRECT strategy with one tile): every rank sends its whole layer to the
+//    root, which composes all n front to back straight into the image, on the host: one
+//    exchange and no gather, (n-1) S in all, all of it into one rank. It trades the
+//    other strategies' parallel blending for fewer rounds, which pays on one node and
+//    at few ranks, where a round costs more than a blend. The root answers each rank
+//    with a one-byte verdict on the headers (below) instead of a header round.
+// The first three then gather the finished pieces on the root, after a 28-byte header from every
 // rank to every other that checks the orders form a permutation and the sizes agree, and
 // tells every rank where every layer can be non-empty (its valid rectangle). From those
 // rectangles every rank knows which part of each piece any layer reaches, so a message
@@ -42,9 +48,9 @@
 
 namespace dtvr {
 
-enum class CompositeStrategy { ParallelPipeline, DirectSend, BinarySwap };
+enum class CompositeStrategy { ParallelPipeline, DirectSend, BinarySwap, Root };
 
-// "pipeline", "direct", "binary-swap". parse throws dtvr::Error listing the names.
+// "pipeline", "direct", "binary-swap", "root". parse throws dtvr::Error listing the names.
 const char* composite_strategy_name(CompositeStrategy s);
 CompositeStrategy parse_composite_strategy(const std::string& name);
 const std::vector<CompositeStrategy>& all_composite_strategies();
@@ -78,5 +84,16 @@ Image composite(Communicator& comm, const Image& layer, int order, CompositeStra
 Image composite_rect(Communicator& comm, int width, int height, const PixelRect& valid, const float* rows,
                      size_t pitch, int order, CompositeStrategy strategy, int root, ComposeBackend& backend,
                      CompositeStats* stats = nullptr, WireFormat wire = WireFormat::Dense);
+
+// The same two into `out` on the root, reshaped when its size differs and every pixel
+// written, so that an image kept from frame to frame costs no fresh pages; `out` is left
+// alone on the other ranks.
+void composite_into(Image& out, Communicator& comm, const Image& layer, int order, CompositeStrategy strategy,
+                    int root, ComposeBackend& backend, CompositeStats* stats = nullptr,
+                    WireFormat wire = WireFormat::Dense, const PixelRect* valid = nullptr);
+void composite_rect_into(Image& out, Communicator& comm, int width, int height, const PixelRect& valid,
+                         const float* rows, size_t pitch, int order, CompositeStrategy strategy, int root,
+                         ComposeBackend& backend, CompositeStats* stats = nullptr,
+                         WireFormat wire = WireFormat::Dense);
 
 }  // namespace dtvr

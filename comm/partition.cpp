@@ -106,4 +106,9 @@ uint64_t direct_send_bytes(int width, int height, int n, int root_rank) {
   return bytes + gather_bytes(width, height, n, root_rank, [](int k, int) { return k; });
 }
 
+uint64_t root_bytes(int width, int height, int n) {
+  const uint64_t layer = uint64_t(width) * uint64_t(height) * kPixelBytes;
+  return uint64_t(n - 1) * (28 + layer + 1);
+}
+
 }  // namespace dtvr

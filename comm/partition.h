@@ -69,11 +69,14 @@ PixelRange upper_half(PixelRange r);
 //              unless that position is the root's.
 //   direct send: (n-1) s_k for every strip, then the same gather (strip k finishes
 //              on rank k, so the root keeps strip `root_rank`).
+//   root:      every other rank's whole layer with its 28-byte header, and a one-byte
+//              verdict back to each: (n-1) (28 + S + 1).
 // These hold for layers that may be non-empty anywhere (a whole-image rectangle); with
 // smaller rectangles every piece shrinks to what the rectangles reach.
 uint64_t header_bytes(int n);
 uint64_t pipeline_bytes(int width, int height, int n, int root_position);
 uint64_t direct_send_bytes(int width, int height, int n, int root_rank);
+uint64_t root_bytes(int width, int height, int n);
 
 // Visibility position that holds finished strip k after the pipeline's n-1 steps.
 int pipeline_final_position(int k, int n);

@@ -137,6 +137,7 @@ void check_composite(int n, int w, int h, CompositeStrategy strategy, const Back
   const int pos = order[root];
   if (strategy == CompositeStrategy::ParallelPipeline) CHECK(out.total_bytes() == pipeline_bytes(w, h, n, pos));
   if (strategy == CompositeStrategy::DirectSend) CHECK(out.total_bytes() == direct_send_bytes(w, h, n, root));
+  if (strategy == CompositeStrategy::Root) CHECK(out.total_bytes() == root_bytes(w, h, n));
 }
 
 }  // namespace
@@ -145,7 +146,7 @@ TEST_CASE("strategy names round-trip", "[comm]") {
   for (CompositeStrategy s : all_composite_strategies())
     CHECK(parse_composite_strategy(composite_strategy_name(s)) == s);
   CHECK(parse_composite_strategy("binary-swap") == CompositeStrategy::BinarySwap);
-  CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("pipeline, direct or binary-swap"));
+  CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("pipeline, direct, binary-swap or root"));
 }
 
 TEST_CASE("every strategy matches the serial front-to-back composite (CPU backend)", "[comm]") {
@@ -220,6 +221,55 @@ TEST_CASE("composite rejects orders that are not a permutation, on every rank", 
   std::vector<Image> sizes = {Image(4, 4), Image(4, 5)};
   const Outcome bad = run_composite(sizes, {0, 1}, CompositeStrategy::BinarySwap, 0, cpu_backend());
   for (const std::string& e : bad.errors) CHECK_THAT(e, Catch::Contains("layer"));
+}
+
+TEST_CASE("the root strategy fails bad orders on every rank, by the root's verdict", "[comm]") {
+  // Only the root sees the headers; without its verdict the others would return as if
+  // all were well.
+  std::vector<Image> layers(3, Image(4, 4));
+  for (int root : {0, 2}) {
+    const Outcome out = run_composite(layers, {1, 0, 1}, CompositeStrategy::Root, root, cpu_backend());
+    for (const std::string& e : out.errors) CHECK_THAT(e, Catch::Contains("both have order 1"));
+  }
+}
+
+TEST_CASE("composite_into rewrites every pixel of the root's image it reuses", "[comm]") {
+  // Frame 0's windows are larger than frame 1's and the root's image is kept: what
+  // frame 0 left outside frame 1's windows must not survive.
+  const int w = 40, h = 24, n = 3;
+  const std::vector<int> order = {2, 0, 1};
+  for (CompositeStrategy s : all_composite_strategies()) {
+    INFO(composite_strategy_name(s));
+    std::vector<std::vector<Image>> layers(2);
+    std::vector<std::vector<PixelRect>> windows(2);
+    for (int r = 0; r < n; ++r) {
+      windows[0].push_back(PixelRect{2 * r, 1, 30 + 3 * r, 22});
+      windows[1].push_back(PixelRect{5 + 4 * r, 6, 15 + 4 * r, 12});
+      for (int f = 0; f < 2; ++f) {
+        Image im(w, h);
+        const Image full = random_layer(w, h, 70 + 10 * f + r);
+        for (int y = windows[f][r].y0; y < windows[f][r].y1; ++y)
+          for (int x = windows[f][r].x0; x < windows[f][r].x1; ++x) std::copy_n(full.pixel(x, y), 4, im.pixel(x, y));
+        layers[f].push_back(im);
+      }
+    }
+    std::vector<Image> kept(n);
+    std::vector<const float*> first_pixels(n);
+    std::vector<std::vector<Image>> results(2, std::vector<Image>(n));
+    const auto errors = run_group(n, [&](int r, Communicator& comm) {
+      CpuComposeBackend backend;
+      for (int f = 0; f < 2; ++f) {
+        composite_into(kept[r], comm, layers[f][r], order[r], s, 1, backend, nullptr, WireFormat::Sparse,
+                       &windows[f][r]);
+        if (f == 0) first_pixels[r] = kept[r].rgba.data();
+        results[f][r] = kept[r];
+      }
+    });
+    for (int r = 0; r < n; ++r) REQUIRE(errors[r] == "");
+    for (int f = 0; f < 2; ++f) CHECK(max_difference(results[f][1], reference(layers[f], order)) <= 1e-5f);
+    CHECK(kept[1].rgba.data() == first_pixels[1]);  // the same pages, not a fresh image
+    CHECK(kept[0].rgba.empty());
+  }
 }
 
 TEST_CASE("a rank that never takes part makes the others fail within the timeout", "[comm]") {

@@ -125,7 +125,7 @@ def main():
         if ranks > 1 and (sum(r["pass1_messages_per_rank"]) < 1 or maps < 1):
             fail("%s: no shadow map sent between %d bricks" % (name, ranks))
         m = 1 << int(math.log2(ranks))
-        rounds = {"pipeline": ranks - 1, "direct": 1, "binary-swap": int(math.log2(m)) + (ranks > m)}[name]
+        rounds = {"pipeline": ranks - 1, "direct": 1, "binary-swap": int(math.log2(m)) + (ranks > m), "root": 0}[name]
         if max(r["composite_steps_per_rank"]) != rounds + 1:
             fail("%s: %g steps, expected %d rounds and the gather" % (name, max(r["composite_steps_per_rank"]), rounds))
         print("check_sim: %s: %d + %d bytes, frame %.3f ms (pass 1 %.3f, 2 %.3f, 3 %.3f)" % (

@@ -101,7 +101,8 @@ std::vector<OptionSpec> distribution_settings() {
   return {
       {"--compositing", "S",
        read::checked_by([](const std::string& s) { parse_composite_strategy(s); }), "",
-       "direct (default), pipeline (the paper's) or binary-swap", nullptr,
+       "direct (default), pipeline (the paper's), binary-swap or root\n"
+       "(every framelet to the root: one exchange, IceT's DIRECT)", nullptr,
        [](const V& v, RenderOptions& o) {
          o.distributed.strategy = parse_composite_strategy(std::get<std::string>(v));
        }},
