@@ -23,6 +23,7 @@ const char* composite_strategy_name(CompositeStrategy s) {
     case CompositeStrategy::DirectSend: return "direct";
     case CompositeStrategy::BinarySwap: return "binary-swap";
     case CompositeStrategy::Root: return "root";
+    case CompositeStrategy::Auto: return "auto";
   }
   return "?";
 }
@@ -37,7 +38,15 @@ const std::vector<CompositeStrategy>& all_composite_strategies() {
 CompositeStrategy parse_composite_strategy(const std::string& name) {
   for (CompositeStrategy s : all_composite_strategies())
     if (name == composite_strategy_name(s)) return s;
-  throw Error("compositing strategy \"" + name + "\": expected pipeline, direct, binary-swap or root");
+  if (name == composite_strategy_name(CompositeStrategy::Auto)) return CompositeStrategy::Auto;
+  throw Error("compositing strategy \"" + name + "\": expected auto, pipeline, direct, binary-swap or root");
+}
+
+CompositeStrategy resolve_strategy(CompositeStrategy s, int n) {
+  if (s != CompositeStrategy::Auto) return s;
+  constexpr int kRootUpTo = 4, kBinarySwapUpTo = 16;
+  if (n <= kRootUpTo) return CompositeStrategy::Root;
+  return n <= kBinarySwapUpTo ? CompositeStrategy::BinarySwap : CompositeStrategy::DirectSend;
 }
 
 namespace {
@@ -574,9 +583,10 @@ void finish(Group& g, const std::vector<Piece>& pieces, double start, uint64_t b
 }  // namespace
 
 void composite_rect_into(Image& out, Communicator& comm, int width, int height, const PixelRect& valid,
-                         const float* rows, size_t pitch, int order, CompositeStrategy strategy, int root,
+                         const float* rows, size_t pitch, int order, CompositeStrategy chosen, int root,
                          ComposeBackend& backend, CompositeStats* stats, WireFormat wire) {
   const double start = stats_clock(stats)();
+  const CompositeStrategy strategy = resolve_strategy(chosen, comm.size());
   const uint64_t bytes_before = comm.bytes_sent();
   if (width < 0 || height < 0)  // before any message: only this rank can know
     throw Error("composite: " + comm.peer_name(comm.rank()) + ": layer of " + std::to_string(width) + "x" +
@@ -599,7 +609,8 @@ void composite_rect_into(Image& out, Communicator& comm, int width, int height, 
     case CompositeStrategy::ParallelPipeline: pieces = parallel_pipeline(g); break;
     case CompositeStrategy::BinarySwap: pieces = binary_swap(g); break;
     case CompositeStrategy::DirectSend:
-    case CompositeStrategy::Root: break;
+    case CompositeStrategy::Root:
+    case CompositeStrategy::Auto: break;
   }
   finish(g, pieces, start, bytes_before, stats, out);
 }

@@ -48,12 +48,22 @@
 
 namespace dtvr {
 
-enum class CompositeStrategy { ParallelPipeline, DirectSend, BinarySwap, Root };
+// Auto is not a strategy of its own: each composite() picks one by the group's size
+// (resolve_strategy), so every rank of a group picks the same.
+enum class CompositeStrategy { ParallelPipeline, DirectSend, BinarySwap, Root, Auto };
 
-// "pipeline", "direct", "binary-swap", "root". parse throws dtvr::Error listing the names.
+// "pipeline", "direct", "binary-swap", "root", "auto". parse throws dtvr::Error listing
+// the names. all_composite_strategies() lists the four concrete ones.
 const char* composite_strategy_name(CompositeStrategy s);
 CompositeStrategy parse_composite_strategy(const std::string& name);
 const std::vector<CompositeStrategy>& all_composite_strategies();
+
+// The strategy `s` stands for in a group of n: itself, or for Auto root up to 4, binary
+// swap up to 16 and direct send beyond. Where those come from (docs/performance.md,
+// docs/simulation.md): root was the fastest measured at 2-4 ranks on one node (ahead of
+// IceT) and simulated at 2-4 nodes (network only); binary swap simulated the fastest at
+// 8-16 nodes on InfiniBand and 25 GbE, direct send from 32-64.
+CompositeStrategy resolve_strategy(CompositeStrategy s, int n);
 
 struct CompositeStats {
   uint64_t bytes_sent = 0;  // by this rank during the call, every message counted

@@ -146,7 +146,29 @@ TEST_CASE("strategy names round-trip", "[comm]") {
   for (CompositeStrategy s : all_composite_strategies())
     CHECK(parse_composite_strategy(composite_strategy_name(s)) == s);
   CHECK(parse_composite_strategy("binary-swap") == CompositeStrategy::BinarySwap);
-  CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("pipeline, direct, binary-swap or root"));
+  CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("auto, pipeline, direct, binary-swap or root"));
+}
+
+TEST_CASE("auto picks root up to 4 framelets, binary swap to 16, direct send beyond", "[comm]") {
+  CHECK(parse_composite_strategy("auto") == CompositeStrategy::Auto);
+  for (int n : {1, 2, 4}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::Root);
+  for (int n : {5, 16}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::BinarySwap);
+  for (int n : {17, 1024}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::DirectSend);
+  for (CompositeStrategy s : all_composite_strategies()) CHECK(resolve_strategy(s, 3) == s);
+  // A composite asked for auto runs what it resolves to: root's bytes at 3, binary
+  // swap's image at 6 (the same pixels as binary swap asked for by name).
+  std::vector<Image> layers;
+  for (int r = 0; r < 6; ++r) layers.push_back(random_layer(9, 7, 500 + r));
+  const std::vector<Image> three(layers.begin(), layers.begin() + 3);
+  const Outcome small = run_composite(three, {2, 0, 1}, CompositeStrategy::Auto, 1, cpu_backend());
+  for (const std::string& e : small.errors) REQUIRE(e == "");
+  CHECK(small.total_bytes() == root_bytes(9, 7, 3));
+  const std::vector<int> order = {3, 5, 0, 2, 1, 4};
+  const Outcome six = run_composite(layers, order, CompositeStrategy::Auto, 0, cpu_backend());
+  const Outcome swap = run_composite(layers, order, CompositeStrategy::BinarySwap, 0, cpu_backend());
+  for (int r = 0; r < 6; ++r) REQUIRE((six.errors[r] + swap.errors[r]) == "");
+  CHECK(six.total_bytes() == swap.total_bytes());
+  CHECK(max_difference(six.results[0], swap.results[0]) == 0.0f);
 }
 
 TEST_CASE("every strategy matches the serial front-to-back composite (CPU backend)", "[comm]") {

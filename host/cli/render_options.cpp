@@ -101,8 +101,9 @@ std::vector<OptionSpec> distribution_settings() {
   return {
       {"--compositing", "S",
        read::checked_by([](const std::string& s) { parse_composite_strategy(s); }), "",
-       "direct (default), pipeline (the paper's), binary-swap or root\n"
-       "(every framelet to the root: one exchange, IceT's DIRECT)", nullptr,
+       "auto (default: root up to 4 framelets, binary-swap to 16,\n"
+       "direct beyond), direct, pipeline (the paper's), binary-swap\n"
+       "or root (every framelet to the root: one exchange)", nullptr,
        [](const V& v, RenderOptions& o) {
          o.distributed.strategy = parse_composite_strategy(std::get<std::string>(v));
        }},

@@ -602,7 +602,9 @@ nlohmann::json DistributedRenderer::frame_stats(const Frame& f) const {
           {"workers", workers_json()},
           {"worker_of_brick", placement_.worker_of_brick},
           {"device_memory", device_memory_json(f)},  // this rank's devices
-          {"compositing", composite_strategy_name(options_.strategy)},
+          // what this frame's group ran, and what was asked for (auto picks by its size)
+          {"compositing", composite_strategy_name(resolve_strategy(options_.strategy, int(f.plan.group.size())))},
+          {"compositing_option", composite_strategy_name(options_.strategy)},
           {"wire", wire_format_name(options_.wire)},
           {"slices", slices.count},
           {"slice_spacing", slices.spacing},

@@ -7,7 +7,7 @@
 //   2. every brick multiplies what it received into its light buffer (a kernel on device
 //      memory) and renders its framelet;
 //   3. the framelets are composited in the eye's visibility order by the selected
-//      strategy (the paper's parallel pipeline by default) and gathered on rank 0.
+//      strategy (chosen by the group's size by default) and gathered on rank 0.
 // Who takes part in each pass, who sends to whom and in which order is the frame's plan
 // (frame_plan.h), which every rank computes alike; render() builds it and runs the passes.
 // A single process (ranks == nullptr) with one or several devices runs the same passes
@@ -34,9 +34,9 @@ namespace dtvr {
 struct DistributedOptions {
   std::string devices;  // this rank's devices (cl_runtime.h select_devices syntax)
   BrickRendererOptions brick;
-  // Direct send by default: one exchange and the gather, the fastest at 2-4 ranks here
-  // (docs/performance.md, "Compositing against IceT"); the paper's pipeline on request.
-  CompositeStrategy strategy = CompositeStrategy::DirectSend;
+  // Chosen by the compositing group's size by default (resolve_strategy: root up to 4
+  // framelets, binary swap to 16, direct send beyond); the paper's pipeline on request.
+  CompositeStrategy strategy = CompositeStrategy::Auto;
   bool display_rank = false;     // rank 0 renders no brick, only receives the image
   size_t device_memory_cap = 0;  // bytes of brick voxels resident on a device; 0: no cap
   // Bytes of voxels this rank may hold in host memory; 0: no cap. A volume read on demand
