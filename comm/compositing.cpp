@@ -167,28 +167,59 @@ struct Group {
 // then hold the same table and check it alike, so bad arguments fail everywhere instead
 // of leaving some ranks waiting for a message that never comes.
 constexpr int kHeaderInts = 7;
+using Header = std::array<int32_t, kHeaderInts>;
 
-std::vector<std::array<int32_t, kHeaderInts>> share_headers(Communicator& comm,
-                                                            const std::array<int32_t, kHeaderInts>& mine) {
-  // (the header round of the pipeline and binary swap; direct send carries it in its pieces)
+// Up to this many ranks the headers go all to all in one round (n(n-1) messages of 28
+// bytes), and direct send carries them in its pieces; beyond, they go by Bruck's
+// allgather (ceil(log2 n) rounds, n of them a round), and direct send sends only the
+// pieces some framelet reaches. At hundreds of ranks the n(n-1) small messages are most
+// of what a frame's compositing sends and waits for (docs/simulation.md, "256 nodes and
+// beyond"); at a few, one round is cheaper than several.
+constexpr int kAllToAllHeadersUpTo = 16;
+
+std::string bad_header(const Communicator& comm, int from) {
+  return "composite: " + comm.peer_name(comm.rank()) + ": bad header from " + comm.peer_name(from);
+}
+
+// Bruck's allgather: in round k, rank r sends the headers it holds of ranks r, r+1, ...
+// (at most 2^k) to rank r - 2^k and appends those of rank r + 2^k (mod n).
+std::vector<Header> allgather_headers(Communicator& comm, const Header& mine) {
+  const int n = comm.size(), me = comm.rank();
+  std::vector<Header> held = {mine};  // held[i]: the header of rank (me + i) mod n
+  for (int d = 1; d < n; d *= 2) {
+    const size_t count = size_t(std::min(d, n - d)), bytes = count * sizeof(Header);
+    comm.send((me - d + n) % n, kTagHeader, held.data(), bytes);
+    const int from = (me + d) % n;
+    const std::vector<uint8_t> m = comm.recv(from, kTagHeader);
+    if (m.size() != bytes) throw Error(bad_header(comm, from));
+    held.resize(held.size() + count);
+    std::memcpy(held.data() + held.size() - count, m.data(), bytes);
+  }
+  std::vector<Header> all(n);
+  for (int i = 0; i < n; ++i) all[(me + i) % n] = held[i];
+  return all;
+}
+
+// The header round of the pipeline and binary swap (direct send's headers travel in its
+// pieces up to kAllToAllHeadersUpTo ranks).
+std::vector<Header> share_headers(Communicator& comm, const Header& mine) {
   const int n = comm.size(), rank = comm.rank();
+  if (n > kAllToAllHeadersUpTo) return allgather_headers(comm, mine);
   for (int r = 0; r < n; ++r)
     if (r != rank) comm.send(r, kTagHeader, mine.data(), sizeof mine);
-  std::vector<std::array<int32_t, kHeaderInts>> all(n);
+  std::vector<Header> all(n);
   for (int r = 0; r < n; ++r) {
     if (r == rank) {
       all[r] = mine;
       continue;
     }
     const std::vector<uint8_t> m = comm.recv(r, kTagHeader);
-    if (m.size() != sizeof mine)
-      throw Error("composite: " + comm.peer_name(rank) + ": bad header from " + comm.peer_name(r));
+    if (m.size() != sizeof mine) throw Error(bad_header(comm, r));
     std::memcpy(all[r].data(), m.data(), sizeof mine);
   }
   return all;
 }
 
-using Header = std::array<int32_t, kHeaderInts>;
 
 Header make_header(int order, int width, int height, const PixelRect& valid) {
   return {order, width, height, valid.x0, valid.y0, valid.x1, valid.y1};
@@ -298,12 +329,14 @@ Group unchecked_group(Communicator& comm, ComposeBackend& backend, const Header&
                nullptr, 0, &backend.scratch().floats};
 }
 
-// Sends the layer's pixels in `piece` to `dest`, this rank's header in front of them.
-void send_piece(Group& own, int dest, int tag, const Header& mine, const HostLayer& layer, const PixelRect& piece) {
+// Sends the layer's pixels in `piece` to `dest`, after this rank's header when `prefix`
+// is given.
+void send_piece(Group& own, int dest, int tag, const Header* prefix, const HostLayer& layer, const PixelRect& piece) {
   if (own.wire == WireFormat::Dense) {  // appended row by row: no zero-filled buffer first
-    std::vector<uint8_t> bytes = own.comm.send_buffer(sizeof mine + piece.pixels() * 4 * sizeof(float));
+    const size_t head = prefix ? sizeof *prefix : 0;
+    std::vector<uint8_t> bytes = own.comm.send_buffer(head + piece.pixels() * 4 * sizeof(float));
     bytes.clear();
-    append_bytes(bytes, mine.data(), sizeof mine);
+    if (prefix) append_bytes(bytes, prefix->data(), head);
     for (int y = piece.y0; y < piece.y1; ++y)
       append_bytes(bytes, layer.row_of(y, piece.x0), size_t(piece.w()) * 4 * sizeof(float));
     corrupt_message_for_test(bytes, "composite");
@@ -313,7 +346,7 @@ void send_piece(Group& own, int dest, int tag, const Header& mine, const HostLay
   own.send_floats(dest, tag, piece.pixels() * 4, [&](float* out) {
     for (int y = piece.y0; y < piece.y1; ++y)
       std::copy_n(layer.row_of(y, piece.x0), size_t(piece.w()) * 4, out + size_t(y - piece.y0) * piece.w() * 4);
-  }, &mine);
+  }, prefix);
 }
 
 // Receives one piece message from each rank of `from`, whole, into that rank's message
@@ -343,6 +376,31 @@ std::vector<int> ranks_but(int n, int skip) {
   return out;
 }
 
+// Direct send in a group larger than kAllToAllHeadersUpTo: the headers first (Bruck's
+// allgather), then only the pieces some framelet reaches, without a header: every rank
+// knows from the rectangles which pieces to expect. Returns the group, layer loaded.
+Group direct_send_after_headers(Communicator& comm, ComposeBackend& backend, const Header& mine,
+                                const HostLayer& layer, int root, WireFormat wire) {
+  Group g = check_headers(comm, backend, share_headers(comm, mine), root);
+  g.wire = wire;
+  const int n = g.n, me = g.rank, p = g.position;
+  const PixelRect own_strip = intersect(g.rect_at[p], g.strip(me));
+  backend.load_layer(own_strip.empty() ? layer.rows : layer.row_of(own_strip.y0, own_strip.x0), layer.pitch,
+                     g.width, g.height, own_strip);
+  for (int k = 0; k < n; ++k) {
+    const PixelRect piece = intersect(g.rect_at[p], g.strip(k));
+    if (k != me && !piece.empty()) send_piece(g, k, kTagDirect, nullptr, layer, piece);
+  }
+  // As below: behind under our piece one by one, then those in front over it.
+  auto take = [&](int q, bool in_front) {
+    g.recv_compose(g.rank_at[q], kTagDirect, intersect(g.rect_at[q], g.strip(me)), in_front);
+  };
+  for (int q = p + 1; q < n; ++q) take(q, false);
+  for (int q = p - 1; q >= 0; --q) take(q, true);
+  if (n > 1) g.steps += 1;
+  return g;
+}
+
 // Direct send needs no header round of its own: strip k is rank k's (nobody needs the
 // visibility order to address a piece), and every piece message starts with its
 // sender's header, so every rank still sees every header, and checks them alike,
@@ -351,6 +409,7 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
                   int root, WireFormat wire) {
   const int n = comm.size(), me = comm.rank(), width = mine[1], height = mine[2];
   const HostLayer layer = host_layer(mine, rows, pitch);
+  if (n > kAllToAllHeadersUpTo) return direct_send_after_headers(comm, backend, mine, layer, root, wire);
   Group own = unchecked_group(comm, backend, mine, root, wire);
   // Only our own strip goes into the backend.
   const PixelRect own_strip = layer.part(strip_rect(width, height, n, me));
@@ -358,7 +417,7 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
     backend.load_layer(own_strip.empty() ? rows : layer.row_of(own_strip.y0, own_strip.x0), pitch, width, height,
                        own_strip);
   for (int k = 0; k < n; ++k)
-    if (k != me) send_piece(own, k, kTagDirect, mine, layer, layer.part(strip_rect(width, height, n, k)));
+    if (k != me) send_piece(own, k, kTagDirect, &mine, layer, layer.part(strip_rect(width, height, n, k)));
   std::vector<Header> all(n);
   all[me] = mine;
   const std::vector<size_t> sizes = recv_pieces(own, kTagDirect, ranks_but(n, me), all);
@@ -526,7 +585,7 @@ Group collect_layers(Group& own, const Header& mine, std::vector<size_t>& sizes)
 // an upload and a read-back. Returns the number of exchange rounds.
 int root_compose(Group& own, const Header& mine, const HostLayer& layer, Image& out) {
   if (own.rank != own.root) {
-    send_piece(own, own.root, kTagRoot, mine, layer, layer.part(whole_image(own.width, own.height)));
+    send_piece(own, own.root, kTagRoot, &mine, layer, layer.part(whole_image(own.width, own.height)));
     const std::vector<uint8_t> verdict = own.comm.recv(own.root, kTagRootVerdict);
     if (!(verdict.size() == 1 && verdict[0] == 0)) throw Error(std::string(verdict.begin(), verdict.end()));
     return own.n > 1 ? 1 : 0;

@@ -61,7 +61,8 @@ PixelRange upper_half(PixelRange r);
 
 // Bytes the whole group sends during a composite(), summed over ranks, counting every
 // message (see compositing.h for what each strategy sends):
-//   header:    28 bytes from each rank to each other one: 28 n (n-1);
+//   header:    28 bytes from each rank to each other one: 28 n (n-1) (all to all up to
+//              16 ranks; beyond, Bruck's allgather: the same bytes in ceil(log2 n) rounds);
 //   pipeline:  strip k (s_k = its pixels * 16 bytes) makes n-1 hops round the ring,
 //              one accumulator before the wrap, two (front and back) after it:
 //              k = 0: (n-1) s_k;  k >= 1: (n-k) s_k + (k-1) 2 s_k = (n+k-2) s_k;

@@ -236,6 +236,46 @@ TEST_CASE("pipeline steps: n-1 ring steps and the gather", "[comm]") {
   }
 }
 
+TEST_CASE("groups of more than 16 share headers by allgather and send only reached pieces", "[comm]") {
+  // Beyond 16 ranks the headers take ceil(log2 n) rounds and direct send no longer
+  // carries them in a piece to every rank; images and bytes must not change.
+  for (CompositeStrategy s : all_composite_strategies())
+    for (int n : {17, 23, 33}) {
+      check_composite(n, 13, 40, s, cpu_backend(), 60 + n);
+      check_composite(n, 7, 5, s, cpu_backend(), 70 + n);  // n > H: empty strips
+    }
+  // Framelets that reach a few strips: most pieces are empty and not sent, and each rank
+  // must expect exactly the others it gets.
+  const int n = 20, w = 16, h = 2 * n + 3;
+  std::vector<Image> layers;
+  for (int r = 0; r < n; ++r) {
+    Image im(w, h);
+    const Image full = random_layer(w, h, 800 + r);
+    for (int y = 2 * r; y < 2 * r + 3; ++y) std::copy_n(full.pixel(0, y), size_t(w) * 4, im.pixel(0, y));
+    layers.push_back(im);
+  }
+  std::vector<int> order(n);
+  std::iota(order.rbegin(), order.rend(), 0);
+  std::vector<PixelRect> windows;
+  for (int r = 0; r < n; ++r) windows.push_back(PixelRect{0, 2 * r, w, 2 * r + 3});
+  std::vector<Image> results(n);
+  const auto errors = run_group(n, [&](int r, Communicator& comm) {
+    CpuComposeBackend backend;
+    results[r] = composite(comm, layers[r], order[r], CompositeStrategy::DirectSend, 0, backend, nullptr,
+                           WireFormat::Dense, &windows[r]);
+  });
+  for (int r = 0; r < n; ++r) REQUIRE(errors[r] == "");
+  CHECK(max_difference(results[0], reference(layers, order)) <= 1e-5f);
+  const std::vector<Image> bad(n, Image(4, 4));
+  std::vector<int> twice(n);
+  std::iota(twice.begin(), twice.end(), 0);
+  twice[7] = 3;
+  for (CompositeStrategy s : all_composite_strategies()) {
+    const Outcome out = run_composite(bad, twice, s, 0, cpu_backend());
+    for (const std::string& e : out.errors) CHECK_THAT(e, Catch::Contains("both have order 3"));
+  }
+}
+
 TEST_CASE("composite rejects orders that are not a permutation, on every rank", "[comm]") {
   std::vector<Image> layers(3, Image(4, 4));
   const Outcome out = run_composite(layers, {0, 2, 2}, CompositeStrategy::DirectSend, 0, cpu_backend());
