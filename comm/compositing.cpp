@@ -516,7 +516,59 @@ void clear_image(Image& out, int width, int height) {
 
 // Sends this rank's finished pieces to the root, which assembles the image in `out`
 // (zero where no layer reaches); `out` is left alone elsewhere.
+// The indices of the non-empty finished pieces held by the ranks whose place relative
+// to the root, (rank - root) mod n, lies in [lo, hi), in order.
+std::vector<size_t> pieces_of(const Group& g, const std::vector<Piece>& pieces, int lo, int hi) {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    const int v = (pieces[i].rank - g.root + g.n) % g.n;
+    if (v >= lo && v < hi && piece_floats(pieces[i]) > 0) out.push_back(i);
+  }
+  return out;
+}
+
+// The gather beyond kAllToAllHeadersUpTo ranks: the pieces climb a binomial tree to the
+// root, each rank sending what its subtree holds to its parent in one message, so the
+// root takes ceil(log2 n) messages instead of n - 1 one after another (each a round trip
+// before its data when large: in the simulation the gather was 18.6 of pass 3's 18.8 ms at
+// 256 nodes on 25 GbE). A piece held at relative place v travels popcount(v) hops.
+void tree_gather(Group& g, const std::vector<Piece>& pieces, Image& out) {
+  const int n = g.n, v = (g.rank - g.root + n) % n;
+  std::vector<std::vector<float>> held(pieces.size());
+  for (size_t i : pieces_of(g, pieces, v, v + 1)) {
+    held[i].resize(piece_floats(pieces[i]));
+    if (pieces[i].is_rect) g.backend.read_rect(pieces[i].rect, held[i].data());
+    else g.backend.read(pieces[i].range.begin, pieces[i].range.count, held[i].data());
+  }
+  for (int d = 1; d < n; d *= 2) {
+    g.steps += 1;
+    if (v % (2 * d) == d) {  // this subtree's pieces go up, and this rank is done
+      const std::vector<size_t> up = pieces_of(g, pieces, v, std::min(v + d, n));
+      size_t floats = 0;
+      for (size_t i : up) floats += held[i].size();
+      if (floats > 0)
+        g.send_floats((g.root + v - d) % n, kTagGather, floats, [&](float* o) {
+          for (size_t i : up) o = std::copy(held[i].begin(), held[i].end(), o);
+        });
+    } else if (v % (2 * d) == 0 && v + d < n) {
+      const std::vector<size_t> below = pieces_of(g, pieces, v + d, std::min(v + 2 * d, n));
+      size_t floats = 0;
+      for (size_t i : below) floats += piece_floats(pieces[i]);
+      const float* in = g.recv_floats((g.root + v + d) % n, kTagGather, floats);
+      for (size_t i : below) {
+        held[i].assign(in, in + piece_floats(pieces[i]));
+        in += piece_floats(pieces[i]);
+      }
+    }
+  }
+  if (g.rank != g.root) return;
+  clear_image(out, g.width, g.height);
+  for (size_t i = 0; i < pieces.size(); ++i)
+    if (!held[i].empty()) place(out, pieces[i], held[i].data());
+}
+
 void gather(Group& g, const std::vector<Piece>& pieces, Image& out) {
+  if (g.n > kAllToAllHeadersUpTo) return tree_gather(g, pieces, out);
   if (g.n > 1) g.steps += 1;
   if (g.rank != g.root) {
     for (const Piece& piece : pieces)

@@ -70,6 +70,9 @@ PixelRange upper_half(PixelRange r);
 //              unless that position is the root's.
 //   direct send: (n-1) s_k for every strip, then the same gather (strip k finishes
 //              on rank k, so the root keeps strip `root_rank`).
+//   Beyond 16 ranks the gather climbs a binomial tree: a finished strip held at place v
+//   relative to the root (v = (rank - root) mod n) travels popcount(v) hops; only
+//   direct_send_bytes counts that (pipeline_bytes holds up to 16 ranks).
 //   root:      every other rank's whole layer with its 28-byte header, and a one-byte
 //              verdict back to each: (n-1) (28 + S + 1).
 // These hold for layers that may be non-empty anywhere (a whole-image rectangle); with
