@@ -44,9 +44,11 @@ CompositeStrategy parse_composite_strategy(const std::string& name) {
 
 CompositeStrategy resolve_strategy(CompositeStrategy s, int n) {
   if (s != CompositeStrategy::Auto) return s;
-  constexpr int kRootUpTo = 4, kBinarySwapUpTo = 16;
+  constexpr int kRootUpTo = 6;
   if (n <= kRootUpTo) return CompositeStrategy::Root;
-  return n <= kBinarySwapUpTo ? CompositeStrategy::BinarySwap : CompositeStrategy::DirectSend;
+  // Binary swap folds a group that is not a power of two first (one whole layer a pair).
+  const bool power_of_two = (n & (n - 1)) == 0;
+  return power_of_two ? CompositeStrategy::BinarySwap : CompositeStrategy::DirectSend;
 }
 
 namespace {

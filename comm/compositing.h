@@ -58,11 +58,12 @@ const char* composite_strategy_name(CompositeStrategy s);
 CompositeStrategy parse_composite_strategy(const std::string& name);
 const std::vector<CompositeStrategy>& all_composite_strategies();
 
-// The strategy `s` stands for in a group of n: itself, or for Auto root up to 4, binary
-// swap up to 16 and direct send beyond. Where those come from (docs/performance.md,
-// docs/simulation.md): root was the fastest measured at 2-4 ranks on one node (ahead of
-// IceT) and simulated at 2-4 nodes (network only); binary swap simulated the fastest at
-// 8-16 nodes on InfiniBand and 25 GbE, direct send from 32-64.
+// The strategy `s` stands for in a group of n: itself, or for Auto root up to 6, then
+// binary swap where n is a power of two and direct send where it is not. Where those come
+// from (docs/performance.md, docs/simulation.md): root was the fastest measured at 2-4
+// ranks on one node (ahead of IceT) and simulated at 2-6 nodes (network only); from 8
+// nodes binary swap simulated the fastest at powers of two (8-1024) and direct send at the
+// others (12-96), where binary swap first folds pairs.
 CompositeStrategy resolve_strategy(CompositeStrategy s, int n);
 
 struct CompositeStats {

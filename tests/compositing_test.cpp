@@ -150,26 +150,26 @@ TEST_CASE("strategy names round-trip", "[comm]") {
   CHECK_THROWS_WITH(parse_composite_strategy("tree"), Catch::Contains("auto, pipeline, direct, binary-swap or root"));
 }
 
-TEST_CASE("auto picks root up to 4 framelets, binary swap to 16, direct send beyond", "[comm]") {
+TEST_CASE("auto picks root up to 6 framelets, then binary swap at powers of two, else direct send", "[comm]") {
   CHECK(parse_composite_strategy("auto") == CompositeStrategy::Auto);
-  for (int n : {1, 2, 4}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::Root);
-  for (int n : {5, 16}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::BinarySwap);
-  for (int n : {17, 1024}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::DirectSend);
+  for (int n : {1, 2, 4, 6}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::Root);
+  for (int n : {8, 16, 1024}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::BinarySwap);
+  for (int n : {7, 12, 17, 1000}) CHECK(resolve_strategy(CompositeStrategy::Auto, n) == CompositeStrategy::DirectSend);
   for (CompositeStrategy s : all_composite_strategies()) CHECK(resolve_strategy(s, 3) == s);
   // A composite asked for auto runs what it resolves to: root's bytes at 3, binary
-  // swap's image at 6 (the same pixels as binary swap asked for by name).
+  // swap's image at 8 (the same pixels as binary swap asked for by name).
   std::vector<Image> layers;
-  for (int r = 0; r < 6; ++r) layers.push_back(random_layer(9, 7, 500 + r));
+  for (int r = 0; r < 8; ++r) layers.push_back(random_layer(9, 7, 500 + r));
   const std::vector<Image> three(layers.begin(), layers.begin() + 3);
   const Outcome small = run_composite(three, {2, 0, 1}, CompositeStrategy::Auto, 1, cpu_backend());
   for (const std::string& e : small.errors) REQUIRE(e == "");
   CHECK(small.total_bytes() == root_bytes(9, 7, 3));
-  const std::vector<int> order = {3, 5, 0, 2, 1, 4};
-  const Outcome six = run_composite(layers, order, CompositeStrategy::Auto, 0, cpu_backend());
+  const std::vector<int> order = {3, 5, 0, 2, 7, 1, 4, 6};
+  const Outcome eight = run_composite(layers, order, CompositeStrategy::Auto, 0, cpu_backend());
   const Outcome swap = run_composite(layers, order, CompositeStrategy::BinarySwap, 0, cpu_backend());
-  for (int r = 0; r < 6; ++r) REQUIRE((six.errors[r] + swap.errors[r]) == "");
-  CHECK(six.total_bytes() == swap.total_bytes());
-  CHECK(max_difference(six.results[0], swap.results[0]) == 0.0f);
+  for (int r = 0; r < 8; ++r) REQUIRE((eight.errors[r] + swap.errors[r]) == "");
+  CHECK(eight.total_bytes() == swap.total_bytes());
+  CHECK(max_difference(eight.results[0], swap.results[0]) == 0.0f);
 }
 
 TEST_CASE("every strategy matches the serial front-to-back composite (CPU backend)", "[comm]") {

@@ -101,9 +101,9 @@ std::vector<OptionSpec> distribution_settings() {
   return {
       {"--compositing", "S",
        read::checked_by([](const std::string& s) { parse_composite_strategy(s); }), "",
-       "auto (default: root up to 4 framelets, binary-swap to 16,\n"
-       "direct beyond), direct, pipeline (the paper's), binary-swap\n"
-       "or root (every framelet to the root: one exchange)", nullptr,
+       "auto (default: root up to 6 framelets, then binary-swap for\n"
+       "powers of two, else direct), direct, pipeline (the paper's),\n"
+       "binary-swap or root (every framelet to the root: one exchange)", nullptr,
        [](const V& v, RenderOptions& o) {
          o.distributed.strategy = parse_composite_strategy(std::get<std::string>(v));
        }},

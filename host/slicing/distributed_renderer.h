@@ -34,8 +34,8 @@ namespace dtvr {
 struct DistributedOptions {
   std::string devices;  // this rank's devices (cl_runtime.h select_devices syntax)
   BrickRendererOptions brick;
-  // Chosen by the compositing group's size by default (resolve_strategy: root up to 4
-  // framelets, binary swap to 16, direct send beyond); the paper's pipeline on request.
+  // Chosen by the compositing group's size by default (resolve_strategy: root up to 6
+  // framelets, then binary swap or direct send); the paper's pipeline on request.
   CompositeStrategy strategy = CompositeStrategy::Auto;
   bool display_rank = false;     // rank 0 renders no brick, only receives the image
   size_t device_memory_cap = 0;  // bytes of brick voxels resident on a device; 0: no cap
