@@ -82,6 +82,18 @@ TEST_CASE("bricks: every split and strategy renders the single-brick image (SPEC
   check_spec6("");
 }
 
+TEST_CASE("bricks: more than 16 bricks composite by allgathered headers and a tree gather, seam-free", "[device][distribution]") {
+  // Beyond 16 participants compositing changes its header round, direct send's pieces
+  // and the gather (comm/compositing.cpp); 18 bricks in one process take those paths.
+  const Volume volume = test_volume();
+  const Scene s = make_case_scene(volume, distribution_cases()[0], 40, 36);
+  const Image single = render_split(s, volume, {1, 1, 1}, CompositeStrategy::ParallelPipeline);
+  for (CompositeStrategy strategy : all_composite_strategies()) {
+    INFO(composite_strategy_name(strategy));
+    CHECK(image_difference(render_split(s, volume, {3, 3, 2}, strategy), single).max_abs <= 1e-4);
+  }
+}
+
 TEST_CASE("bricks: no seam at any light resolution, however coarse", "[device][distribution]") {
   const Volume volume = test_volume();
   for (const ViewLight& vl : distribution_cases()) {
