@@ -26,9 +26,12 @@ set(DTVR_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for each fuzz target's C
 set(DTVR_FUZZ_LSAN ${CMAKE_CURRENT_SOURCE_DIR}/lsan_gdcm.supp)
 
 function(dtvr_fuzz_target NAME)
-  cmake_parse_arguments(F "" "RUNS" "SOURCES;LINKS;ENV;SEEDS" ${ARGN})
+  cmake_parse_arguments(F "" "RUNS;MAX_LEN" "SOURCES;LINKS;ENV;SEEDS" ${ARGN})
   if(NOT F_RUNS)
     set(F_RUNS ${DTVR_FUZZ_RUNS})
+  endif()
+  if(NOT F_MAX_LEN)
+    set(F_MAX_LEN 4096)
   endif()
   add_executable(${NAME} ${NAME}.cpp ${F_SOURCES})
   target_link_libraries(${NAME} PRIVATE dtvr_io ${F_LINKS})
@@ -42,7 +45,7 @@ function(dtvr_fuzz_target NAME)
   add_test(NAME ${NAME}
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
                    LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} ${F_ENV}
-                   $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=4096 -rss_limit_mb=2048
+                   $<TARGET_FILE:${NAME}> -runs=${F_RUNS} -seed=1 -max_len=${F_MAX_LEN} -rss_limit_mb=2048
                    -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix=${artifacts}/${NAME}-
                    ${work} ${seeds})
   set_tests_properties(${NAME} PROPERTIES LABELS fuzz TIMEOUT 300)
@@ -65,6 +68,8 @@ add_test(NAME fuzz_volume_dicom
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
                  LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
 set_tests_properties(fuzz_volume_dicom PROPERTIES LABELS fuzz TIMEOUT 120)
+# libhdf5 parses each input; a file written and read per input.
+dtvr_fuzz_target(fuzz_hdf5 RUNS 2000 MAX_LEN 8192)
 dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
 dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})
@@ -77,3 +82,7 @@ target_link_libraries(make_wire_seeds PRIVATE dtvr_io)
 # built by CI (cmake --build build-fuzz --target make_dicom_seeds).
 add_executable(make_dicom_seeds EXCLUDE_FROM_ALL make_dicom_seeds.cpp)
 target_link_libraries(make_dicom_seeds PRIVATE dtvr_io)
+# The tool that made corpus/fuzz_hdf5 with libhdf5's writer: not a test, and not built by CI
+# (cmake --build build-fuzz --target make_hdf5_seeds).
+add_executable(make_hdf5_seeds EXCLUDE_FROM_ALL make_hdf5_seeds.cpp)
+target_link_libraries(make_hdf5_seeds PRIVATE dtvr_io)
