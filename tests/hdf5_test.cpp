@@ -470,11 +470,23 @@ json render_scene(const json& volume) {
               {"quality", {{"slice_spacing", 1.0}, {"light_resolution", 64}}}};
 }
 
-// dtvr render in `dir`; stderr to err.txt. Returns the exit status.
-int render(const fs::path& dir, const std::string& scene, const std::string& out) {
-  const std::string cmd = "cd '" + dir.string() + "' && '" + DTVR_BINARY + "' render --scene " + scene +
+// dtvr render in `dir` (after `launcher`, e.g. mpirun); stderr to err.txt. Returns the exit status.
+int render(const fs::path& dir, const std::string& scene, const std::string& out, const std::string& launcher = "") {
+  const std::string cmd = "cd '" + dir.string() + "' && " + launcher + " '" + DTVR_BINARY + "' render --scene " + scene +
                           " --out " + out + " >out.txt 2>err.txt";
   return std::system(cmd.c_str());
+}
+
+// The largest difference of any channel of any pixel of two 32x32 images.
+float max_difference(const std::string& path_a, const std::string& path_b) {
+  const Image a = read_exr(path_a), b = read_exr(path_b);
+  REQUIRE(a.width == 32);
+  REQUIRE(b.width == 32);
+  float most = 0.0f;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int c = 0; c < 4; ++c) most = std::max(most, std::abs(a.pixel(x, y)[c] - b.pixel(x, y)[c]));
+  return most;
 }
 
 std::vector<std::string> lines_of(const fs::path& file) {
@@ -486,7 +498,7 @@ std::vector<std::string> lines_of(const fs::path& file) {
 
 }  // namespace
 
-TEST_CASE("hdf5: dtvr render of an .h5 scene equals the same volume as .raw", "[hdf5][cli]") {
+TEST_CASE("hdf5: dtvr render of an .h5 scene equals the same volume as .raw on 1 and 2 ranks", "[hdf5][cli][mpi]") {
   TempDir dir;
   const int n = 24;
   const std::vector<uint8_t> voxels = ball(n);
@@ -500,18 +512,22 @@ TEST_CASE("hdf5: dtvr render of an .h5 scene equals the same volume as .raw", "[
   std::ofstream(dir.file("raw.json")) << render_scene({{"file", "ball.raw"}, {"dims", {n, n, n}}, {"type", "uint8"}}).dump();
   REQUIRE(render(dir.path, "h5.json", "h5.exr") == 0);
   REQUIRE(render(dir.path, "raw.json", "raw.exr") == 0);
-  const Image a = read_exr(dir.file("h5.exr")), b = read_exr(dir.file("raw.exr"));
-  REQUIRE(a.width == 32);
-  REQUIRE(b.width == 32);
-  float max_alpha = 0.0f, max_difference = 0.0f;
+  const Image a = read_exr(dir.file("h5.exr"));
+  float max_alpha = 0.0f;
   for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x)
-      for (int c = 0; c < 4; ++c) {
-        max_alpha = c == 3 ? std::max(max_alpha, a.pixel(x, y)[c]) : max_alpha;
-        max_difference = std::max(max_difference, std::abs(a.pixel(x, y)[c] - b.pixel(x, y)[c]));
-      }
+    for (int x = 0; x < a.width; ++x) max_alpha = std::max(max_alpha, a.pixel(x, y)[3]);
   CHECK(max_alpha > 0.05f);  // the ball shows
-  CHECK(max_difference == 0.0f);
+  CHECK(max_difference(dir.file("h5.exr"), dir.file("raw.exr")) == 0.0f);
+
+  // Under mpirun -np 2 each rank reads its brick through open_hdf5, a child process per
+  // read after MPI_Init: the image equals the .raw volume's on 2 ranks, and nothing, no
+  // warning of Open MPI's about fork(), is printed.
+  const std::string mpi = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 POCL_MAX_PTHREAD_COUNT=1 '") +
+                          DTVR_MPIEXEC + "' -np 2 --oversubscribe";
+  REQUIRE(render(dir.path, "raw.json", "raw_np2.exr", mpi) == 0);
+  REQUIRE(render(dir.path, "h5.json", "h5_np2.exr", mpi) == 0);
+  CHECK(lines_of(dir.path / "err.txt").empty());
+  CHECK(max_difference(dir.file("h5_np2.exr"), dir.file("raw_np2.exr")) == 0.0f);
 
   // A bad dataset: one error line, non-zero exit, no image.
   std::ofstream(dir.file("bad.json")) << render_scene({{"file", "ball.h5"}, {"dataset", "/nope"}}).dump();
@@ -521,4 +537,31 @@ TEST_CASE("hdf5: dtvr render of an .h5 scene equals the same volume as .raw", "[
   REQUIRE(err.size() == 1);
   CHECK(err[0].rfind("dtvr: error: ", 0) == 0);
   CHECK(err[0].find("no dataset '/nope' (the file's datasets: /density)") != std::string::npos);
+}
+
+// Every input on which libhdf5 1.10.8 crashed or misbehaved in the fuzz campaign of issue #14
+// (tests/fuzz/hdf5_crashes/, fuzz_hdf5.cpp's layout: a mode byte, then the file; 3 of
+// them SIGSEGV in libhdf5 in a release build, the rest are allocations of up to 2^60
+// bytes that only the sanitizers stop). Each must be one dtvr::Error line naming the
+// file, through load_hdf5 and through open_hdf5 and a box, never a crash of this process.
+TEST_CASE("hdf5: every input that crashed libhdf5 under the fuzzer is one error line", "[hdf5][fuzz]") {
+  TempDir dir;
+  const std::string path = dir.file("v.h5");
+  size_t inputs = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(DTVR_SOURCE_DIR) / "tests/fuzz/hdf5_crashes")) {
+    const std::vector<uint8_t> bytes = read_bytes(entry.path().string(), 0, fs::file_size(entry.path()));
+    REQUIRE(bytes.size() > 1);
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()) + 1, std::streamsize(bytes.size() - 1));
+    INFO(entry.path().filename().string());
+    for (const std::string& message :
+         {error_of([&] { load_hdf5(path, "/density"); }),
+          error_of([&] { open_hdf5(path, "/density").read_box({0, 0, 0}, {1, 1, 1}); })}) {
+      INFO(message);
+      CHECK(message.rfind(path + ": ", 0) == 0);
+      CHECK(message.find('\n') == std::string::npos);
+    }
+    ++inputs;
+  }
+  CHECK(inputs >= 10);
 }
