@@ -16,6 +16,13 @@
 // Errors are one-line dtvr::Errors "path: what" (HDF5's own error stack printing is off):
 // not an HDF5 file, a truncated file, no such dataset, not 3D, an unsupported type, a
 // contiguous dataset whose bytes lie past the end of the file.
+//
+// libhdf5 itself crashes, reads out of bounds, allocates without limit and leaks on
+// corrupt files (issue #14, docs/reliability.md), so it never runs in this process: every
+// open and every box is a child process (host/io/isolated_read.h, host/io/hdf5_dataset.h)
+// whose crash, failure or silence is the error "path: dataset '/d': libhdf5 crashed
+// reading it (SIGSEGV); the file is damaged". A fork per call costs about a millisecond
+// and the voxels cross a pipe (docs/reliability.md has the measured cost).
 #pragma once
 #include <memory>
 #include <string>
@@ -30,8 +37,8 @@ bool is_hdf5_file(const std::string& path);
 // Every voxel in memory (bytes set, source empty).
 Volume load_hdf5(const std::string& path, const std::string& dataset);
 
-// The header only: dims, type and spacing set, bytes empty, and a source that keeps the
-// file open and reads any box of it as a hyperslab (thread-safe).
+// The header only: dims, type and spacing set, bytes empty, and a source that reads any
+// box of the file as a hyperslab, in a child process of its own (thread-safe).
 Volume open_hdf5(const std::string& path, const std::string& dataset);
 
 }  // namespace dtvr

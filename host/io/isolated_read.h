@@ -1,0 +1,91 @@
+// Crash isolation for a library that parses untrusted files (libhdf5: issue #14). A
+// library that is not dtvr's can crash, hang, write out of bounds or allocate without
+// limit on a corrupt file, and dtvr cannot fix its parser; so the library runs in a
+// forked child process, and the parent, which never calls the library, turns whatever
+// the child does into one dtvr::Error line.
+//
+// The child runs `work`, which sends back messages (the header: small, fixed-size,
+// validated again by the parent) and a stream of voxel bytes through a pipe, then
+// _exit()s: no atexit handler, no stdio flush and no library clean-up of the parent's
+// state runs twice. The parent reads the voxels straight into the buffer it sized after
+// validating the header, so the child can never write outside it, and nothing the size
+// of the volume is held twice. The parent waits at most isolated_read_timeout() for each
+// next byte: a child that stops making progress is killed.
+//
+// In the child: stdout and stderr go to /dev/null (the library's own printing is not an
+// error line), every inherited descriptor but the pipe is closed, crash and termination
+// signals have their default action (a handler of Open MPI or dtvr's atomic file must not
+// run there), and its address space is limited to what it had plus `memory_headroom`
+// (not under AddressSanitizer, which reserves terabytes), so a huge allocation fails in
+// the child instead of waking the OOM killer.
+//
+// Thread-safe: each IsolatedRead is its own child and pipe. The parent must not hold a
+// lock the child needs; the reader of the library never runs in the parent at all.
+#pragma once
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace dtvr {
+
+// The child's end of the pipe.
+class ChildChannel {
+ public:
+  explicit ChildChannel(int fd) : fd_(fd) {}
+  void send_message(const std::string& bytes);
+  void send_voxels(const uint8_t* data, size_t size);
+  // Sets the child's address-space limit to its size at the start plus `bytes` (a
+  // reader that now knows how much it will buffer widens the default headroom).
+  void allow_memory(uint64_t bytes);
+
+  // Used by IsolatedRead only.
+  void send_frame(char tag, const void* data, size_t size);
+  uint64_t vm_at_start = 0;
+
+ private:
+  int fd_;
+};
+
+class IsolatedRead {
+ public:
+  using Work = std::function<void(ChildChannel&)>;
+  // Forks the child that runs `work`. `context` starts every error line ("path: dataset
+  // '/density'"), `library` names what ran there ("libhdf5").
+  IsolatedRead(std::string context, std::string library, const Work& work, uint64_t memory_headroom = uint64_t(1) << 30);
+  ~IsolatedRead();  // kills and reaps a child still running (after an error in the parent)
+  IsolatedRead(const IsolatedRead&) = delete;
+  IsolatedRead& operator=(const IsolatedRead&) = delete;
+
+  // The next message the child sent. Throws the child's dtvr::Error, or one saying how the
+  // child ended (a signal, an exit status, silence past the timeout).
+  std::string message();
+  // Exactly `size` bytes of the voxel stream into `out`.
+  void voxels(uint8_t* out, size_t size);
+  // The child said it is done and exited with status 0.
+  void finish();
+
+ private:
+  void read_exact(void* out, size_t size);
+  char next_frame(uint64_t& size);
+  [[noreturn]] void fail_child_error(uint64_t size);
+  [[noreturn]] void fail_ended();
+  [[noreturn]] void fail(const std::string& why);
+  void reap(bool kill_first);
+
+  std::string context_, library_;
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int status_ = 0;
+};
+
+// How long the parent waits for the child's next byte (default 120 s; tests and fuzz
+// targets shorten it). The clock restarts with each byte, so a large volume read slab
+// by slab never times out while the library makes progress.
+std::chrono::milliseconds isolated_read_timeout();
+void set_isolated_read_timeout(std::chrono::milliseconds timeout);
+
+}  // namespace dtvr
