@@ -71,3 +71,9 @@ add_subdirectory(sim)
 add_executable(dtvr-mpiio-bench mpiio_bench.cpp)
 target_link_libraries(dtvr-mpiio-bench PRIVATE dtvr_cli MPI::MPI_CXX)
 target_compile_options(dtvr-mpiio-bench PRIVATE -Wall -Wextra)
+
+# dtvr-hdf5-isolation-bench: HDF5 read in a child process against in this process
+# (host/io/isolated_read.h, issue #14; docs/reliability.md has its numbers).
+add_executable(dtvr-hdf5-isolation-bench hdf5_isolation_bench.cpp)
+target_link_libraries(dtvr-hdf5-isolation-bench PRIVATE dtvr_io)
+target_compile_options(dtvr-hdf5-isolation-bench PRIVATE -Wall -Wextra)

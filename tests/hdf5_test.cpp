@@ -30,11 +30,13 @@
 #include "host/io/image_io.h"
 #include "host/io/scene_json.h"
 #include "host/io/volume_io.h"
+#include "tests/error_of.h"
 #include "tests/temp_dir.h"
 #include "tests/volume_loading.h"
 
 using namespace dtvr;
 using dtvr::testing::scene_with_volume;
+using dtvr::testing::error_of;
 using dtvr::testing::TempDir;
 using nlohmann::json;
 
@@ -118,15 +120,6 @@ Volume load_h5(const std::string& path, const std::string& dataset = "/density")
   d.file = path;
   d.dataset = dataset;
   return load_volume(d);
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 // Every voxel of `v` equals data[(k * ny + j) * nx + i]: HDF5's C order is dtvr's x fastest.

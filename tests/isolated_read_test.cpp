@@ -21,20 +21,13 @@
 
 #include "host/core/error.h"
 #include "host/io/isolated_read.h"
+#include "tests/error_of.h"
 #include "tests/temp_dir.h"
 
 using namespace dtvr;
+using dtvr::testing::error_of;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // The parent's side of one read of 8 voxel bytes after a header message.
 std::string read_eight(const IsolatedRead::Work& work) {
@@ -75,6 +68,32 @@ TEST_CASE("isolated read: a child that sends what was asked is read back", "[iso
   size_t wrong = 0;
   for (size_t i = 0; i < got.size(); ++i) wrong += got[i] != uint8_t(i * 7);
   CHECK(wrong == 0);
+}
+
+TEST_CASE("isolated read: a box written into the shared mapping is read back after finish", "[isolated]") {
+  const size_t n = 3 << 20;
+  IsolatedRead child(
+      "ctx", "libtest",
+      [&](ChildChannel& c) {
+        REQUIRE(c.shared_size() == n);
+        for (size_t i = 0; i < n; ++i) c.shared()[i] = uint8_t(i * 13);
+        c.send_progress();
+      },
+      n);
+  child.finish();
+  size_t wrong = 0;
+  for (size_t i = 0; i < n; ++i) wrong += child.shared()[i] != uint8_t(i * 13);
+  CHECK(wrong == 0);
+  // A child that crashes after writing it: an error, and nothing to read.
+  IsolatedRead crashed(
+      "ctx", "libtest",
+      [](ChildChannel& c) {
+        c.shared()[0] = 1;
+        std::raise(SIGBUS);
+      },
+      16);
+  CHECK(error_of([&] { crashed.finish(); }) == "ctx: libtest crashed reading it (SIGBUS); the file is damaged");
+  CHECK(crashed.shared() == nullptr);
 }
 
 TEST_CASE("isolated read: a crash, an abort or an exit of the child is one error line", "[isolated]") {

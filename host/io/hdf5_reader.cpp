@@ -69,19 +69,24 @@ int slab_end(int z, int z1, size_t slice_bytes, int depth) {
   return int(std::min<long long>(z1, (z + slices) / depth * depth));
 }
 
-// In the child: the box, slab by slab, down the pipe. Each slab is progress the parent's
-// timeout sees.
+// In the child: the box, slab by slab, down the pipe, or into the shared mapping when
+// the parent made one of the box's size. Each slab is progress the parent's timeout sees.
 void stream_box(const Hdf5Dataset& d, VoxelType type, const glm::ivec3& lo, const glm::ivec3& dims,
                 ChildChannel& channel) {
   const size_t slice_bytes = size_t(dims.x) * size_t(dims.y) * voxel_type_size(type);
+  const bool shared = channel.shared_size() == slice_bytes * size_t(dims.z);
   const int depth = d.chunk_depth(), z1 = lo.z + dims.z;
   std::vector<uint8_t> slab;
   for (int z = lo.z; z < z1;) {
     const int end = slab_end(z, z1, slice_bytes, depth);
-    slab.resize(slice_bytes * size_t(end - z));
+    if (!shared) slab.resize(slice_bytes * size_t(end - z));
     channel.allow_memory(uint64_t(slab.size()) * 2 + (uint64_t(1) << 30));
-    d.read({lo.x, lo.y, z}, {dims.x, dims.y, end - z}, type, slab.data());
-    channel.send_voxels(slab.data(), slab.size());
+    uint8_t* out = shared ? channel.shared() + slice_bytes * size_t(z - lo.z) : slab.data();
+    d.read({lo.x, lo.y, z}, {dims.x, dims.y, end - z}, type, out);
+    if (shared)
+      channel.send_progress();
+    else
+      channel.send_voxels(slab.data(), slab.size());
     z = end;
   }
 }
@@ -112,11 +117,12 @@ class Hdf5VoxelSource final : public VoxelSource {
     std::error_code ec;
     if (fs::file_size(path_, ec) < size_at_open_ || ec)
       fail_file(path_, "the file changed since it was opened (truncated?)");
-    IsolatedRead child(context_of(path_, dataset_), kLibrary, [&](ChildChannel& channel) {
-      stream_checked_box(path_, dataset_, header_, lo, dims, channel);
-    });
-    child.voxels(out, size_t(dims.x) * size_t(dims.y) * size_t(dims.z) * voxel_type_size(header_.type));
+    const size_t bytes = size_t(dims.x) * size_t(dims.y) * size_t(dims.z) * voxel_type_size(header_.type);
+    IsolatedRead child(
+        context_of(path_, dataset_), kLibrary,
+        [&](ChildChannel& channel) { stream_checked_box(path_, dataset_, header_, lo, dims, channel); }, bytes);
     child.finish();
+    std::memcpy(out, child.shared(), bytes);
   }
 
  private:

@@ -22,7 +22,7 @@
 // open and every box is a child process (host/io/isolated_read.h, host/io/hdf5_dataset.h)
 // whose crash, failure or silence is the error "path: dataset '/d': libhdf5 crashed
 // reading it (SIGSEGV); the file is damaged". A fork per call costs about a millisecond
-// and the voxels cross a pipe (docs/reliability.md has the measured cost).
+// and the voxels cross a pipe or, for a box, a shared mapping (docs/reliability.md has the measured cost).
 #pragma once
 #include <memory>
 #include <string>

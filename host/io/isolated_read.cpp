@@ -1,11 +1,12 @@
 // A library's reader in a child process (host/io/isolated_read.h). The pipe carries
 // frames: a tag byte, a 64-bit size, then that many bytes. Tags: 'M' a message, 'V'
-// voxel bytes, 'E' the child's error line, 'D' done.
+// voxel bytes, 'P' progress (no bytes), 'E' the child's error line, 'D' done.
 #include "host/io/isolated_read.h"
 
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -94,10 +95,9 @@ struct ChildSetup {
   uint64_t headroom;
 };
 
-[[noreturn]] void child_main(int fd, const ChildSetup& setup, const IsolatedRead::Work& work) {
+[[noreturn]] void child_main(int fd, const ChildSetup& setup, ChildChannel& channel, const IsolatedRead::Work& work) {
   reset_signals();
   detach_descriptors(fd);
-  ChildChannel channel(fd);
   channel.vm_at_start = address_space_bytes();
   channel.allow_memory(setup.headroom);
   std::string line;
@@ -158,15 +158,24 @@ void ChildChannel::send_voxels(const uint8_t* data, size_t size) { send_frame('V
 
 void ChildChannel::allow_memory(uint64_t bytes) { limit_address_space(vm_at_start + bytes); }
 
-IsolatedRead::IsolatedRead(std::string context, std::string library, const Work& work, uint64_t memory_headroom)
+IsolatedRead::IsolatedRead(std::string context, std::string library, const Work& work, size_t shared_bytes,
+                           uint64_t memory_headroom)
     : context_(std::move(context)), library_(std::move(library)) {
+  if (shared_bytes > 0) {
+    void* m = ::mmap(nullptr, shared_bytes, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) fail("cannot map " + std::to_string(shared_bytes) + " bytes to read it into");
+    shared_ = static_cast<uint8_t*>(m);
+    shared_size_ = shared_bytes;
+  }
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) fail("cannot make a pipe to read it: " + std::string(std::strerror(errno)));
   ::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);  // fewer wake-ups per MiB of voxels; a hint only
   pid_ = ::fork();
   if (pid_ == 0) {
     ::close(fds[0]);
-    child_main(fds[1], ChildSetup{context_, library_, memory_headroom}, work);
+    ChildChannel channel(fds[1]);
+    channel.set_shared(shared_, shared_size_);
+    child_main(fds[1], ChildSetup{context_, library_, memory_headroom}, channel, work);
   }
   ::close(fds[1]);
   fd_ = fds[0];
@@ -176,6 +185,12 @@ IsolatedRead::IsolatedRead(std::string context, std::string library, const Work&
 IsolatedRead::~IsolatedRead() {
   if (fd_ >= 0) ::close(fd_);
   reap(true);
+  release_shared();
+}
+
+void IsolatedRead::release_shared() {
+  if (shared_) ::munmap(shared_, shared_size_);
+  shared_ = nullptr;
 }
 
 void IsolatedRead::reap(bool kill_first) {
@@ -190,6 +205,7 @@ void IsolatedRead::fail(const std::string& why) {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
   reap(true);
+  release_shared();
   throw Error(context_ + ": " + why);
 }
 
@@ -237,10 +253,13 @@ void IsolatedRead::fail_child_error(uint64_t size) {
   throw Error(printable_line(line));
 }
 
+// The next frame but progress frames, which only restart the timeout.
 char IsolatedRead::next_frame(uint64_t& size) {
   uint8_t head[9];
-  read_exact(head, sizeof head);
-  std::memcpy(&size, head + 1, sizeof size);
+  do {
+    read_exact(head, sizeof head);
+    std::memcpy(&size, head + 1, sizeof size);
+  } while (head[0] == 'P' && size == 0);
   if (head[0] == 'E') fail_child_error(size);
   return char(head[0]);
 }

@@ -5,7 +5,8 @@
 // the child does into one dtvr::Error line.
 //
 // The child runs `work`, which sends back messages (the header: small, fixed-size,
-// validated again by the parent) and a stream of voxel bytes through a pipe, then
+// validated again by the parent) and a stream of voxel bytes through a pipe (or writes
+// them into a shared mapping the parent sized), then
 // _exit()s: no atexit handler, no stdio flush and no library clean-up of the parent's
 // state runs twice. The parent reads the voxels straight into the buffer it sized after
 // validating the header, so the child can never write outside it, and nothing the size
@@ -38,16 +39,27 @@ class ChildChannel {
   explicit ChildChannel(int fd) : fd_(fd) {}
   void send_message(const std::string& bytes);
   void send_voxels(const uint8_t* data, size_t size);
+  // The mapping shared with the parent (IsolatedRead's shared_bytes), and a frame that
+  // says the child made progress writing it (the parent's timeout restarts).
+  uint8_t* shared() const { return shared_; }
+  size_t shared_size() const { return shared_size_; }
+  void send_progress() { send_frame('P', nullptr, 0); }
   // Sets the child's address-space limit to its size at the start plus `bytes` (a
   // reader that now knows how much it will buffer widens the default headroom).
   void allow_memory(uint64_t bytes);
 
   // Used by IsolatedRead only.
   void send_frame(char tag, const void* data, size_t size);
+  void set_shared(uint8_t* data, size_t size) {
+    shared_ = data;
+    shared_size_ = size;
+  }
   uint64_t vm_at_start = 0;
 
  private:
   int fd_;
+  uint8_t* shared_ = nullptr;
+  size_t shared_size_ = 0;
 };
 
 class IsolatedRead {
@@ -55,7 +67,12 @@ class IsolatedRead {
   using Work = std::function<void(ChildChannel&)>;
   // Forks the child that runs `work`. `context` starts every error line ("path: dataset
   // '/density'"), `library` names what ran there ("libhdf5").
-  IsolatedRead(std::string context, std::string library, const Work& work, uint64_t memory_headroom = uint64_t(1) << 30);
+  // `shared_bytes` > 0: a MAP_SHARED anonymous mapping of that size, made before the
+  // fork, that the child fills (a box whose size the parent knows) instead of streaming
+  // it down the pipe: no copy through the kernel, one wake-up rather than one per pipe
+  // buffer. The child cannot write outside it.
+  IsolatedRead(std::string context, std::string library, const Work& work, size_t shared_bytes = 0,
+               uint64_t memory_headroom = uint64_t(1) << 30);
   ~IsolatedRead();  // kills and reaps a child still running (after an error in the parent)
   IsolatedRead(const IsolatedRead&) = delete;
   IsolatedRead& operator=(const IsolatedRead&) = delete;
@@ -67,6 +84,8 @@ class IsolatedRead {
   void voxels(uint8_t* out, size_t size);
   // The child said it is done and exited with status 0.
   void finish();
+  // The shared mapping: what the child wrote there, once finish() returned.
+  const uint8_t* shared() const { return shared_; }
 
  private:
   void read_exact(void* out, size_t size);
@@ -75,11 +94,14 @@ class IsolatedRead {
   [[noreturn]] void fail_ended();
   [[noreturn]] void fail(const std::string& why);
   void reap(bool kill_first);
+  void release_shared();
 
   std::string context_, library_;
   pid_t pid_ = -1;
   int fd_ = -1;
   int status_ = 0;
+  uint8_t* shared_ = nullptr;
+  size_t shared_size_ = 0;
 };
 
 // How long the parent waits for the child's next byte (default 120 s; tests and fuzz

@@ -68,8 +68,10 @@ add_test(NAME fuzz_volume_dicom
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1
                  LSAN_OPTIONS=suppressions=${DTVR_FUZZ_LSAN} $<TARGET_FILE:fuzz_volume> -malloc_limit_mb=1024 -rss_limit_mb=2048 -timeout=10 ${DTVR_FUZZ_DICOM_INPUTS})
 set_tests_properties(fuzz_volume_dicom PROPERTIES LABELS fuzz TIMEOUT 120)
-# libhdf5 parses each input; a file written and read per input.
-dtvr_fuzz_target(fuzz_hdf5 RUNS 2000 MAX_LEN 8192)
+# libhdf5 parses each input, in a child process per open and per box (a fork each); a file
+# written per input. hdf5_crashes/: the inputs on which libhdf5 crashed or misbehaved when
+# it ran in this process (docs/reliability.md), replayed as seeds.
+dtvr_fuzz_target(fuzz_hdf5 RUNS 250 MAX_LEN 8192 SEEDS ${CMAKE_CURRENT_SOURCE_DIR}/hdf5_crashes)
 dtvr_fuzz_target(fuzz_image RUNS 50000)  # three encoders per input
 dtvr_fuzz_target(fuzz_wire SOURCES ${DTVR_FUZZ_WIRE_SOURCES})
 dtvr_fuzz_target(fuzz_view_message SOURCES ${DTVR_FUZZ_VIEW_SOURCES})

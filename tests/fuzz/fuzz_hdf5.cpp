@@ -6,6 +6,14 @@
 //   the rest: the file
 // A rejection must be a dtvr::Error. An accepted volume must hold exactly
 // dims.x * dims.y * dims.z voxels, and a box exactly its own.
+// libhdf5 runs in a child process per open and per read (host/io/isolated_read.h): what
+// it does wrong there (a crash, a sanitizer report, a huge allocation) is a dtvr::Error
+// here, and this process, whose code the sanitizers check, must stay clean. The child's
+// time without progress is cut to 5 s, under libFuzzer's -timeout of 10.
+// libFuzzer sees no coverage from the child, so a campaign that explores the checks of
+// host/io/hdf5_dataset.cpp sets DTVR_FUZZ_HDF5_IN_PROCESS: the dataset is then read in
+// this process, as before issue #14, and libhdf5's own crashes stop the run (use
+// -fork=1 -ignore_crashes=1; docs/reliability.md).
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,10 +22,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "host/core/error.h"
 #include "host/core/volume.h"
+#include "host/io/hdf5_dataset.h"
 #include "host/io/hdf5_reader.h"
+#include "host/io/isolated_read.h"
 
 namespace fs = std::filesystem;
 
@@ -47,7 +58,18 @@ void check_box(const dtvr::Volume& v, const glm::ivec3& lo, const glm::ivec3& di
   if (double(box.bytes.size()) != exact_voxels(dims) * double(dtvr::voxel_type_size(v.type))) std::abort();
 }
 
+// The child's side in this process: header, then up to 2^20 voxels.
+void load_in_process(const std::string& path) {
+  const dtvr::Hdf5Dataset d(path, "/density");
+  const dtvr::Volume h = d.header();
+  const glm::ivec3 box = glm::min(h.dims, glm::ivec3(128, 128, 64));
+  std::vector<uint8_t> bytes(size_t(box.x) * box.y * box.z * dtvr::voxel_type_size(h.type));
+  d.read(glm::ivec3(0), box, h.type, bytes.data());
+}
+
 void load(const std::string& path, bool boxes) {
+  static const bool in_process = std::getenv("DTVR_FUZZ_HDF5_IN_PROCESS") != nullptr;
+  if (in_process) return load_in_process(path);
   if (!boxes) {
     const dtvr::Volume v = dtvr::load_hdf5(path, "/density");
     if (double(v.bytes.size()) != exact_voxels(v.dims) * double(dtvr::voxel_type_size(v.type))) std::abort();
@@ -63,6 +85,8 @@ void load(const std::string& path, bool boxes) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
+  static const bool timeout_set = (dtvr::set_isolated_read_timeout(std::chrono::seconds(5)), true);
+  (void)timeout_set;
   const std::string path = write_file(data + 1, size - 1);
   try {
     load(path, data[0] & 1);
