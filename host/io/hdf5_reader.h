@@ -21,7 +21,7 @@
 // corrupt files (issue #14, docs/reliability.md), so it never runs in this process: every
 // open and every box is a child process (host/io/isolated_read.h, host/io/hdf5_dataset.h)
 // whose crash, failure or silence is the error "path: dataset '/d': libhdf5 crashed
-// reading it (SIGSEGV); the file is damaged". A fork per call costs about a millisecond
+// reading it (SIGSEGV); the file is damaged". A call costs 1-3 ms more (fork, libhdf5 start, open)
 // and the voxels cross a pipe or, for a box, a shared mapping (docs/reliability.md has the measured cost).
 #pragma once
 #include <memory>
