@@ -14,7 +14,6 @@
 // host/io/hdf5_dataset.cpp sets DTVR_FUZZ_HDF5_IN_PROCESS: the dataset is then read in
 // this process, as before issue #14, and libhdf5's own crashes stop the run (use
 // -fork=1 -ignore_crashes=1; docs/reliability.md).
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -29,23 +28,14 @@
 #include "host/io/hdf5_dataset.h"
 #include "host/io/hdf5_reader.h"
 #include "host/io/isolated_read.h"
+#include "tests/fuzz/fuzz_folder.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// This process's file, in a folder removed when the process exits.
-struct Folder {
-  fs::path path = fs::temp_directory_path() / ("dtvr_fuzz_hdf5_" + std::to_string(::getpid()));
-  Folder() { fs::create_directories(path); }
-  ~Folder() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
 std::string write_file(const uint8_t* data, size_t size) {
-  static const Folder dir;
+  static const dtvr::fuzz::ProcessFolder dir("dtvr_fuzz_hdf5");
   const std::string path = (dir.path / "v.h5").string();
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data), std::streamsize(size));
   return path;

@@ -16,7 +16,6 @@
 // checks the data by a wrapped product returns fewer bytes than the dims promise.
 // Run with -malloc_limit_mb: the readers must check sizes against the file before they
 // allocate, so a tiny input never asks for gigabytes.
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -32,23 +31,14 @@
 #include "host/core/error.h"
 #include "host/io/procedural.h"
 #include "host/io/volume_io.h"
+#include "tests/fuzz/fuzz_folder.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// This process's folder for the files it writes, removed when the process exits.
-struct Folder {
-  fs::path path = fs::temp_directory_path() / ("dtvr_fuzz_volume_" + std::to_string(::getpid()));
-  Folder() { fs::create_directories(path); }
-  ~Folder() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
 const fs::path& folder() {
-  static const Folder dir;
+  static const dtvr::fuzz::ProcessFolder dir("dtvr_fuzz_volume");
   return dir.path;
 }
 
