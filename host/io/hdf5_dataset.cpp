@@ -311,12 +311,26 @@ Volume Hdf5Dataset::header() const {
   return read_header(path_, handles_->file.get(), handles_->dataset.get(), dataset_);
 }
 
+namespace {
+// The chunk dims, C order, or false when the dataset is not chunked in 3D.
+bool chunk_dims(hid_t dcpl, hsize_t (&chunk)[3]) {
+  return dcpl >= 0 && H5Pget_layout(dcpl) == H5D_CHUNKED && H5Pget_chunk(dcpl, 3, chunk) == 3;
+}
+}  // namespace
+
 int Hdf5Dataset::chunk_depth() const {
   hsize_t chunk[3] = {};
-  if (!handles_->dcpl.ok() || H5Pget_layout(handles_->dcpl.get()) != H5D_CHUNKED ||
-      H5Pget_chunk(handles_->dcpl.get(), 3, chunk) != 3)
-    return 1;
+  if (!chunk_dims(handles_->dcpl.get(), chunk)) return 1;
   return int(std::clamp<hsize_t>(chunk[0], 1, INT_MAX));
+}
+
+uint64_t Hdf5Dataset::chunk_voxels() const {
+  hsize_t chunk[3] = {};
+  if (!chunk_dims(handles_->dcpl.get(), chunk)) return 0;
+  // An unlimited axis leaves a chunk dim unbounded by the dataset's: a chunk over 2^30
+  // voxels (8 GiB of 8-byte values) gets no more room than that.
+  const double voxels = double(chunk[0]) * double(chunk[1]) * double(chunk[2]);
+  return voxels < 0x1p30 ? uint64_t(voxels) : uint64_t(1) << 30;
 }
 
 void Hdf5Dataset::read(const glm::ivec3& lo, const glm::ivec3& dims, VoxelType type, uint8_t* out) const {

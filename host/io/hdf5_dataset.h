@@ -26,6 +26,9 @@ class Hdf5Dataset {
   // The z extent of one chunk (1 when not chunked): a read in z slabs that end at its
   // multiples decompresses each chunk once.
   int chunk_depth() const;
+  // Voxels in one chunk (0 when not chunked): libhdf5 holds a chunk decompressed, and its
+  // compressed bytes, while it reads one, which the child's memory limit must allow.
+  uint64_t chunk_voxels() const;
   // The box [lo, lo + dims) (dtvr's x, y, z, inside the dataset) into `out`, converted to
   // `type` in host byte order.
   void read(const glm::ivec3& lo, const glm::ivec3& dims, VoxelType type, uint8_t* out) const;

@@ -71,6 +71,8 @@ int slab_end(int z, int z1, size_t slice_bytes, int depth) {
 
 // In the child: the box, slab by slab, down the pipe, or into the shared mapping when
 // the parent made one of the box's size. Each slab is progress the parent's timeout sees.
+// The child's memory limit grows to what a slab needs: the slab twice (libhdf5's type
+// conversion may buffer it) and a chunk of up to 8-byte voxels, decompressed and not.
 void stream_box(const Hdf5Dataset& d, VoxelType type, const glm::ivec3& lo, const glm::ivec3& dims,
                 ChildChannel& channel) {
   const size_t slice_bytes = size_t(dims.x) * size_t(dims.y) * voxel_type_size(type);
@@ -80,7 +82,7 @@ void stream_box(const Hdf5Dataset& d, VoxelType type, const glm::ivec3& lo, cons
   for (int z = lo.z; z < z1;) {
     const int end = slab_end(z, z1, slice_bytes, depth);
     if (!shared) slab.resize(slice_bytes * size_t(end - z));
-    channel.allow_memory(uint64_t(slab.size()) * 2 + (uint64_t(1) << 30));
+    channel.allow_memory(uint64_t(slab.size()) * 2 + d.chunk_voxels() * 16 + (uint64_t(1) << 30));
     uint8_t* out = shared ? channel.shared() + slice_bytes * size_t(z - lo.z) : slab.data();
     d.read({lo.x, lo.y, z}, {dims.x, dims.y, end - z}, type, out);
     if (shared)
