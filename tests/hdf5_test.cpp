@@ -268,18 +268,24 @@ TEST_CASE("hdf5: open_hdf5 reads boxes as hyperslabs equal to the resident load"
     INFO("box " << lo.x << "," << lo.y << "," << lo.z << " + " << dims.x << "," << dims.y << "," << dims.z);
     CHECK(lazy.read_box(lo, dims).bytes == whole.read_box(lo, dims).bytes);
   }
-  // One thread a device reads at once (VoxelSource promises that).
-  std::vector<int> equal(8, 0);
+#if !defined(__SANITIZE_ADDRESS__)
+  // One thread a device reads at once (VoxelSource promises that), each box a child
+  // process forked while the other threads allocate. Not under AddressSanitizer: gcc 12's
+  // ASan allocator is not fork-safe (a child can block forever on an allocator lock that
+  // another thread held at the fork; seen here, docs/reliability.md), glibc's malloc is.
+  std::vector<std::string> result(8, "not run");
   std::vector<std::thread> threads;
   for (int t = 0; t < 8; ++t)
     threads.emplace_back([&, t] {
       const glm::ivec3 lo(t % 4, t % 3, t % 5), dims(9, 8, 6);
-      for (int r = 0; r < 20; ++r)
-        if (lazy.read_box(lo, dims).bytes != whole.read_box(lo, dims).bytes) return;
-      equal[size_t(t)] = 1;
+      result[size_t(t)] = error_of([&] {
+        for (int r = 0; r < 20; ++r)
+          if (lazy.read_box(lo, dims).bytes != whole.read_box(lo, dims).bytes) throw Error("voxels differ");
+      });
     });
   for (auto& th : threads) th.join();
-  CHECK(equal == std::vector<int>(8, 1));
+  CHECK(result == std::vector<std::string>(8, "(no error)"));
+#endif
   CHECK(error_of([&] { lazy.source->read_box({10, 0, 0}, {8, 1, 1}, std::vector<uint8_t>(16).data()); })
             .find("lies outside the volume") != std::string::npos);
   // What the slicer's ranks load: the scene's volume left in the file, range from a scan.

@@ -20,8 +20,15 @@
 // (not under AddressSanitizer, which reserves terabytes), so a huge allocation fails in
 // the child instead of waking the OOM killer.
 //
-// Thread-safe: each IsolatedRead is its own child and pipe. The parent must not hold a
-// lock the child needs; the reader of the library never runs in the parent at all.
+// Thread-safe: each IsolatedRead is its own child and pipe. The child of a multithreaded
+// parent inherits every lock as it was at the fork, so it may rely only on fork-safe
+// ones: glibc's malloc and stdio reset theirs; libhdf5's is never held, since the library
+// never runs in the parent. A lock of another library held by another thread would stall
+// the child, which the timeout then turns into an error line, not a hang. gcc 12's
+// AddressSanitizer allocator is not fork-safe in this way (a child blocked in malloc was
+// seen under ASan with 8 reading threads): a sanitized build may time out where a release
+// build does not. A fork server started while the process is single-threaded would remove
+// both limits.
 #pragma once
 #include <sys/types.h>
 
