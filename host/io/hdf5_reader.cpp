@@ -1,7 +1,9 @@
 // The HDF5 reader (host/io/hdf5_reader.h). libhdf5 never runs in this process: each
 // open and each read is a child process (host/io/isolated_read.h) that opens the file
-// with host/io/hdf5_dataset.h, sends the header, streams the voxels slab by slab and
-// exits. This process checks the header again before it sizes anything, and a child that
+// with host/io/hdf5_dataset.h, sends the header, streams the voxels slab by slab (a
+// whole volume, down the pipe) or writes them into a mapping shared with this process
+// (a box, whose size is known before the fork) and exits. This process checks the
+// header again before it sizes anything, and a child that
 // crashes, hangs or fails is one error line naming the file and the dataset.
 #include "host/io/hdf5_reader.h"
 
