@@ -21,13 +21,19 @@ target_compile_options(dtvr_native_baseline PRIVATE -O3 -march=native -mprefer-v
 # The benchmarks' own kernels (bench/kernels) are a second embedded table (bench_kernels.h).
 file(GLOB DTVR_BENCH_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*.cl)
 dtvr_embed_kernels(${CMAKE_CURRENT_BINARY_DIR}/bench_kernels_table.cpp bench_kernel_files ${DTVR_BENCH_KERNEL_FILES})
-add_library(dtvr_micro STATIC micro_slice.cpp micro_buffer_cases.cpp micro_slice_cases.cpp
+add_library(dtvr_micro STATIC micro_slice.cpp micro_slice_run.cpp micro_buffer_cases.cpp micro_slice_cases.cpp
             micro_overhead.cpp micro_tune.cpp bench_kernels.cpp ${CMAKE_CURRENT_BINARY_DIR}/bench_kernels_table.cpp)
 target_link_libraries(dtvr_micro PUBLIC dtvr_cli dtvr_native_baseline)
 target_compile_options(dtvr_micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 add_executable(dtvr-micro micro_bench.cpp)
 target_link_libraries(dtvr-micro PRIVATE dtvr_micro benchmark::benchmark)
 target_compile_options(dtvr-micro PRIVATE -Wall -Wextra -Wno-ignored-attributes)
+# dtvr-slice-threads: the launch times of one-slice launches and of slice runs, for
+# bench/slice_threads.py, which lines them up with the scheduler's trace (why one launch
+# does not scale with PoCL's threads; docs/performance.md).
+add_executable(dtvr-slice-threads slice_threads.cpp)
+target_link_libraries(dtvr-slice-threads PRIVATE dtvr_micro)
+target_compile_options(dtvr-slice-threads PRIVATE -Wall -Wextra -Wno-ignored-attributes)
 
 # dtvr-make-volume: large generated volumes for the data-at-scale benchmark
 # (bench/scale_bench.py) and the MPI tests that read a file brick by brick.

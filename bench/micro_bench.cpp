@@ -241,6 +241,20 @@ std::vector<std::pair<std::string, double>> eye_plus_light(const json& rows) {
   return out;
 }
 
+// The same figure as a frame runs the kernels (bench/micro_slice_run.h): the slice_run
+// rows' samples over their median span, in M samples/s; {label, rate} pairs.
+std::vector<std::pair<std::string, double>> run_rates(const json& rows) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const json& r : rows) {
+    const std::string name = r["name"];
+    if (r["group"] != "slice_run" || name.find("/img512/vol128/") == std::string::npos) continue;
+    const std::string type = name.find("/uint16/") != std::string::npos ? "uint16" : "uint8";
+    const std::string mode = name.find("/preintegrated/") != std::string::npos ? "pre-integrated" : "post-classified";
+    out.push_back({type + ", " + mode, r["items_per_s"].get<double>() * 1e-6});
+  }
+  return out;
+}
+
 // The targets, from this run's rows and overhead measurement.
 json check_targets(const json& rows, const json& overhead) {
   json t = json::array();
@@ -260,6 +274,7 @@ json check_targets(const json& rows, const json& overhead) {
   }
   for (const auto& [type, rate] : eye_plus_light(rows))
     add("eye + light slice, " + type + ", M samples/s", rate, 200, false);
+  for (const auto& [what, rate] : run_rates(rows)) add("eye + light run, " + what + ", M samples/s", rate, 200, false);
   if (!overhead.is_null()) {
     add("launch overhead: (frame - kernels) / frame", overhead["host_fraction"].get<double>(), 0.1, true);
     add("launch overhead: empty launches / frame", overhead["empty_launch_fraction"].get<double>(), 0.1, true);

@@ -45,7 +45,8 @@ SliceFixture::SliceFixture(ClDevice& device, const SliceCaseSpec& spec)
   scene_.quality.light_resolution = spec.image;
   resolve_scene(scene_, volume_);
   frame_ = make_frame_setup(scene_, volume_);
-  const Brick brick = make_bricks(volume_, glm::ivec3(1))[0];
+  brick_ = make_bricks(volume_, glm::ivec3(1))[0];
+  const Brick& brick = brick_;
   box_ = brick.box;
   // The parameters BrickRenderer uses for a brick that is the whole volume.
   const Rect fr = screen_rect(scene_.camera, frame_.camera, spec.image, spec.image, box_corners(box_));
@@ -127,8 +128,8 @@ void SliceFixture::restore() {
 
 // As BrickRenderer::sweep: a work-item takes vector_width pixels of a row, the
 // work-group keeps local_x pixels, the range is rounded up to whole groups.
-double SliceFixture::launch(cl::Kernel& k, const Rect& r, const KernelTuning& t) {
-  if (r.empty()) return 0;
+cl::Event SliceFixture::enqueue(cl::Kernel& k, const Rect& r, const KernelTuning& t) {
+  if (r.empty()) throw Error("dtvr-micro: a slice launch over no pixels");
   const int vw = t.vector_width;
   const int first = r.x0 / vw, end = (r.x0 + r.w + vw - 1) / vw;
   const int lx = std::max(1, t.local_x / vw), ly = t.local_y;
@@ -136,23 +137,25 @@ double SliceFixture::launch(cl::Kernel& k, const Rect& r, const KernelTuning& t)
   cl::Event e;
   device_.queue().enqueueNDRangeKernel(k, cl::NDRange(first, r.y0), cl::NDRange(gw, gh),
                                        cl::NDRange(lx, ly), nullptr, &e);
+  return e;
+}
+
+cl::Event SliceFixture::timed_launch(bool eye, int k, const KernelTuning& t, bool count) {
+  cl::Kernel kern = kernel(eye ? "eye_slice" : "light_slice", t, count);
+  kern.setArg(1, position(k));
+  restore();
+  const Rect r = eye ? eye_rect(k) : light_rect_of(k);
+  if (r.empty()) return cl::Event();
+  cl::Event e = enqueue(kern, r, t);
   e.wait();
-  return event_span_ms(e, e) * 1e-3;
+  return e;
 }
 
-double SliceFixture::run_eye(int k, const KernelTuning& t) {
-  cl::Kernel kern = kernel("eye_slice", t, false);
-  kern.setArg(1, position(k));
-  restore();
-  return launch(kern, eye_rect(k), t);
-}
+static double span_s(const cl::Event& e) { return e() ? event_span_ms(e, e) * 1e-3 : 0.0; }
 
-double SliceFixture::run_light(int k, const KernelTuning& t) {
-  cl::Kernel kern = kernel("light_slice", t, false);
-  kern.setArg(1, position(k));
-  restore();
-  return launch(kern, light_rect_of(k), t);
-}
+double SliceFixture::run_eye(int k, const KernelTuning& t) { return span_s(timed_launch(true, k, t)); }
+
+double SliceFixture::run_light(int k, const KernelTuning& t) { return span_s(timed_launch(false, k, t)); }
 
 static uint64_t sum_ints(cl::CommandQueue& q, cl::Buffer& b, size_t n) {
   std::vector<int32_t> c(n);
@@ -163,18 +166,12 @@ static uint64_t sum_ints(cl::CommandQueue& q, cl::Buffer& b, size_t n) {
 }
 
 uint64_t SliceFixture::eye_samples(int k, const KernelTuning& t) {
-  cl::Kernel kern = kernel("eye_slice", t, true);
-  kern.setArg(1, position(k));
-  restore();
-  launch(kern, eye_rect(k), t);
+  timed_launch(true, k, t, true);
   return sum_ints(device_.queue(), d_counts_, size_t(params_.frame_w) * params_.frame_h);
 }
 
 uint64_t SliceFixture::light_samples(int k, const KernelTuning& t) {
-  cl::Kernel kern = kernel("light_slice", t, true);
-  kern.setArg(1, position(k));
-  restore();
-  launch(kern, light_rect_of(k), t);
+  timed_launch(false, k, t, true);
   return sum_ints(device_.queue(), d_counts_, size_t(params_.lrect_w) * params_.lrect_h);
 }
 

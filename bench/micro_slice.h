@@ -34,6 +34,9 @@ class SliceFixture {
   SliceFixture(ClDevice& device, const SliceCaseSpec& spec);
   const SliceCaseSpec& spec() const { return spec_; }
   const FrameParams& params() const { return params_; }
+  const Volume& volume() const { return volume_; }
+  const Brick& brick() const { return brick_; }  // the whole volume
+  const TransferTable& table() const { return table_; }
   float position(int k) const { return float(frame_.slices.position(k)); }
   int slice_count() const { return frame_.slices.count; }
   int middle_slice() const { return frame_.slices.count / 2; }
@@ -45,6 +48,9 @@ class SliceFixture {
   // light of ones; restored before each launch, untimed). Returns the device time in s.
   double run_eye(int k, const KernelTuning& t);
   double run_light(int k, const KernelTuning& t);
+  // The launch behind run_eye (eye) or run_light, finished: its event (none for a slice
+  // that covers no pixels); `count`: the sample-counting build.
+  cl::Event timed_launch(bool eye, int k, const KernelTuning& t, bool count = false);
   // Samples the kernels take on slice k (counted on the device with COUNT_SAMPLES=1).
   uint64_t eye_samples(int k, const KernelTuning& t);
   uint64_t light_samples(int k, const KernelTuning& t);
@@ -52,6 +58,9 @@ class SliceFixture {
   // the first thread starting to the last finishing.
   double run_native_eye(int k, int threads = 0);  // threads 0: all
   double run_native_light(int k, int threads = 0);
+  // Queues kernel k over framelet (light-rectangle) pixels r in BrickRenderer::sweep's
+  // launch shape for tuning t; no wait. Throws dtvr::Error for an empty r.
+  cl::Event enqueue(cl::Kernel& k, const Rect& r, const KernelTuning& t);
   // Results of the last run, read back: eye planes (R, G, B, A) and light buffer.
   std::vector<float> device_eye(int plane);
   std::vector<float> device_light();
@@ -62,7 +71,6 @@ class SliceFixture {
  private:
   static constexpr size_t kPadding = kVoxelPadding;  // narrow voxels read as words (kernels, native_baseline.h)
   cl::Kernel kernel(const char* name, const KernelTuning& t, bool count);
-  double launch(cl::Kernel& k, const Rect& r, const KernelTuning& t);
   void restore();
   // The host twins reset as restore() resets the device buffers.
   NativeSliceBuffers pristine_host_buffers(int threads);
@@ -72,6 +80,7 @@ class SliceFixture {
   Scene scene_;
   Volume volume_;
   FrameSetup frame_;
+  Brick brick_;
   Box box_;
   FrameParams params_{};
   TransferTable table_;

@@ -1,7 +1,10 @@
 // The per-slice kernel cases of dtvr-micro, each followed by the native baseline of the
 // same slice (same fixture, same run), so the report can give their ratio.
+#include <functional>
+
 #include "bench/micro_cases.h"
 #include "bench/micro_slice.h"
+#include "bench/micro_slice_run.h"
 
 namespace dtvr {
 
@@ -26,6 +29,32 @@ double eye_bytes(const Rect& r, uint64_t samples, size_t voxel) {
 // Per launched texel its transmittance read and written; per sample 8 voxels, 2 TF entries.
 double light_bytes(const Rect& r, uint64_t samples, size_t voxel) {
   return 8.0 * r.w * r.h + double(samples) * (8.0 * voxel + 8.0);
+}
+
+// The planes a run takes: as many as make a frame's middle (the first one untimed).
+constexpr int kRunPlanes = 17;
+
+// slice_run cases (bench/micro_slice_run.h) of one spec, post-classified and pre-integrated:
+// eye plus light samples of 16 consecutive middle planes over the run's span.
+void add_run_cases(ClDevice& d, const std::function<SliceFixture&()>& get, const SliceCaseSpec& spec,
+                   const KernelTuning& t, const std::string& tuning, std::vector<std::shared_ptr<MicroCase>>& out) {
+  for (bool pre : {false, true}) {
+    auto c = std::make_shared<MicroCase>();
+    c->name = "slice_run/" + spec.label() + (pre ? "/preintegrated" : "/post") + "/planes" +
+              std::to_string(kRunPlanes - 1) + tuning;
+    c->group = "slice_run";
+    c->unit = "samples";
+    c->iterations = 15;
+    auto run = std::make_shared<std::unique_ptr<SliceRun>>();
+    c->prepare = [&d, get, t, pre, run](MicroCase& m) {
+      SliceFixture& f = get();
+      *run = std::make_unique<SliceRun>(d, f, t, pre, f.middle_slice() - kRunPlanes / 2, kRunPlanes);
+      m.items = double((*run)->eye_samples() + (*run)->light_samples());
+    };
+    c->run = [run] { return (*run)->run(); };
+    c->release = [run] { run->reset(); };
+    out.push_back(c);
+  }
 }
 
 }  // namespace
@@ -90,11 +119,16 @@ void add_slice_cases(ClDevice& d, const MicroOptions& o, std::vector<std::shared
         SliceFixture& f = get();
         return eye ? f.run_native_eye(f.middle_slice(), 1) : f.run_native_light(f.middle_slice(), 1);
       };
-      if (!eye) n1->release = [fixture] { fixture->reset(); };
       out.push_back(k);
       out.push_back(n);
       out.push_back(n1);
     }
+    if (spec.type != VoxelType::Float32) add_run_cases(d, get, spec, t, tuning, out);
+    auto last_release = out.back()->release;
+    out.back()->release = [fixture, last_release] {
+      if (last_release) last_release();
+      fixture->reset();
+    };
   }
 }
 

@@ -204,6 +204,24 @@ static inline IV segment_is_point(const FrameParams* P, FV xf, FV xb) {
 static inline FV cumulative_diff(__global const float* integral, IV pb, FV wb, IV pf, FV wf) {
   return tf_lookup(integral, pb, wb) - tf_lookup(integral, pf, wf);
 }
+/* Which of the two classifications the lanes `taken` need: SEGMENT_LONG where some lane's
+ * segment is longer than a table cell (the running integrals, four gathers a table),
+ * SEGMENT_POINT where some lane's is a point (the plain table, two). A group of lanes that
+ * needs only one skips the other's gathers (with the 4096-entry default table nearly every
+ * segment in tissue is longer than a cell, and in air every one is a point); SEGMENT_MEAN
+ * then leaves 0 in the lanes of the case not computed, which no taken lane is. */
+#define SEGMENT_LONG 1
+#define SEGMENT_POINT 2
+static inline int segment_cases(IV taken, IV point) {
+  return (ANY(taken & NOT(point)) ? SEGMENT_LONG : 0) | (ANY(taken & point) ? SEGMENT_POINT : 0);
+}
+/* Declares `out`: a mean over the segments, `long_value` where the segment is longer than
+ * a cell and `point_value` where it is a point (both expressions evaluated only for the
+ * cases that `cases` holds); the select of both, bit for bit, in every lane of those. */
+#define SEGMENT_MEAN(out, cases, point, long_value, point_value) \
+  FV out = (FV)(0.0f);                                           \
+  if ((cases) & SEGMENT_LONG) out = (long_value);                \
+  if ((cases) & SEGMENT_POINT) out = select(out, (point_value), (point));
 
 /* Whether a trilinear sample at continuous voxel coordinate u of one axis reads only
  * voxels the brick buffer holds. */

@@ -192,18 +192,20 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
   const FV xf = previous_sample(P, vol, active & (stored < 0.0f) & (t_prev >= 0.0f), stored,
                                 ox + t_prev * dx, oy + t_prev * dy, oz + t_prev * dz);
   SEGMENT(P, xf, xb)
-  const FV ds = cumulative_diff(cum_sigma, pb, wb, pf, wf);
+  const int cases = segment_cases(active, point);
+  FV ds = (FV)(0.0f);
+  if (cases & SEGMENT_LONG) ds = cumulative_diff(cum_sigma, pb, wb, pf, wf);
   /* Mean extinction over the segment: optical depth / length. */
-  const FV sigma = select(fmax(ds / run, 0.0f), tf_lookup(tf_sigma, pm, wm), point);
+  SEGMENT_MEAN(sigma, cases, point, fmax(ds / run, 0.0f), tf_lookup(tf_sigma, pm, wm))
   const FV inv_ds = select(1.0f / ds, (FV)(0.0f), ds == 0.0f); /* no extinction: no colour weight */
 /* A channel's sigma-weighted mean over the segment (colour weighted by the extinction,
  * not also by the attenuation inside the segment: see docs/preintegration.md). */
-#define SAMPLE_COLOUR(tf_c, cum_c)                                                       \
-  select(fmax(cumulative_diff(cum_c, pb, wb, pf, wf) * inv_ds, 0.0f), tf_lookup(tf_c, pm, wm), point)
+#define SAMPLE_COLOUR(name, tf_c, cum_c) \
+  SEGMENT_MEAN(name, cases, point, fmax(cumulative_diff(cum_c, pb, wb, pf, wf) * inv_ds, 0.0f), tf_lookup(tf_c, pm, wm))
 #else
   TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
   const FV sigma = tf_lookup(tf_sigma, ti, tw);
-#define SAMPLE_COLOUR(tf_c, cum_c) tf_lookup(tf_c, ti, tw)
+#define SAMPLE_COLOUR(name, tf_c, cum_c) const FV name = tf_lookup(tf_c, ti, tw);
 #endif
 #if COUNT_SAMPLES
   add_ints(counts + idx, count, COUNT_OF(active));
@@ -263,9 +265,12 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
 #define lit_g lit
 #define lit_b lit
 #endif
-  FV cr = alpha * SAMPLE_COLOUR(tf_r, cum_r) * P->light_color[0] * lit_r;
-  FV cg = alpha * SAMPLE_COLOUR(tf_g, cum_g) * P->light_color[1] * lit_g;
-  FV cb = alpha * SAMPLE_COLOUR(tf_b, cum_b) * P->light_color[2] * lit_b;
+  SAMPLE_COLOUR(colour_r, tf_r, cum_r)
+  SAMPLE_COLOUR(colour_g, tf_g, cum_g)
+  SAMPLE_COLOUR(colour_b, tf_b, cum_b)
+  FV cr = alpha * colour_r * P->light_color[0] * lit_r;
+  FV cg = alpha * colour_g * P->light_color[1] * lit_g;
+  FV cb = alpha * colour_b * P->light_color[2] * lit_b;
 #if PREINTEGRATED && !SCATTERING && SUB_SAMPLES > 1
   /* A whole segment (not one the ray enters or leaves the volume in) whose two ends lie
    * where this brick's light buffer is right. */
@@ -315,8 +320,9 @@ static inline FV light_depth(const FrameParams* P, float position, __global cons
   const FV xf = previous_sample(P, vol, active & (stored < 0.0f), stored, qx + lp * P->light_dir[0],
                                 qy + lp * P->light_dir[1], qz + lp * P->light_dir[2]);
   SEGMENT(P, xf, xb)
-  const FV mean = select(fmax(cumulative_diff(cum_sigma, pb, wb, pf, wf) / run, 0.0f),
-                         tf_lookup(tf_sigma, pm, wm), point);
+  const int cases = segment_cases(active, point);
+  SEGMENT_MEAN(mean, cases, point, fmax(cumulative_diff(cum_sigma, pb, wb, pf, wf) / run, 0.0f),
+               tf_lookup(tf_sigma, pm, wm))
   FV sigma = select((FV)(0.0f), mean, active);
 #if !SCATTERING && SUB_SAMPLES > 1
   /* A whole segment of optical depth above SUB_ALPHA: LIGHT_SUB_SAMPLES point samples
