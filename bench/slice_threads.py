@@ -95,36 +95,45 @@ def both_on_cpu(a, b, s, e):
     return total
 
 
-def analyse(pid, windows, script, per_window):
-    runs, wakes = on_cpu_intervals(script, pid)
+def perf_windows(windows, wakes, per_window):
+    """The launch windows in perf's clock (us), a run's launches merged into one window;
+    and the fitted clock offset with its median end-to-wake-up gap."""
     us = [(a / 1e3, b / 1e3) for a, b in windows]
     # The host waits on each launch (single) or on each run's last one.
     off, gap = clock_offset([e for _, e in us][per_window - 1::per_window], wakes)
     us = [(a + off, b + off) for a, b in us]
     if per_window > 1:  # a run: first start to last end of each group of launches
         us = [(us[i][0], us[i + per_window - 1][1]) for i in range(0, len(us) - per_window + 1, per_window)]
-    us = us[2:]  # the first windows overlap start-up work
+    return us[2:], off, gap  # the first windows overlap start-up work
+
+
+def window_row(runs, workers, s, e):
+    w = [runs.get(t, []) for t in workers]
+    first = [min([max(a, s) for a, b in iv if b > s and a < e] or [e]) - s for iv in w]
+    return {"window_ms": (e - s) / 1e3,
+            "worker_on_cpu_ms": [overlap(iv, s, e) / 1e3 for iv in w],
+            "worker_first_on_cpu_ms": [f / 1e3 for f in first],
+            "both_on_cpu_ms": both_on_cpu(w[0], w[1], s, e) / 1e3 if len(w) == 2 else 0.0}
+
+
+def summary(rows):
+    med = lambda f: statistics.median(f(r) for r in rows)
+    return {"windows": len(rows), "median_window_ms": med(lambda r: r["window_ms"]),
+            "median_busier_worker_ms": med(lambda r: max(r["worker_on_cpu_ms"])),
+            "median_idler_worker_ms": med(lambda r: min(r["worker_on_cpu_ms"])),
+            "median_later_first_on_cpu_ms": med(lambda r: max(r["worker_first_on_cpu_ms"])),
+            "median_both_on_cpu_ms": med(lambda r: r["both_on_cpu_ms"]),
+            "both_on_cpu_fraction": sum(r["both_on_cpu_ms"] for r in rows) / sum(r["window_ms"] for r in rows)}
+
+
+def analyse(pid, windows, script, per_window):
+    runs, wakes = on_cpu_intervals(script, pid)
+    us, off, gap = perf_windows(windows, wakes, per_window)
     # The workers: the two threads other than the host with the most time inside the windows.
     busy = {tid: sum(overlap(iv, s, e) for s, e in us) for tid, iv in runs.items() if tid != pid}
     workers = sorted(busy, key=busy.get, reverse=True)[:2]
-    rows = []
-    for s, e in us:
-        w = [runs.get(t, []) for t in workers]
-        first = [min([max(a, s) for a, b in iv if b > s and a < e] or [e]) - s for iv in w]
-        rows.append({"window_ms": (e - s) / 1e3,
-                     "worker_on_cpu_ms": [overlap(iv, s, e) / 1e3 for iv in w],
-                     "worker_first_on_cpu_ms": [f / 1e3 for f in first],
-                     "both_on_cpu_ms": both_on_cpu(w[0], w[1], s, e) / 1e3 if len(w) == 2 else 0.0})
-    med = lambda key, i=None: statistics.median(r[key] if i is None else r[key][i] for r in rows)
-    lead = [max(r["worker_on_cpu_ms"]) for r in rows]
-    trail = [min(r["worker_on_cpu_ms"]) for r in rows]
-    return {"clock_offset_us": off, "end_to_wakeup_us": gap, "windows": len(rows),
-            "median_window_ms": med("window_ms"), "median_busier_worker_ms": statistics.median(lead),
-            "median_idler_worker_ms": statistics.median(trail),
-            "median_later_first_on_cpu_ms": statistics.median(max(r["worker_first_on_cpu_ms"]) for r in rows),
-            "median_both_on_cpu_ms": med("both_on_cpu_ms"),
-            "both_on_cpu_fraction": sum(r["both_on_cpu_ms"] for r in rows) / sum(r["window_ms"] for r in rows),
-            "rows": rows}
+    rows = [window_row(runs, workers, s, e) for s, e in us]
+    return dict(summary(rows), clock_offset_us=off, end_to_wakeup_us=gap, rows=rows)
 
 
 def main():

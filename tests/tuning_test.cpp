@@ -18,6 +18,7 @@
 #include "host/core/error.h"
 #include "bench/bench_kernels.h"
 #include "bench/micro_slice.h"
+#include "bench/micro_slice_run.h"
 #include "host/io/procedural.h"
 #include "host/cl/tuning.h"
 
@@ -373,5 +374,35 @@ TEST_CASE("per-slice kernels match the native baseline", "[micro][device]") {
       CHECK(attenuated > 0.1);
       CHECK(lworst < 1e-5);
     }
+  }
+}
+
+// dtvr-micro's slice_run rows (bench/micro_slice_run.h): the timed launches are every plane's
+// eye and light launch after the first, in queue order (bench/slice_threads.py reads them
+// as disjoint windows), the span covers them, and the samples counted are the timed
+// planes' only: with one timed plane, those that plane takes from the start values (one
+// plane before it cannot terminate a ray on this phantom), whatever the classification.
+TEST_CASE("slice runs time and count the planes after the first", "[micro][device]") {
+  ClDevice d(select_device(""));
+  SliceFixture f(d, SliceCaseSpec{48, 32, VoxelType::UInt8});
+  const KernelTuning t{16, 16, 8};
+  const int first = f.middle_slice() - 4;
+  for (bool pre : {false, true}) {
+    INFO((pre ? "pre-integrated" : "post-classified"));
+    SliceRun run(d, f, t, pre, first, 5);
+    const double s = run.run();
+    const auto& l = run.last_launches();
+    REQUIRE(l.size() == 8);
+    for (size_t i = 0; i < l.size(); ++i) {
+      CHECK(l[i].first <= l[i].second);
+      if (i + 1 < l.size()) CHECK(l[i].second <= l[i + 1].first);
+    }
+    CHECK(s == Approx((l.back().second - l.front().first) * 1e-9).epsilon(1e-6));
+    CHECK(run.last_eye_s() + run.last_light_s() <= s * (1 + 1e-9));
+    SliceRun one(d, f, t, pre, first + 3, 2);
+    CHECK(one.eye_samples() == f.eye_samples(first + 4, t));
+    CHECK(one.light_samples() == f.light_samples(first + 4, t));
+    CHECK(one.eye_samples() > 0);
+    CHECK(one.light_samples() > 0);
   }
 }
