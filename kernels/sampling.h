@@ -204,40 +204,6 @@ static inline IV segment_is_point(const FrameParams* P, FV xf, FV xb) {
 static inline FV cumulative_diff(__global const float* integral, IV pb, FV wb, IV pf, FV wf) {
   return tf_lookup(integral, pb, wb) - tf_lookup(integral, pf, wf);
 }
-/* Carried running integrals. A segment's far end is its ray's previous sample, and the
- * launch that took that sample looked the running integrals up there, as its own
- * segment's near end. A plane per integrated table beside the previous-sample plane
- * (`carry`: the host fills it with -1) keeps that value per pixel (texel), so the far end
- * costs a load instead of two gathers a table. integral_diff: near minus far end of
- * `integral` at the lanes of the long case, bit for bit cumulative_diff (the carried value
- * is the same lookup at the same stored coordinate); the far end is gathered for lanes
- * whose previous sample is not the stored one (a ray's first sample in the brick:
- * previous_sample) or whose plane holds none (-1: that launch computed no near end, see
- * integral_unknown). It stores the near end into the plane at the lanes `taken`. Off with
- * BUFFER_HALF: the stored coordinate is rounded to half, the carried integral was not. */
-#ifndef CARRY_INTEGRALS
-#define CARRY_INTEGRALS (!BUFFER_HALF)
-#endif
-static inline FV integral_diff(__global const float* integral, __global BUF_T* carry, int count, IV taken,
-                               FV stored, IV pb, FV wb, IV pf, FV wf) {
-#if CARRY_INTEGRALS
-  const FV carried = load_row(carry, count);
-  const FV near = tf_lookup(integral, pb, wb);
-  store_row(carry, count, select(carried, near, taken));
-  const IV usable = (stored >= 0.0f) & (carried >= 0.0f);
-  if (!ANY(taken & NOT(usable))) return near - carried;
-  return near - select(tf_lookup(integral, pf, wf), carried, usable);
-#else
-  return cumulative_diff(integral, pb, wb, pf, wf);
-#endif
-}
-/* The carry plane where a launch took a sample but looked up no near end: -1 at `taken`. */
-static inline void integral_unknown(__global BUF_T* carry, int count, IV taken) {
-#if CARRY_INTEGRALS
-  store_row(carry, count, select(load_row(carry, count), (FV)(-1.0f), taken));
-#endif
-}
-
 /* Which of the two classifications the lanes `taken` need: SEGMENT_LONG where some lane's
  * segment is longer than a table cell (the running integrals, four gathers a table),
  * SEGMENT_POINT where some lane's is a point (the plain table, two). A group of lanes that

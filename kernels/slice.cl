@@ -31,8 +31,7 @@
  * BUFFER_HALF (0/1) stores the eye and light buffers as half (buffer_storage.h);
  * PREINTEGRATED (0/1) classifies each sample's ray segment from the previous plane by
  * pre-integration (sampling.h), with one more plane per buffer for the previous sample's
- * TF coordinate, the running-integral tables and the planes of integrals carried from the
- * previous sample (sampling.h integral_diff) as extra arguments after `counts`;
+ * TF coordinate and the running-integral tables as extra arguments after `counts`;
  * SCATTERING (0/1) adds translucency (scattering.h): three planes of scattered light
  * beside the light buffer's transmittance, the light kernel's extinction plane, and
  * spread_block, which spreads the scattered light sideways after each light slice;
@@ -145,7 +144,7 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
 #if PREINTEGRATED
                         , __global BUF_T* eye_prev, __global const float* cum_sigma,
                         __global const float* cum_r, __global const float* cum_g,
-                        __global const float* cum_b, __global BUF_T* eye_carry
+                        __global const float* cum_b
 #endif
 #if SCATTERING
                         , __global const BUF_T* scat_r, __global const BUF_T* scat_g,
@@ -194,27 +193,19 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
                                 ox + t_prev * dx, oy + t_prev * dy, oz + t_prev * dz);
   SEGMENT(P, xf, xb)
   const int cases = segment_cases(active, point);
-  /* The carried integrals of sigma, r, g, b: planes 0-3 of eye_carry (sampling.h). */
-  const int planes = P->frame_w * P->frame_h;
   FV ds = (FV)(0.0f);
-  if (cases & SEGMENT_LONG) ds = integral_diff(cum_sigma, eye_carry + idx, count, active, stored, pb, wb, pf, wf);
-  else integral_unknown(eye_carry + idx, count, active);
+  if (cases & SEGMENT_LONG) ds = cumulative_diff(cum_sigma, pb, wb, pf, wf);
   /* Mean extinction over the segment: optical depth / length. */
   SEGMENT_MEAN(sigma, cases, point, fmax(ds / run, 0.0f), tf_lookup(tf_sigma, pm, wm))
   const FV inv_ds = select(1.0f / ds, (FV)(0.0f), ds == 0.0f); /* no extinction: no colour weight */
 /* A channel's sigma-weighted mean over the segment (colour weighted by the extinction,
  * not also by the attenuation inside the segment: see docs/preintegration.md). */
-#define SAMPLE_COLOUR(name, tf_c, cum_c, plane)                                                              \
-  SEGMENT_MEAN(name, cases, point,                                                                         \
-               fmax(integral_diff(cum_c, eye_carry + (plane)*planes + idx, count, active, stored, pb, wb, pf, wf) * \
-                        inv_ds,                                                                            \
-                    0.0f),                                                                                 \
-               tf_lookup(tf_c, pm, wm))                                                                    \
-  if (!(cases & SEGMENT_LONG)) integral_unknown(eye_carry + (plane)*planes + idx, count, active);
+#define SAMPLE_COLOUR(name, tf_c, cum_c) \
+  SEGMENT_MEAN(name, cases, point, fmax(cumulative_diff(cum_c, pb, wb, pf, wf) * inv_ds, 0.0f), tf_lookup(tf_c, pm, wm))
 #else
   TF_POSITION(P, sample_volume(P, vol, x, y, z), ti, tw)
   const FV sigma = tf_lookup(tf_sigma, ti, tw);
-#define SAMPLE_COLOUR(name, tf_c, cum_c, plane) const FV name = tf_lookup(tf_c, ti, tw);
+#define SAMPLE_COLOUR(name, tf_c, cum_c) const FV name = tf_lookup(tf_c, ti, tw);
 #endif
 #if COUNT_SAMPLES
   add_ints(counts + idx, count, COUNT_OF(active));
@@ -223,12 +214,7 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
    * store below would write back what was loaded, bit for bit. A group none of whose
    * samples has any stops here, before the opacity, light and colour work (empty space
    * skipped per group of lanes, not only per brick). */
-  if (!ANY(active & (sigma > 0.0f))) {
-#if PREINTEGRATED
-    for (int c = 1; c < 4; ++c) integral_unknown(eye_carry + c * planes + idx, count, active); /* no colours */
-#endif
-    return;
-  }
+  if (!ANY(active & (sigma > 0.0f))) return;
   /* The sample stands for the ray length between neighbouring planes (SPEC §2's opacity
    * correction, written with the extinction coefficient). -expm1, not 1 - exp: for
    * sigma h near 1e-5 float exp lands within ulps of 1 and fine slicing of a thin medium
@@ -279,9 +265,9 @@ __kernel void eye_slice(FrameParams params, float position, __global const VOXEL
 #define lit_g lit
 #define lit_b lit
 #endif
-  SAMPLE_COLOUR(colour_r, tf_r, cum_r, 1)
-  SAMPLE_COLOUR(colour_g, tf_g, cum_g, 2)
-  SAMPLE_COLOUR(colour_b, tf_b, cum_b, 3)
+  SAMPLE_COLOUR(colour_r, tf_r, cum_r)
+  SAMPLE_COLOUR(colour_g, tf_g, cum_g)
+  SAMPLE_COLOUR(colour_b, tf_b, cum_b)
   FV cr = alpha * colour_r * P->light_color[0] * lit_r;
   FV cg = alpha * colour_g * P->light_color[1] * lit_g;
   FV cb = alpha * colour_b * P->light_color[2] * lit_b;
@@ -314,8 +300,8 @@ static inline IV before_receiver(const FrameParams* P, int k, float position, FV
 }
 
 #if PREINTEGRATED
-#define LIGHT_PREV_PARAMS , __global BUF_T* light_prev, __global const float* cum_sigma, __global BUF_T* light_carry
-#define LIGHT_PREV_ARGS , light_prev, cum_sigma, light_carry
+#define LIGHT_PREV_PARAMS , __global BUF_T* light_prev, __global const float* cum_sigma
+#define LIGHT_PREV_ARGS , light_prev, cum_sigma
 #else
 #define LIGHT_PREV_PARAMS
 #define LIGHT_PREV_ARGS
@@ -335,10 +321,8 @@ static inline FV light_depth(const FrameParams* P, float position, __global cons
                                 qy + lp * P->light_dir[1], qz + lp * P->light_dir[2]);
   SEGMENT(P, xf, xb)
   const int cases = segment_cases(active, point);
-  SEGMENT_MEAN(mean, cases, point,
-               fmax(integral_diff(cum_sigma, light_carry + idx, count, active, stored, pb, wb, pf, wf) / run, 0.0f),
+  SEGMENT_MEAN(mean, cases, point, fmax(cumulative_diff(cum_sigma, pb, wb, pf, wf) / run, 0.0f),
                tf_lookup(tf_sigma, pm, wm))
-  if (!(cases & SEGMENT_LONG)) integral_unknown(light_carry + idx, count, active);
   FV sigma = select((FV)(0.0f), mean, active);
 #if !SCATTERING && SUB_SAMPLES > 1
   /* A whole segment of optical depth above SUB_ALPHA: LIGHT_SUB_SAMPLES point samples
@@ -413,8 +397,7 @@ __kernel void light_slice(FrameParams params, float position, __global const VOX
                           __global const float* tf_sigma, __global BUF_T* light,
                           __global int* counts
 #if PREINTEGRATED
-                          , __global BUF_T* light_prev, __global const float* cum_sigma,
-                          __global BUF_T* light_carry
+                          , __global BUF_T* light_prev, __global const float* cum_sigma
 #endif
 #if SCATTERING
                           , __global BUF_T* scat_r, __global BUF_T* scat_g, __global BUF_T* scat_b,

@@ -122,27 +122,23 @@ uint64_t BrickBuffers::sum_counts(cl::Buffer& counts, size_t n) {
   return s;
 }
 
-void BrickBuffers::size_pass(PassScratch& s, int channels, int integrals, size_t n, bool preintegrated,
-                             bool counted) {
+void BrickBuffers::size_pass(PassScratch& s, int channels, size_t n, bool preintegrated, bool counted) {
   cl::Context& ctx = device_.context();
   for (int c = 0; c < channels; ++c) s.values[c].at_least(ctx, n, plane_bytes());
   s.counts.at_least(ctx, n, 4);
   if (counted) device_.queue().enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, n * 4);
   if (!preintegrated) return;
   fill_plane(s.previous.at_least(ctx, n, plane_bytes()), kNoPrevious, n);
-  const size_t carried = n * size_t(integrals);
-  fill_plane(s.carry.at_least(ctx, carried, plane_bytes()), kNoPrevious, carried);
 }
 
 LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counted, bool scattering, int maps) {
-  size_pass(light_, 1, 1, n, preintegrated, counted);
+  size_pass(light_, 1, n, preintegrated, counted);
   if (maps > 1) light_.values[0].at_least(device_.context(), n * size_t(maps), plane_bytes());
   fill_plane(light_.values[0].buffer, 1.0f, n * size_t(maps));
   LightPlanes l;
   l.values = &light_.values[0].buffer;
   l.counts = &light_.counts.buffer;
   l.previous = preintegrated ? &light_.previous.buffer : nullptr;
-  l.carry = preintegrated ? &light_.carry.buffer : nullptr;
   l.n = n;
   if (!scattering) return l;
   cl::Context& ctx = device_.context();
@@ -156,7 +152,7 @@ LightPlanes BrickBuffers::light_planes(size_t n, bool preintegrated, bool counte
 }
 
 EyePlanes BrickBuffers::eye_planes(size_t n, bool preintegrated, bool counted) {
-  size_pass(eye_, 4, 4, n, preintegrated, counted);
+  size_pass(eye_, 4, n, preintegrated, counted);
   EyePlanes e;
   for (int c = 0; c < 4; ++c) {
     fill_plane(eye_.values[c].buffer, 0.0f, n);
@@ -164,7 +160,6 @@ EyePlanes BrickBuffers::eye_planes(size_t n, bool preintegrated, bool counted) {
   }
   e.counts = &eye_.counts.buffer;
   e.previous = preintegrated ? &eye_.previous.buffer : nullptr;
-  e.carry = preintegrated ? &eye_.carry.buffer : nullptr;
   e.n = n;
   return e;
 }

@@ -24,10 +24,7 @@ struct DeviceTable {
 };
 
 // The planes of one pass over `n` pixels (texels), filled with their start values.
-// `previous` (pre-integration's previous TF coordinate) is null without pre-integration,
-// and so is `carry`: the running integrals at that previous sample, one plane per table
-// the kernel integrates (light: sigma; eye: sigma, r, g, b, one after another), from -1
-// (none; kernels/sampling.h integral_diff).
+// `previous` (pre-integration's previous TF coordinate) is null without pre-integration.
 // With translucency (SPEC §2b, kernels/scattering.h) also the scattered light of each
 // channel, in two sets that the spread steps alternate between (`scattered` is where
 // each slice starts and ends), and the light kernel's extinction per texel.
@@ -35,7 +32,6 @@ struct LightPlanes {
   cl::Buffer* values = nullptr;  // transmittance, from 1
   cl::Buffer* counts = nullptr;  // samples taken (int), from 0 when counted
   cl::Buffer* previous = nullptr;
-  cl::Buffer* carry = nullptr;
   cl::Buffer* scattered[3] = {};  // S_r, S_g, S_b, from 0; null without translucency
   cl::Buffer* spread_to[3] = {};  // the other set
   cl::Buffer* sigma = nullptr;    // float extinction of the last light slice
@@ -45,7 +41,6 @@ struct EyePlanes {
   cl::Buffer* rgba[4] = {};  // premultiplied colour and opacity, from 0
   cl::Buffer* counts = nullptr;
   cl::Buffer* previous = nullptr;
-  cl::Buffer* carry = nullptr;
   size_t n = 0;
 };
 
@@ -88,13 +83,12 @@ class BrickBuffers {
     cl::Buffer& at_least(cl::Context& ctx, size_t n, size_t element_bytes);
   };
   struct PassScratch {
-    Scratch values[4], counts, previous, carry;
+    Scratch values[4], counts, previous;
   };
   size_t plane_bytes() const { return half_ ? 2 : 4; }  // per value
   void fill_plane(cl::Buffer& b, float value, size_t n);
-  // Sizes `s`'s counts and `channels` value planes (and previous samples, and `integrals`
-  // carry planes) for n values.
-  void size_pass(PassScratch& s, int channels, int integrals, size_t n, bool preintegrated, bool counted);
+  // Sizes `s`'s counts and `channels` value planes (and previous samples) for n values.
+  void size_pass(PassScratch& s, int channels, size_t n, bool preintegrated, bool counted);
 
   ClDevice& device_;
   bool half_;

@@ -105,8 +105,6 @@ void SliceKernels::bind_light(BrickBuffers& buffers, const LightPlanes& light) {
   }
   if (!preintegrated_) return;
   light_.set("light_prev", *light.previous);
-  // Kernels from before the carried integrals (an older DTVR_KERNEL_DIR, for A/B runs) lack it.
-  if (light_.has("light_carry")) light_.set("light_carry", *light.carry);
   light_.set("cum_sigma", buffers.cumulative().sigma);
 }
 
@@ -181,7 +179,6 @@ void SliceKernels::bind_eye(BrickBuffers& buffers, const LightPlanes& light, con
   if (!preintegrated_) return;
   const DeviceTable& cumulative = buffers.cumulative();
   eye_.set("eye_prev", *eye.previous);
-  if (eye_.has("eye_carry")) eye_.set("eye_carry", *eye.carry);  // as light_carry
   eye_.set("cum_sigma", cumulative.sigma);
   eye_.set("cum_r", cumulative.r);
   eye_.set("cum_g", cumulative.g);
