@@ -171,13 +171,12 @@ struct Group {
 constexpr int kHeaderInts = 7;
 using Header = std::array<int32_t, kHeaderInts>;
 
-// Up to this many ranks the headers go all to all in one round (n(n-1) messages of 28
-// bytes), and direct send carries them in its pieces; beyond, they go by Bruck's
-// allgather (ceil(log2 n) rounds, n of them a round), and direct send sends only the
-// pieces some framelet reaches. At hundreds of ranks the n(n-1) small messages are most
-// of what a frame's compositing sends and waits for (docs/simulation.md, "256 nodes and
-// beyond"); at a few, one round is cheaper than several.
-constexpr int kAllToAllHeadersUpTo = 16;
+// Up to kAllToAllHeadersUpTo ranks (partition.h) the headers go all to all in one round
+// (n(n-1) messages of 28 bytes), and direct send carries them in its pieces; beyond, they
+// go by Bruck's allgather (ceil(log2 n) rounds, n of them a round), and direct send sends
+// only the pieces some framelet reaches. At hundreds of ranks the n(n-1) small messages
+// are most of what a frame's compositing sends and waits for (docs/simulation.md, "256
+// nodes and beyond"); at a few, one round is cheaper than several.
 
 std::string bad_header(const Communicator& comm, int from) {
   return "composite: " + comm.peer_name(comm.rank()) + ": bad header from " + comm.peer_name(from);
@@ -378,6 +377,20 @@ std::vector<int> ranks_but(int n, int skip) {
   return out;
 }
 
+// Direct send's own strip into the backend: only that part of the layer is composed here.
+void load_own_strip(ComposeBackend& backend, const HostLayer& layer, int width, int height, const PixelRect& strip) {
+  backend.load_layer(strip.empty() ? layer.rows : layer.row_of(strip.y0, strip.x0), layer.pitch, width, height, strip);
+}
+
+// Our own piece of strip `me` is the start; positions behind go under it one by one, then
+// those in front over it, nearest first: associativity makes this L_0 over ... over
+// L_{n-1}. `take(q, in_front)` composes position q's piece.
+template <class Take>
+void compose_strip_in_order(const Group& g, Take take) {
+  for (int q = g.position + 1; q < g.n; ++q) take(q, false);
+  for (int q = g.position - 1; q >= 0; --q) take(q, true);
+}
+
 // Direct send in a group larger than kAllToAllHeadersUpTo: the headers first (Bruck's
 // allgather), then only the pieces some framelet reaches, without a header: every rank
 // knows from the rectangles which pieces to expect. Returns the group, layer loaded.
@@ -386,19 +399,14 @@ Group direct_send_after_headers(Communicator& comm, ComposeBackend& backend, con
   Group g = check_headers(comm, backend, share_headers(comm, mine), root);
   g.wire = wire;
   const int n = g.n, me = g.rank, p = g.position;
-  const PixelRect own_strip = intersect(g.rect_at[p], g.strip(me));
-  backend.load_layer(own_strip.empty() ? layer.rows : layer.row_of(own_strip.y0, own_strip.x0), layer.pitch,
-                     g.width, g.height, own_strip);
+  load_own_strip(backend, layer, g.width, g.height, intersect(g.rect_at[p], g.strip(me)));
   for (int k = 0; k < n; ++k) {
     const PixelRect piece = intersect(g.rect_at[p], g.strip(k));
     if (k != me && !piece.empty()) send_piece(g, k, kTagDirect, nullptr, layer, piece);
   }
-  // As below: behind under our piece one by one, then those in front over it.
-  auto take = [&](int q, bool in_front) {
+  compose_strip_in_order(g, [&](int q, bool in_front) {
     g.recv_compose(g.rank_at[q], kTagDirect, intersect(g.rect_at[q], g.strip(me)), in_front);
-  };
-  for (int q = p + 1; q < n; ++q) take(q, false);
-  for (int q = p - 1; q >= 0; --q) take(q, true);
+  });
   if (n > 1) g.steps += 1;
   return g;
 }
@@ -413,11 +421,7 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
   const HostLayer layer = host_layer(mine, rows, pitch);
   if (n > kAllToAllHeadersUpTo) return direct_send_after_headers(comm, backend, mine, layer, root, wire);
   Group own = unchecked_group(comm, backend, mine, root, wire);
-  // Only our own strip goes into the backend.
-  const PixelRect own_strip = layer.part(strip_rect(width, height, n, me));
-  if (layer.ok)
-    backend.load_layer(own_strip.empty() ? rows : layer.row_of(own_strip.y0, own_strip.x0), pitch, width, height,
-                       own_strip);
+  if (layer.ok) load_own_strip(backend, layer, width, height, layer.part(strip_rect(width, height, n, me)));
   for (int k = 0; k < n; ++k)
     if (k != me) send_piece(own, k, kTagDirect, &mine, layer, layer.part(strip_rect(width, height, n, k)));
   std::vector<Header> all(n);
@@ -425,16 +429,10 @@ Group direct_send(Communicator& comm, ComposeBackend& backend, const Header& min
   const std::vector<size_t> sizes = recv_pieces(own, kTagDirect, ranks_but(n, me), all);
   Group g = check_headers(comm, backend, all, root);
   g.wire = wire;
-  // Our own piece is the start; positions behind go under it one by one, then those in
-  // front over it, nearest first: associativity makes this L_0 over ... over L_{n-1}.
-  const int p = g.position;
-  auto take = [&](int q, bool in_front) {
-    const int r = g.rank_at[q];
+  compose_strip_in_order(g, [&](int q, bool in_front) {
     const PixelRect piece = intersect(g.rect_at[q], strip_rect(width, height, n, me));
-    backend.compose_rect(piece, piece_pixels(g, r, kTagDirect, sizes, piece), in_front);
-  };
-  for (int q = p + 1; q < n; ++q) take(q, false);
-  for (int q = p - 1; q >= 0; --q) take(q, true);
+    backend.compose_rect(piece, piece_pixels(g, g.rank_at[q], kTagDirect, sizes, piece), in_front);
+  });
   if (n > 1) g.steps += 1;
   return g;
 }
@@ -506,11 +504,16 @@ void place(Image& out, const Piece& piece, const float* in) {
 
 size_t piece_floats(const Piece& piece) { return (piece.is_rect ? piece.rect.pixels() : piece.range.count) * 4; }
 
+// Whether `out` is already a width x height image (one kept from an earlier frame).
+bool has_size(const Image& out, int width, int height) {
+  return out.width == width && out.height == height && out.rgba.size() == size_t(width) * size_t(height) * 4;
+}
+
 // `out` as a width x height image of zeros: reshaped when its size differs, else cleared
 // in place, so that an image kept from frame to frame costs no fresh pages (a fresh
 // 16 MB image costs its page faults and a zero fill every frame).
 void clear_image(Image& out, int width, int height) {
-  if (out.width == width && out.height == height && out.rgba.size() == size_t(width) * size_t(height) * 4)
+  if (has_size(out, width, height))
     std::fill(out.rgba.begin(), out.rgba.end(), 0.0f);
   else
     out = Image(width, height);
@@ -595,7 +598,7 @@ void gather(Group& g, const std::vector<Piece>& pieces, Image& out) {
 // floats), zero elsewhere. Front to back from zero, the first "over" would give the
 // same pixels; copying them and clearing only around them saves a pass over the image.
 void start_image(Image& out, int width, int height, const PixelRect& rect, const float* in, size_t pitch) {
-  const bool kept = out.width == width && out.height == height && out.rgba.size() == size_t(width) * height * 4;
+  const bool kept = has_size(out, width, height);
   if (!kept) out = Image(width, height);
   const size_t row = size_t(width) * 4;
   for (int y = 0; y < height; ++y) {

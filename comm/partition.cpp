@@ -103,7 +103,7 @@ uint64_t pipeline_bytes(int width, int height, int n, int root_position) {
 uint64_t direct_send_bytes(int width, int height, int n, int root_rank) {
   uint64_t bytes = header_bytes(n);
   for (int k = 0; k < n; ++k) bytes += uint64_t(n - 1) * strip_pixels(width, height, n, k).count * kPixelBytes;
-  if (n <= 16) return bytes + gather_bytes(width, height, n, root_rank, [](int k, int) { return k; });
+  if (n <= kAllToAllHeadersUpTo) return bytes + gather_bytes(width, height, n, root_rank, [](int k, int) { return k; });
   // The tree gather: strip k, finished on rank k, climbs popcount((k - root) mod n) hops.
   for (int k = 0; k < n; ++k)
     bytes += uint64_t(__builtin_popcount(unsigned((k - root_rank + n) % n))) *

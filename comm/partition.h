@@ -59,6 +59,10 @@ PixelRange swap_region(size_t pixels, int m, int v, int rounds);
 PixelRange lower_half(PixelRange r);
 PixelRange upper_half(PixelRange r);
 
+// Groups up to this size share headers all to all and gather flat; larger ones use an
+// allgather and a tree (compositing.cpp says why; the byte counts below follow it).
+constexpr int kAllToAllHeadersUpTo = 16;
+
 // Bytes the whole group sends during a composite(), summed over ranks, counting every
 // message (see compositing.h for what each strategy sends):
 //   header:    28 bytes from each rank to each other one: 28 n (n-1) (all to all up to

@@ -10,6 +10,7 @@
 #include "host/cli/options.h"
 #include "host/cli/render_options.h"
 #include "host/core/error.h"
+#include "tests/error_of.h"
 
 using namespace dtvr;
 
@@ -30,12 +31,7 @@ OptionValues parse(const std::vector<std::string>& args, const std::string& pass
 }
 
 std::string error_of(const std::vector<std::string>& args) {
-  try {
-    parse(args);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return dtvr::testing::error_of([&] { parse(args); });
 }
 
 }  // namespace
